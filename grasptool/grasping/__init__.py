@@ -1,0 +1,1 @@
+"""Grasp synthesis: each module takes a Cloud and a Gripper and returns a GraspResult."""

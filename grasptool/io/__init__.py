@@ -1,0 +1,1 @@
+"""File formats: clouds, grasp JSON, MCAP logs, meshes. Knows formats, not algorithms."""
