@@ -1,0 +1,1 @@
+"""Perception: pre-processing (segment), geometric features, the virtual depth camera (scan)."""

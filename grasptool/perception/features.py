@@ -1,0 +1,127 @@
+"""Geometric features shared by the grasp algorithms: PCA frames, normals, OBBs, 2-D hulls.
+
+All functions are vectorised over points (numpy / scipy cKDTree / shapely); none loops per point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+@dataclass(frozen=True)
+class PCAFrame:
+    centroid: np.ndarray  # (3,)
+    eigenvalues: np.ndarray  # (3,) descending
+    axes: np.ndarray  # (3,3) columns = eigenvectors, matching eigenvalues (right-handed)
+
+
+def pca_frame(points: np.ndarray) -> PCAFrame:
+    """Centroid (Eq 3.1) and principal axes of the covariance (Eq 3.2), largest first."""
+    pts = np.asarray(points, float)
+    c = pts.mean(axis=0)
+    d = pts - c
+    cov = d.T @ d / max(len(pts) - 1, 1)
+    w, v = np.linalg.eigh(cov)
+    order = np.argsort(w)[::-1]
+    w, v = w[order], v[:, order]
+    # Deterministic signs: each axis points so its largest-magnitude component is positive.
+    flip = np.sign(v[np.argmax(np.abs(v), axis=0), np.arange(3)])
+    v = v * np.where(flip == 0, 1, flip)
+    if np.linalg.det(v) < 0:
+        v[:, 2] = -v[:, 2]
+    return PCAFrame(c, w, v)
+
+
+def local_pca(points: np.ndarray, neighbours: np.ndarray):
+    """Eigen-decomposition of each point's neighbourhood covariance.
+
+    `neighbours` is (N, k) indices into `points`. Returns eigenvalues (N,3) ascending and
+    eigenvectors (N,3,3) (columns) so [:, :, 0] is the normal and [:, :, 2] the local main axis."""
+    nb = points[neighbours]  # (N,k,3)
+    centred = nb - nb.mean(axis=1, keepdims=True)
+    cov = np.einsum("nki,nkj->nij", centred, centred) / neighbours.shape[1]
+    return np.linalg.eigh(cov)
+
+
+def estimate_normals(points: np.ndarray, viewpoint: np.ndarray, k: int = 16,
+                     tree: cKDTree | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Normals by local PCA over the k nearest neighbours, oriented towards the viewpoint
+    (thesis Eq 6.5). Returns (normals (N,3), curvature (N,) = λ0 / Σλ)."""
+    pts = np.asarray(points, float)
+    k = int(min(k, len(pts)))
+    if k < 3:
+        raise ValueError("need at least 3 points to estimate normals")
+    tree = tree or cKDTree(pts)
+    _, idx = tree.query(pts, k=k)
+    w, v = local_pca(pts, idx)
+    normals = v[:, :, 0]
+    to_view = np.asarray(viewpoint, float) - pts
+    normals = np.where((np.einsum("ij,ij->i", normals, to_view) < 0)[:, None], -normals, normals)
+    curvature = w[:, 0] / np.maximum(w.sum(axis=1), 1e-30)
+    return normals, curvature
+
+
+@dataclass(frozen=True)
+class OrientedBox:
+    center: np.ndarray  # (3,)
+    rotation: np.ndarray  # (3,3) columns = box axes, sorted by extent, largest first
+    extents: np.ndarray  # (3,) full side lengths, descending
+
+
+def oriented_bounding_box(points: np.ndarray) -> OrientedBox:
+    """Minimal-volume-ish OBB (open3d's), axes sorted by extent (largest first), right-handed."""
+    import open3d as o3d
+
+    pts = np.asarray(points, float)
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+    try:
+        box = pcd.get_minimal_oriented_bounding_box(robust=True)
+    except RuntimeError:  # degenerate (flat/colinear) input: fall back to PCA axes
+        f = pca_frame(pts)
+        local = (pts - f.centroid) @ f.axes
+        lo, hi = local.min(axis=0), local.max(axis=0)
+        return OrientedBox(f.centroid + f.axes @ ((lo + hi) / 2), f.axes, hi - lo)
+    rot = np.asarray(box.R, float)
+    ext = np.asarray(box.extent, float)
+    order = np.argsort(ext)[::-1]
+    rot, ext = rot[:, order], ext[order]
+    if np.linalg.det(rot) < 0:
+        rot[:, 2] = -rot[:, 2]
+    return OrientedBox(np.asarray(box.center, float), rot, ext)
+
+
+def project(points: np.ndarray, origin: np.ndarray, axes: np.ndarray) -> np.ndarray:
+    """Coordinates of points in the frame (origin, axes columns); take [:, :2] for a plane."""
+    return (np.asarray(points, float) - origin) @ axes
+
+
+def concave_hull_2d(xy: np.ndarray, ratio: float = 0.3) -> np.ndarray:
+    """Ordered (counter-clockwise) vertices of the concave hull of 2-D points (shapely's
+    concave_hull; ratio 1 = convex hull, smaller = tighter). Closed ring without repeat."""
+    import shapely
+
+    xy = np.asarray(xy, float)
+    geom = shapely.concave_hull(shapely.multipoints(xy), ratio=ratio)
+    if geom.geom_type != "Polygon":  # degenerate input: fall back to the convex hull
+        geom = shapely.convex_hull(shapely.multipoints(xy))
+        if geom.geom_type != "Polygon":
+            raise ValueError("points are colinear: no 2-D hull")
+    geom = shapely.geometry.polygon.orient(geom, sign=1.0)
+    ring = np.asarray(geom.exterior.coords)[:-1]
+    return ring
+
+
+def points_in_polygon(xy: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """Ray-parity (even-odd) point-in-polygon test, vectorised over points and edges."""
+    xy = np.asarray(xy, float)
+    poly = np.asarray(polygon, float)
+    x, y = xy[:, 0:1], xy[:, 1:2]
+    x0, y0 = poly[:, 0], poly[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    crosses = (y0 > y) != (y1 > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+    return (np.sum(crosses & (x < x_at), axis=1) % 2) == 1
