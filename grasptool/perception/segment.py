@@ -1,0 +1,264 @@
+"""Pre-processing of thesis section 3.2.2 step 1: distance (pass-through) filter, voxel
+down-sampling, RANSAC table-plane removal, Euclidean clustering and object selection.
+
+`segment(cloud, cfg)` returns a `Segmentation` with the chosen object cloud(s), every cluster,
+the table plane, counts and per-stage timings. Pure computation: no files.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from grasptool.cloud import Cloud
+from grasptool.config import StrictModel
+from grasptool.errors import NoResultError
+
+
+class DistanceFilter(StrictModel):
+    enabled: bool = True
+    center: Literal["viewpoint", "origin"] = "viewpoint"
+    min_distance: float = Field(0.0, ge=0)
+    max_distance: float = Field(2.0, gt=0)
+    # optional pass-through box in the cloud frame: [[xmin, ymin, zmin], [xmax, ymax, zmax]]
+    box: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+
+
+class TableRemoval(StrictModel):
+    enabled: bool = True
+    distance_threshold: float = Field(0.01, gt=0, description="inlier distance to the plane (m)")
+    iterations: int = Field(400, ge=1, le=100000)
+    # Expected table normal in the cloud frame (e.g. [0,0,1] for a world frame with z up);
+    # null = the largest plane. Planes tilted more than max_tilt_deg from it are ignored.
+    normal_hint: tuple[float, float, float] | None = None
+    max_tilt_deg: float = Field(25.0, gt=0, le=90)
+    min_inlier_fraction: float = Field(0.05, ge=0, le=1, description="smaller planes are not a table")
+    # also drop points on the far side of the table (seen through it / below it)
+    remove_below: bool = True
+    score_points: int = Field(4000, ge=100, description="points used to score RANSAC hypotheses")
+
+
+class Clustering(StrictModel):
+    enabled: bool = True
+    tolerance: float = Field(0.02, gt=0, description="max gap between points of one cluster (m)")
+    min_points: int = Field(30, ge=1)
+    max_points: int | None = Field(None, ge=1)
+
+
+class SegmentConfig(StrictModel):
+    distance_filter: DistanceFilter = DistanceFilter()
+    voxel_size: float = Field(0.004, ge=0, description="0 disables down-sampling")
+    table: TableRemoval = TableRemoval()
+    cluster: Clustering = Clustering()
+    select: Literal["largest", "nearest", "all"] = "largest"
+    seed: int = 0
+
+
+@dataclass
+class Plane:
+    normal: np.ndarray  # unit, pointing towards the viewpoint side
+    offset: float  # n·p + offset = 0
+    inliers: int
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        return points @ self.normal + self.offset
+
+
+@dataclass
+class Segmentation:
+    objects: list[Cloud]  # selected cluster(s), best first
+    clusters: list[Cloud]  # every cluster, largest first
+    table: Plane | None
+    counts: dict = field(default_factory=dict)
+    timing_s: dict = field(default_factory=dict)
+    stages: dict = field(default_factory=dict)  # intermediate clouds for the log
+
+
+def distance_filter(cloud: Cloud, cfg: DistanceFilter) -> np.ndarray:
+    """Boolean mask of points within reach (thesis: remove points out of the arm's reach)."""
+    pts = cloud.points
+    keep = np.ones(len(pts), bool)
+    if not cfg.enabled:
+        return keep
+    centre = cloud.viewpoint if cfg.center == "viewpoint" else np.zeros(3)
+    d = np.linalg.norm(pts - centre, axis=1)
+    keep &= (d >= cfg.min_distance) & (d <= cfg.max_distance)
+    if cfg.box is not None:
+        lo, hi = np.asarray(cfg.box[0]), np.asarray(cfg.box[1])
+        keep &= np.all((pts >= lo) & (pts <= hi), axis=1)
+    return keep
+
+
+def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
+    """Indices of one representative point per voxel: the point nearest its voxel's centroid.
+
+    Keeping real points (not centroids) keeps labels and normals meaningful; sorted indices
+    make the result independent of point order within a voxel."""
+    if voxel <= 0 or len(points) == 0:
+        return np.arange(len(points))
+    keys = np.floor(points / voxel).astype(np.int64)
+    keys -= keys.min(axis=0)
+    span = keys.max(axis=0) + 1
+    # one int64 per voxel (1-D unique is far faster than unique over rows)
+    flat = (keys[:, 0] * span[1] + keys[:, 1]) * span[2] + keys[:, 2]
+    _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    sums = np.zeros((len(counts), 3))
+    np.add.at(sums, inverse, points)
+    centroids = sums / counts[:, None]
+    d2 = np.sum((points - centroids[inverse]) ** 2, axis=1)
+    # lexsort: by voxel, then distance, then index -> the first of each voxel is the nearest
+    order = np.lexsort((np.arange(len(points)), d2, inverse))
+    first = np.ones(len(order), bool)
+    first[1:] = inverse[order][1:] != inverse[order][:-1]
+    return np.sort(order[first])
+
+
+def ransac_plane(points: np.ndarray, cfg: TableRemoval, viewpoint: np.ndarray,
+                 rng: np.random.Generator) -> Plane | None:
+    """Largest plane by RANSAC, all hypotheses scored at once in chunks (vectorised and
+    deterministic for a seed, unlike a multi-threaded implementation), refined by least squares."""
+    n = len(points)
+    if n < 3:
+        return None
+    samples = rng.integers(0, n, size=(cfg.iterations, 3))
+    a, b, c = points[samples[:, 0]], points[samples[:, 1]], points[samples[:, 2]]
+    normals = np.cross(b - a, c - a)
+    norm = np.linalg.norm(normals, axis=1)
+    valid = norm > 1e-12
+    normals[valid] /= norm[valid, None]
+    if cfg.normal_hint is not None:
+        hint = np.asarray(cfg.normal_hint, float)
+        hint /= np.linalg.norm(hint)
+        valid &= np.abs(normals @ hint) >= np.cos(np.radians(cfg.max_tilt_deg))
+    if not valid.any():
+        return None
+    normals, a = normals[valid], a[valid]
+    offsets = -np.einsum("ij,ij->i", normals, a)
+    # Hypotheses are scored on a fixed random subset (the inlier ratio is what matters),
+    # then the winner is refitted on all points.
+    score_pts = points if n <= cfg.score_points else points[rng.choice(n, cfg.score_points, replace=False)]
+    best_count, best = -1, 0
+    chunk = max(1, 2_000_000 // len(score_pts))
+    for start in range(0, len(normals), chunk):
+        dist = np.abs(score_pts @ normals[start:start + chunk].T + offsets[start:start + chunk])
+        counts = (dist <= cfg.distance_threshold).sum(axis=0)
+        i = int(np.argmax(counts))
+        if counts[i] > best_count:
+            best_count, best = int(counts[i]), start + i
+    inl = np.abs(points @ normals[best] + offsets[best]) <= cfg.distance_threshold
+    # least-squares refit on the inliers: the normal is the smallest principal direction
+    q = points[inl]
+    centroid = q.mean(axis=0)
+    _, _, vt = np.linalg.svd(q - centroid, full_matrices=False)
+    normal = vt[2]
+    if np.dot(viewpoint - centroid, normal) < 0:
+        normal = -normal
+    offset = -float(normal @ centroid)
+    count = int((np.abs(points @ normal + offset) <= cfg.distance_threshold).sum())
+    return Plane(normal, offset, count)
+
+
+def euclidean_clusters(points: np.ndarray, cfg: Clustering) -> list[np.ndarray]:
+    """Connected components of the graph linking points closer than `tolerance` (PCL's
+    Euclidean cluster extraction), largest first; clusters outside [min, max] points dropped."""
+    n = len(points)
+    if n == 0:
+        return []
+    pairs = cKDTree(points).query_pairs(cfg.tolerance, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs), bool), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    sizes = np.bincount(labels)
+    ok = sizes >= cfg.min_points
+    if cfg.max_points is not None:
+        ok &= sizes <= cfg.max_points
+    # largest first; ties broken by the smallest point index for determinism
+    first_index = np.full(len(sizes), n)
+    np.minimum.at(first_index, labels, np.arange(n))
+    order = [lab for lab in np.lexsort((first_index, -sizes)) if ok[lab]]
+    return [np.flatnonzero(labels == lab) for lab in order]
+
+
+def segment(cloud: Cloud, cfg: SegmentConfig) -> Segmentation:
+    rng = np.random.default_rng(cfg.seed)
+    timing: dict[str, float] = {}
+    counts: dict[str, int] = {"input": len(cloud)}
+    stages: dict[str, Cloud] = {"input": cloud}
+
+    t = time.perf_counter()
+    current = cloud.select(distance_filter(cloud, cfg.distance_filter))
+    timing["distance_filter"] = time.perf_counter() - t
+    counts["after_distance_filter"] = len(current)
+    stages["distance_filter"] = current
+    if len(current) == 0:
+        raise NoResultError("no points left after the distance filter "
+                            f"({cfg.distance_filter.min_distance}-{cfg.distance_filter.max_distance} m "
+                            f"from the {cfg.distance_filter.center})")
+
+    t = time.perf_counter()
+    current = current.select(voxel_downsample(current.points, cfg.voxel_size))
+    timing["voxel_downsample"] = time.perf_counter() - t
+    counts["after_downsample"] = len(current)
+    stages["downsample"] = current
+
+    plane = None
+    t = time.perf_counter()
+    if cfg.table.enabled:
+        plane = ransac_plane(current.points, cfg.table, current.viewpoint, rng)
+        if plane is not None and plane.inliers >= cfg.table.min_inlier_fraction * len(current):
+            sd = plane.signed_distance(current.points)
+            off_table = sd > cfg.table.distance_threshold
+            if not cfg.table.remove_below:
+                off_table |= sd < -cfg.table.distance_threshold
+            stages["table"] = current.select(np.abs(sd) <= cfg.table.distance_threshold)
+            current = current.select(off_table)
+        else:
+            plane = None
+    timing["table_removal"] = time.perf_counter() - t
+    counts["table_inliers"] = 0 if plane is None else plane.inliers
+    counts["after_table_removal"] = len(current)
+
+    t = time.perf_counter()
+    if cfg.cluster.enabled:
+        groups = euclidean_clusters(current.points, cfg.cluster)
+    else:
+        groups = [np.arange(len(current))] if len(current) else []
+    clusters = [current.select(g) for g in groups]
+    timing["clustering"] = time.perf_counter() - t
+    counts["clusters"] = len(clusters)
+    if not clusters:
+        raise NoResultError(f"no object cluster found (after table removal {len(current)} points; "
+                            f"min_points={cfg.cluster.min_points}, tolerance={cfg.cluster.tolerance} m)")
+
+    if cfg.select == "largest":
+        objects = clusters[:1]
+    elif cfg.select == "nearest":
+        dist = [np.linalg.norm(c.points.mean(axis=0) - cloud.viewpoint) for c in clusters]
+        objects = [clusters[int(np.argmin(dist))]]
+    else:
+        objects = clusters
+    counts["selected_points"] = int(sum(len(o) for o in objects))
+    timing["total"] = float(sum(timing.values()))
+    return Segmentation(objects, clusters, plane, counts, timing, stages)
+
+
+def label_scores(result_points: np.ndarray, input_points: np.ndarray, is_object: np.ndarray,
+                 radius: float) -> dict:
+    """Score a segmentation against ground-truth labels of the input points.
+
+    object_kept: fraction of ground-truth object points with an output point within `radius`
+    (down-sampling keeps one point per voxel, so compare by proximity, not identity);
+    table_fraction: fraction of output points whose nearest input point is not object."""
+    is_object = np.asarray(is_object, bool)
+    out_tree = cKDTree(result_points)
+    d, _ = out_tree.query(input_points[is_object], k=1, distance_upper_bound=radius)
+    kept = float(np.mean(np.isfinite(d))) if is_object.any() else 1.0
+    _, nearest = cKDTree(input_points).query(result_points, k=1)
+    contamination = float(np.mean(~is_object[nearest])) if len(result_points) else 0.0
+    return {"object_kept": kept, "table_fraction": contamination}
