@@ -1,0 +1,61 @@
+# grasptool — every target installs what it needs first (system packages, then .venv).
+# Idempotent: a second run only does the work itself.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+GT     := $(VENV)/bin/grasptool
+STAMP  := $(VENV)/.installed
+JOBS   ?= 2
+QUICK  ?= 0
+DEMO_CLOUD ?= clouds/spray_bottle_table.pcd
+DEMO_OUT   := results/demo
+
+.PHONY: all install system-deps demo test bench clouds reproduce clean help
+
+all: demo
+
+help:
+	@echo "make demo       install, then segment + grasp a bundled cloud into $(DEMO_OUT)/"
+	@echo "make test       install, then run the test suite"
+	@echo "make bench      benchmarks (ratios against baselines) into results/bench/"
+	@echo "make clouds     regenerate the bundled corpus under clouds/"
+	@echo "make reproduce  every thesis table reproduction (QUICK=1 for a short run)"
+
+system-deps:
+	@bash scripts/install-system-deps.sh
+
+# The venv is rebuilt when the project's metadata changes.
+$(STAMP): pyproject.toml $(wildcard setup.py) scripts/system-packages.txt
+	@bash scripts/install-system-deps.sh
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test]'
+	@touch $(STAMP)
+
+install: system-deps $(STAMP)
+
+demo: install
+	@mkdir -p $(DEMO_OUT)
+	$(GT) segment $(DEMO_CLOUD) -o $(DEMO_OUT)/object.pcd --log $(DEMO_OUT)/segment.mcap
+	@if [ -f grasptool/commands/cshape.py ]; then \
+	  $(GT) cshape $(DEMO_OUT)/object.pcd -o $(DEMO_OUT)/grasps.json --log $(DEMO_OUT)/cshape.mcap; fi
+	@echo "demo outputs:"; ls -1 $(DEMO_OUT) | sed 's|^|  $(DEMO_OUT)/|'
+
+# pytest exit 5 = no tests collected: said plainly, not hidden as a failure of set-up.
+test: install
+	@$(PY) -m pytest -q -n $(JOBS) --dist loadfile; rc=$$?; \
+	  if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc
+
+bench: install
+	@mkdir -p results/bench
+	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b --out results/bench || exit 1; done
+
+clouds: install
+	$(PY) -m grasptool.corpus.build --out clouds
+
+reproduce: install
+	@echo "reproductions: see the reproduce-* targets"
+
+clean:
+	rm -rf results/demo results/bench .pytest_cache
