@@ -1,0 +1,155 @@
+"""PLY read and write (via plyfile): ascii, binary little and big endian.
+
+Vertex properties used: x y z, nx ny nz (or normal_x ...), red green blue (uchar or float).
+PLY has no viewpoint; ours goes into `comment viewpoint tx ty tz qx qy qz qw` and
+`comment frame NAME` lines and is read back from them. The header's element counts are
+checked against the file size before plyfile allocates anything.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from grasptool.errors import InputError
+
+_SIZES = {
+    "char": 1, "int8": 1, "uchar": 1, "uint8": 1, "short": 2, "int16": 2, "ushort": 2, "uint16": 2,
+    "int": 4, "int32": 4, "uint": 4, "uint32": 4, "float": 4, "float32": 4, "double": 8, "float64": 8,
+}
+
+
+def looks_like_ply(head: bytes) -> bool:
+    return head.startswith(b"ply\n") or head.startswith(b"ply\r\n")
+
+
+def _precheck(path: Path) -> None:
+    """Refuse element counts the file cannot hold (plyfile would allocate them first)."""
+    with open(path, "rb") as fh:
+        head = fh.read(1 << 20)
+    end = head.find(b"end_header")
+    if end < 0:
+        raise InputError(f"{path}: PLY header has no end_header line")
+    nl = head.find(b"\n", end)
+    body_start = len(head) if nl < 0 else nl + 1
+    available = path.stat().st_size - body_start
+    lines = head[:end].decode("ascii", "replace").splitlines()
+    fmt = next((ln.split()[1] for ln in lines if ln.startswith("format ") and len(ln.split()) > 1), None)
+    if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
+        raise InputError(f"{path}: PLY header has an unknown format line ({fmt!r})")
+    need = 0
+    elements: list[list] = []  # [name, count, fixed row size or None when it has lists, n props]
+    for ln in lines:
+        parts = ln.split()
+        if not parts:
+            continue
+        if parts[0] == "element" and len(parts) == 3:
+            try:
+                elements.append([parts[1], int(parts[2]), 0, 0])
+            except ValueError:
+                raise InputError(f"{path}: PLY element line has a bad count: {ln!r}") from None
+        elif parts[0] == "property" and elements:
+            el = elements[-1]
+            el[3] += 1
+            if parts[1] == "list" or el[2] is None:
+                el[2] = None
+            elif parts[1] in _SIZES:
+                el[2] += _SIZES[parts[1]]
+            else:
+                raise InputError(f"{path}: PLY property has unsupported type {parts[1]!r}")
+    for name, count, row, nprops in elements:
+        if count < 0:
+            raise InputError(f"{path}: PLY element '{name}' has a negative count")
+        # ascii rows need at least "v " per property; binary rows their fixed size
+        per = (2 * max(nprops, 1)) if fmt == "ascii" else row
+        if per is None:
+            break  # variable-length rows (faces): plyfile reads them and checks the end itself
+        need += count * per
+        if need > available:
+            raise InputError(
+                f"{path}: truncated PLY: header declares {count} '{name}' elements but the file holds {available} bytes of data"
+            )
+    if not any(e[0] == "vertex" for e in elements):
+        raise InputError(f"{path}: PLY has no vertex element")
+
+
+def read_ply(path: Path) -> dict:
+    import plyfile
+
+    _precheck(path)
+    try:
+        ply = plyfile.PlyData.read(str(path), mmap=False)
+    except (plyfile.PlyParseError, ValueError, IndexError) as exc:
+        raise InputError(f"{path}: cannot parse PLY ({str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__})") from None
+    vertex = ply["vertex"].data
+    names = vertex.dtype.names or ()
+    for axis in "xyz":
+        if axis not in names:
+            raise InputError(f"{path}: PLY vertex has no '{axis}' property (properties: {' '.join(names)})")
+
+    def cols(keys):
+        return np.column_stack([np.asarray(vertex[k], dtype=np.float64) for k in keys])
+
+    points = cols("xyz")
+    normals = None
+    for keys in (("nx", "ny", "nz"), ("normal_x", "normal_y", "normal_z")):
+        if all(k in names for k in keys):
+            normals = cols(keys)
+            break
+    colors = None
+    for keys in (("red", "green", "blue"), ("r", "g", "b"), ("diffuse_red", "diffuse_green", "diffuse_blue")):
+        if all(k in names for k in keys):
+            kind = vertex.dtype[keys[0]].kind
+            colors = cols(keys)
+            if kind in "ui" or (colors.size and np.nanmax(colors) > 1.0):
+                colors = colors / 255.0
+            break
+    viewpoint, rotation, frame = np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), None
+    for c in ply.comments:
+        parts = c.split()
+        if parts[:1] == ["viewpoint"] and len(parts) == 8:
+            try:
+                v = np.array([float(p) for p in parts[1:]])
+            except ValueError:
+                continue
+            if np.all(np.isfinite(v)):
+                viewpoint, rotation = v[:3], v[3:]
+        elif parts[:1] == ["frame"] and len(parts) == 2:
+            frame = parts[1]
+    return dict(points=points, normals=normals, colors=colors, viewpoint=viewpoint,
+                viewpoint_rotation=rotation, frame=frame)
+
+
+def write_ply(path: Path, cloud, encoding: str = "binary_little_endian") -> None:
+    """x y z (float32), nx ny nz (float32), red green blue (uchar)."""
+    import plyfile
+
+    if encoding not in ("ascii", "binary_little_endian", "binary_big_endian"):
+        raise InputError(f"{path}: unknown PLY encoding {encoding!r} (allowed: ascii, binary_little_endian, binary_big_endian)")
+    fields = [("x", "f4"), ("y", "f4"), ("z", "f4")]
+    if cloud.normals is not None:
+        fields += [("nx", "f4"), ("ny", "f4"), ("nz", "f4")]
+    if cloud.colors is not None:
+        fields += [("red", "u1"), ("green", "u1"), ("blue", "u1")]
+    arr = np.empty(len(cloud), dtype=fields)
+    for i, a in enumerate("xyz"):
+        arr[a] = cloud.points[:, i]
+    if cloud.normals is not None:
+        for i, a in enumerate(("nx", "ny", "nz")):
+            arr[a] = cloud.normals[:, i]
+    if cloud.colors is not None:
+        c = np.clip(np.round(cloud.colors * 255.0), 0, 255).astype(np.uint8)
+        for i, a in enumerate(("red", "green", "blue")):
+            arr[a] = c[:, i]
+    vp, q = cloud.viewpoint, cloud.viewpoint_rotation
+    comments = [
+        "viewpoint " + " ".join(repr(float(v)) for v in (*vp, *q)),
+        f"frame {cloud.frame}",
+    ]
+    byte_order = {"ascii": "=", "binary_little_endian": "<", "binary_big_endian": ">"}[encoding]
+    ply = plyfile.PlyData(
+        [plyfile.PlyElement.describe(arr, "vertex")], text=encoding == "ascii", byte_order=byte_order,
+        comments=comments,
+    )
+    ply.write(str(path))
