@@ -101,7 +101,7 @@ def validate(model: type[M], data: Any, source: str = "config") -> M:
 
 def load_model(model: type[M], path: str | Path | None, overrides: dict | None = None) -> M:
     """Load `path` (or the model's defaults when None) into `model`, then apply `overrides`
-    (e.g. from command-line options; None values are ignored)."""
+    (e.g. from command-line options; None values are ignored; dotted keys set nested values)."""
     data: dict = {}
     source = "defaults"
     if path is not None:
@@ -111,8 +111,18 @@ def load_model(model: type[M], path: str | Path | None, overrides: dict | None =
             raise ConfigError(f"{path}: expected a mapping of keys to values, got {type(raw).__name__}")
         data = dict(raw or {})
     for key, value in (overrides or {}).items():
-        if value is not None:
-            data[key] = value
+        if value is None:
+            continue
+        # dotted keys reach nested sections: "table.distance_threshold"
+        *parents, leaf = key.split(".")
+        node = data
+        for part in parents:
+            child = node.get(part)
+            node[part] = dict(child) if isinstance(child, dict) else {}
+            node = node[part]
+        node[leaf] = value
+    if overrides and any(v is not None for v in overrides.values()):
+        source = f"{source} + command-line options"
     return validate(model, data, source)
 
 

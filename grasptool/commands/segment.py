@@ -1,0 +1,121 @@
+"""`grasptool segment`: thesis pre-processing of raw clouds into object clouds."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import click
+import numpy as np
+
+from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
+from grasptool.commands.common import batch_options, input_options, parse_vector
+from grasptool.config import default_config_path, load_model
+from grasptool.errors import EXIT_OK, InputError
+from grasptool.perception.segment import SegmentConfig, segment as run_segment
+
+CLOUD_OUT = (".pcd", ".ply", ".npy")
+
+
+def _segment_job(job: Job, cfg: SegmentConfig, read_opts: dict, write_clusters: bool) -> int:
+    from grasptool.io.atomic import write_json
+    from grasptool.io.clouds import read_cloud, write_cloud
+
+    if job.output.suffix.lower() not in CLOUD_OUT:
+        raise InputError(f"{job.output}: output format must be one of {', '.join(CLOUD_OUT)}")
+    cloud = read_cloud(job.input, **read_opts)
+    result = run_segment(cloud, cfg)
+    outputs = []
+    stem, ext = job.output.with_suffix(""), job.output.suffix
+    if cfg.select == "all":
+        for i, obj in enumerate(result.objects):
+            path = Path(f"{stem}_{i}{ext}")
+            write_cloud(path, obj)
+            outputs.append(str(path))
+    else:
+        write_cloud(job.output, result.objects[0])
+        outputs.append(str(job.output))
+    if write_clusters and cfg.select != "all":
+        for i, c in enumerate(result.clusters):
+            path = Path(f"{stem}.cluster{i}{ext}")
+            write_cloud(path, c)
+            outputs.append(str(path))
+    summary = {
+        "schema": "grasptool.segment/1",
+        "input": {"path": str(job.input), "n_points": len(cloud), "frame": cloud.frame,
+                  "viewpoint": cloud.viewpoint.tolist(), "dropped": cloud.dropped},
+        "config": cfg.model_dump(mode="json"),
+        "counts": result.counts,
+        "clusters": [{"n_points": len(c), "centroid": c.points.mean(axis=0).round(6).tolist()}
+                     for c in result.clusters],
+        "table": None if result.table is None else {
+            "normal": result.table.normal.round(9).tolist(), "offset": round(result.table.offset, 9),
+            "inliers": result.table.inliers},
+        "outputs": outputs,
+        "timing_s": {k: round(v, 6) for k, v in result.timing_s.items()},
+    }
+    write_json(f"{stem}.segment.json", summary)
+    if job.log is not None:
+        _write_log(job.log, result)
+    return EXIT_OK
+
+
+def _write_log(path: Path, result) -> None:
+    from grasptool.io.mcaplog import McapLog
+
+    palette = np.array([[0.9, 0.3, 0.2], [0.2, 0.6, 0.9], [0.3, 0.8, 0.3], [0.9, 0.7, 0.1],
+                        [0.7, 0.3, 0.8], [0.1, 0.8, 0.8]])
+    frame = result.stages["input"].frame
+    with McapLog(path) as log:
+        for i, name in enumerate(("input", "distance_filter", "downsample", "table")):
+            if name in result.stages:
+                log.cloud(f"/segment/{name}", result.stages[name].points, frame=frame, t=float(i))
+        for i, c in enumerate(result.clusters):
+            colors = np.tile(palette[i % len(palette)], (len(c), 1))
+            log.cloud(f"/segment/clusters/{i}", c.points, colors=colors, frame=frame, t=4.0)
+        for i, o in enumerate(result.objects):
+            log.cloud(f"/segment/object/{i}", o.points, frame=frame, t=5.0)
+
+
+@click.command("segment")
+@click.argument("inputs", nargs=-1, required=True)
+@batch_options
+@input_options
+@click.option("--config", "config_path", type=click.Path(), default=None,
+              help="YAML config (default configs/algorithms/segment.yaml).")
+@click.option("--min-distance", type=float, default=None, help="Distance filter: nearest kept (m).")
+@click.option("--max-distance", type=float, default=None, help="Distance filter: farthest kept (m).")
+@click.option("--voxel-size", type=float, default=None, help="Down-sampling voxel (m); 0 = off.")
+@click.option("--table/--no-table", "table", default=None, help="RANSAC table-plane removal.")
+@click.option("--plane-threshold", type=float, default=None, help="RANSAC inlier distance (m).")
+@click.option("--normal-hint", default=None, metavar="X,Y,Z", help="Expected table normal.")
+@click.option("--cluster-tolerance", type=float, default=None, help="Euclidean cluster gap (m).")
+@click.option("--min-cluster-points", type=int, default=None, help="Smallest cluster kept.")
+@click.option("--select", type=click.Choice(["largest", "nearest", "all"]), default=None,
+              help="Which cluster(s) to write.")
+@click.option("--write-clusters", is_flag=True, help="Also write every cluster beside the output.")
+@click.option("--seed", type=int, default=None, help="RANSAC seed.")
+def segment(inputs, output, jobs, log, viewpoint, topic, index, config_path, min_distance, max_distance,
+            voxel_size, table, plane_threshold, normal_hint, cluster_tolerance, min_cluster_points,
+            select, write_clusters, seed):
+    """Distance filter, voxel down-sampling, RANSAC table removal and Euclidean clustering
+    (thesis 3.2.2 step 1). Writes the object cloud(s) and OUT.segment.json with counts and timings."""
+    hint = parse_vector(normal_hint, 3, "--normal-hint")
+    cfg = load_model(SegmentConfig, config_path or default_config_path("algorithms", "segment"), {
+        "distance_filter.min_distance": min_distance,
+        "distance_filter.max_distance": max_distance,
+        "voxel_size": voxel_size,
+        "table.enabled": table,
+        "table.distance_threshold": plane_threshold,
+        "table.normal_hint": None if hint is None else hint.tolist(),
+        "cluster.tolerance": cluster_tolerance,
+        "cluster.min_points": min_cluster_points,
+        "select": select,
+        "seed": seed,
+    })
+    read_opts = {"topic": topic, "index": index, "viewpoint": parse_vector(viewpoint, 3, "--viewpoint")}
+    paths = expand_inputs(inputs)
+    out_suffix = Path(output).suffix.lower() if output and Path(output).suffix else ".pcd"
+    planned = plan_outputs(paths, output, out_suffix, log)
+    fn = functools.partial(_segment_job, cfg=cfg, read_opts=read_opts, write_clusters=write_clusters)
+    return run_batch(planned, fn, jobs, label="segment")
