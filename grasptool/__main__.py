@@ -1,0 +1,3 @@
+from grasptool.cli import main
+
+main()
