@@ -1,0 +1,1 @@
+"""Reports: pictures, thesis tables side by side with ours, plots."""
