@@ -54,8 +54,12 @@ bench: install
 clouds: install
 	$(PY) -m grasptool.corpus.build --out clouds
 
-reproduce: install
-	@echo "reproductions: see the reproduce-* targets"
-
 clean:
 	rm -rf results/demo results/bench .pytest_cache
+
+# ---- reproductions: each adds its target to REPRODUCE_TARGETS above this line ----
+REPRODUCE_TARGETS ?=
+
+# `make reproduce` runs every reproduction, then writes one browsable report.
+reproduce: install $(REPRODUCE_TARGETS)
+	$(PY) -m grasptool.reports.report --results results --out results/report/index.html

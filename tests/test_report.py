@@ -1,0 +1,60 @@
+"""The reproduction report: self-contained HTML that a real headless browser renders with every
+image loaded and no empty table."""
+
+import shutil
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pytest  # noqa: E402
+
+from grasptool.reports.report import build_report  # noqa: E402
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+@pytest.fixture
+def results(tmp_path) -> Path:
+    res = tmp_path / "results"
+    (res / "tables").mkdir(parents=True)
+    (res / "tables" / "table_x.md").write_text(
+        "# Table X\n\n| object | thesis | ours |\n|---|---|---|\n| cup | 0.10 | **0.12** |\n| box | 0.20 | 0.21 |\n")
+    (res / "eval").mkdir()
+    plt.figure(figsize=(3, 2))
+    plt.bar(["a", "b"], [0.9, 0.5])
+    plt.savefig(res / "eval" / "success_rate.png")
+    plt.close()
+    (res / "eval" / "success.csv").write_text("object,rate\ncup,0.9\n")
+    return res
+
+
+def test_report_is_self_contained(results):
+    out = build_report(results, results / "report" / "index.html")
+    text = out.read_text()
+    assert "<script" not in text and "http://" not in text and "https://" not in text
+    assert "data:image/png;base64," in text
+    assert "<table>" in text and "<strong>0.12</strong>" in text
+    assert "../eval/success.csv" in text  # relative link to the data behind the plot
+
+
+def test_report_renders_in_headless_chromium(results, tmp_path):
+    from playwright.sync_api import sync_playwright
+
+    assert CHROMIUM, "chromium missing: `make test` installs it (scripts/system-packages.txt)"
+    out = build_report(results, results / "report" / "index.html")
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+        page = browser.new_page(java_script_enabled=True)
+        page.goto(out.as_uri())
+        images = page.evaluate("[...document.images].map(i => [i.complete, i.naturalWidth])")
+        rows = page.evaluate("[...document.querySelectorAll('table')].map(t => t.rows.length)")
+        shot = tmp_path / "report.png"
+        page.screenshot(path=str(shot), full_page=True)
+        browser.close()
+    assert images and all(done and width > 0 for done, width in images)
+    assert rows and all(n >= 2 for n in rows)
+    assert shot.stat().st_size > 10_000
