@@ -1,0 +1,49 @@
+# PCA-frame grasping (thesis chapter 3). Lengths in metres, angles in radians unless named _deg.
+
+# Δy of Eq 3.4: distance between neighbouring scan lines along the principal axis.
+scan_step: 0.002
+# shapely concave-hull ratio for the outline of the XOY projection (1 = convex hull, smaller = tighter).
+hull_ratio: 0.3
+# Row/column bin used to pick the outline points (per-bin extremes) before the hull is computed.
+hull_cell: 0.001
+# Points within this distance inside the leftmost/rightmost crossing are the grasp-side points (Z1, Z2).
+side_tol: 0.004
+# Length of a grasp band along the principal axis; null = the gripper's finger width.
+band_width: null
+# Fraction of a band's scan lines that must cross the object (so the finger lies on it fully).
+min_band_fill: 0.8
+# Free space kept on each side of the object when the fingers open: the grasp range is
+# max_opening - 2 * clearance. Also kept between the palm and the object's front.
+clearance: 0.003
+# Zdif_max of step 7: candidates with |Z1 - Z2| at or above it are dropped.
+zdif_max: 0.005
+# Largest angle between the two fitted grasp sides (step 6); wider candidates would squeeze the object out.
+max_xoy_angle: 0.9
+# XOY angles closer than this rank equal; among them the band nearest the centroid wins.
+angle_tie: 0.005
+# Fingertips go this far past the mean depth of the side points (capped so the palm stays off the object).
+grasp_depth: 0.01
+# Number of grasps written (every accepted candidate with --all-candidates).
+max_grasps: 10
+# Fewer points than this: no principal axis, no grasp.
+min_points: 20
+# Seed of the RANSAC main-plane fit of the camera move.
+seed: 0
+
+# Two cameras (3.5): virtual viewpoints between the hand and the head camera.
+two_camera:
+  # Δθ between neighbouring virtual viewpoints, degrees.
+  step_deg: 5.0
+  # Upper bound on the number of virtual viewpoints.
+  max_viewpoints: 73
+
+# Exceptional case (3.2.3): the camera move when no grasp is found.
+exception:
+  # Compute the camera move (written to the JSON as extra.camera_move).
+  enabled: true
+  # How many moves are re-scanned and searched when a renderer of the object is available.
+  max_moves: 1
+  # Inlier distance of the main-plane RANSAC fit.
+  plane_tol: 0.004
+  # RANSAC hypotheses for the main plane.
+  ransac_iterations: 200

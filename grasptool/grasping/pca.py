@@ -1,0 +1,357 @@
+"""PCA-frame grasping (thesis chapter 3): single view (3.2), camera move (3.2.3), two cameras (3.5).
+
+Entry point: `plan(cloud, gripper, cfg) -> GraspResult`.
+
+Object frame (Eq 3.3): origin at the centroid (Eq 3.1), Y = principal axis (Eq 3.2), X = OcPs ×
+OcPp (camera position × a point on the axis, both from the centroid), Z = X × Y. The thesis
+writes Z = Y × X; X × Y keeps the frame right-handed and makes Z point from the camera towards
+the object, which is the approach direction. The cloud goes to this frame and
+`pca_scan.scan_view` does steps 4-7. Grasps come out in the grasp frame of DESIGN.md: x =
+object X (closing), z = object Z (approach), origin between the fingertips.
+
+Two cameras (3.5): head and hand clouds are merged into one "big" cloud; virtual viewpoints
+turn about the principal axis from the hand camera to the head camera in steps of Δθ; each
+gives a virtual object frame (Eq 3.8) and its best XOY grasp; the final grasp is the one with
+the smallest ΔZ (Eq 3.9-3.10).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+from pydantic import Field
+
+from grasptool.cloud import Cloud
+from grasptool.config import StrictModel, default_config_path, load_model
+from grasptool.errors import InputError
+from grasptool.grasping import pca_scan
+from grasptool.grasping.pca_move import camera_move
+from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.perception.features import pca_frame
+
+ALGORITHM = "pca"
+
+
+class TwoCameraConfig(StrictModel):
+    step_deg: float = Field(5.0, gt=0, le=90, description="Δθ between virtual viewpoints (degrees)")
+    max_viewpoints: int = Field(73, ge=2, le=721, description="cap on the number of virtual viewpoints")
+
+
+class ExceptionConfig(StrictModel):
+    enabled: bool = True
+    max_moves: int = Field(1, ge=0, le=5, description="camera moves tried when a re-scan is available")
+    plane_tol: float = Field(0.004, gt=0, description="RANSAC inlier distance for the main plane (m)")
+    ransac_iterations: int = Field(200, ge=10, le=5000)
+
+
+class PcaConfig(StrictModel):
+    scan_step: float = Field(0.002, gt=0, le=0.05, description="Δy between scan lines (m)")
+    hull_ratio: float = Field(0.3, gt=0, le=1, description="shapely concave-hull ratio (1 = convex)")
+    hull_cell: float = Field(0.001, gt=0, le=0.02, description="row/column bin for the outline subset (m)")
+    side_tol: float = Field(0.004, gt=0, le=0.05, description="strip inside the outline holding the side points (m)")
+    band_width: float | None = Field(None, gt=0, description="grasp band along Y; default the finger width (m)")
+    min_band_fill: float = Field(0.8, gt=0, le=1, description="fraction of the band's lines on the object")
+    clearance: float = Field(0.003, ge=0, le=0.05, description="free space each side of the object when the fingers open (m)")
+    zdif_max: float = Field(0.005, gt=0, description="Zdif_max: largest |Z1 - Z2| (m)")
+    max_xoy_angle: float = Field(0.9, gt=0, le=np.pi, description="largest angle between the fitted sides (rad)")
+    angle_tie: float = Field(0.005, ge=0, description="XOY angles this close rank equal; then nearest the centroid wins (rad)")
+    grasp_depth: float = Field(0.01, ge=0, le=0.1, description="fingertips this far past the mean side depth (m)")
+    max_grasps: int = Field(10, ge=1, le=1000, description="grasps written (all with --all-candidates)")
+    min_points: int = Field(20, ge=3, description="fewer points: no principal axis")
+    seed: int = 0
+    two_camera: TwoCameraConfig = TwoCameraConfig()
+    exception: ExceptionConfig = ExceptionConfig()
+
+
+def load_config(path: str | Path | None = None, overrides: dict | None = None) -> PcaConfig:
+    return load_model(PcaConfig, path if path is not None else default_config_path("algorithms", "pca"), overrides)
+
+
+def scan_params(cfg: PcaConfig, gripper: Gripper) -> pca_scan.ScanParams:
+    band = cfg.band_width or gripper.finger_width
+    return pca_scan.ScanParams(
+        scan_step=cfg.scan_step,
+        hull_ratio=cfg.hull_ratio,
+        hull_cell=cfg.hull_cell,
+        side_tol=cfg.side_tol,
+        band_half=band / 2,
+        palm_half=max(gripper.palm_height or gripper.finger_width, band) / 2,
+        min_band_fill=cfg.min_band_fill,
+        grasp_range=gripper.max_opening - 2 * cfg.clearance,
+        min_width=gripper.min_opening,
+        zdif_max=cfg.zdif_max,
+        max_xoy_angle=cfg.max_xoy_angle,
+        grasp_depth=cfg.grasp_depth,
+        finger_reach=gripper.finger_depth - cfg.clearance,
+    )
+
+
+def object_axes(y_axis: np.ndarray, centroid: np.ndarray, viewpoint: np.ndarray,
+                fallback: np.ndarray | None = None) -> np.ndarray | None:
+    """Columns X, Y, Z of the (virtual) object frame, Eq 3.3 / 3.8; None if the camera looks
+    straight along the principal axis and there is no fallback axis."""
+    y = y_axis / np.linalg.norm(y_axis)
+    x = np.cross(viewpoint - centroid, y)
+    nx = np.linalg.norm(x)
+    if nx < 1e-9 * max(np.linalg.norm(viewpoint - centroid), 1e-9):
+        if fallback is None:
+            return None
+        x = fallback - np.dot(fallback, y) * y
+        nx = np.linalg.norm(x)
+    x = x / nx
+    z = np.cross(x, y)
+    return np.column_stack([x, y, z])
+
+
+class _Timer:
+    def __init__(self):
+        self.t = {}
+        self._last = time.perf_counter()
+
+    def lap(self, name: str):
+        now = time.perf_counter()
+        self.t[name] = self.t.get(name, 0.0) + now - self._last
+        self._last = now
+
+
+def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index, zone_offset=0) -> list[Grasp]:
+    grasps = []
+    for i in order:
+        local = np.array([scan.x_center[i], scan.ys[i], scan.z_tip[i]])
+        pos = centroid + axes @ local
+        metrics = {
+            "xoy_angle": float(scan.angle[i]),
+            "xoz_dz": float(scan.dz[i]),
+            "z1": float(scan.z1[i]),
+            "z2": float(scan.z2[i]),
+            "zone": int(scan.zone[i]) + zone_offset,
+            "line": int(i),
+            "y": float(scan.ys[i]),
+            "viewpoint": int(viewpoint_index),
+        }
+        grasps.append(Grasp.from_axes(pos, axes[:, 0], axes[:, 2], float(scan.width[i]),
+                                      float(np.cos(scan.angle[i])), metrics))
+    return grasps
+
+
+def _scan_features(scan, axes, centroid) -> dict:
+    return {
+        "hull_xy": scan.hull,
+        "scan_y": scan.ys,
+        "scan_left": scan.left,
+        "scan_right": scan.right,
+        "zone": scan.zone,
+        "status": scan.status,
+        "axes": axes,
+        "centroid": centroid,
+    }
+
+
+def _check_cloud(cloud: Cloud, cfg: PcaConfig) -> str | None:
+    if len(cloud) < cfg.min_points:
+        return f"only {len(cloud)} points (need {cfg.min_points}) to find a principal axis"
+    return None
+
+
+def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidates: bool = False,
+                rescan: Callable[[np.ndarray], Cloud] | None = None, _move: int = 0) -> GraspResult:
+    """Single view (3.2.2), with the camera move of 3.2.3 when nothing is found. `rescan`, when
+    given, returns the cloud seen from a new viewpoint (e.g. a renderer of a known mesh); then
+    the search is repeated there, up to cfg.exception.max_moves times."""
+    timer = _Timer()
+    bad = _check_cloud(cloud, cfg)
+    if bad:
+        return GraspResult(ALGORITHM, [], {"total": 0.0}, reason=bad)
+    pts = cloud.points
+    frame = pca_frame(pts)
+    c = frame.centroid
+    timer.lap("pca")
+    axes = object_axes(frame.axes[:, 0], c, cloud.viewpoint)
+    if axes is None or frame.eigenvalues[0] <= 0:
+        return GraspResult(ALGORITHM, [], {"total": 0.0},
+                           reason="the camera looks along the principal axis: no object frame (3.2.2)")
+    local = (pts - c) @ axes
+    timer.lap("frame")
+    params = scan_params(cfg, gripper)
+    try:
+        scan = pca_scan.scan_view(local, params)
+    except ValueError as exc:  # colinear projection: no hull
+        return GraspResult(ALGORITHM, [], {"total": sum(timer.t.values())}, reason=f"no outline: {exc}")
+    timer.lap("scan")
+    order = pca_scan.rank_candidates(scan, cfg.angle_tie)
+    if not all_candidates:
+        order = order[: cfg.max_grasps]
+    grasps = _grasps_from_scan(scan, order, axes, c, _move)
+    timer.lap("select")
+    features = _scan_features(scan, axes, c)
+    extra: dict = {"mode": "single_view", "viewpoint": cloud.viewpoint.tolist(),
+                   "n_zones": int(scan.zone.max() + 1) if len(scan.zone) else 0,
+                   "n_accepted": int(len(scan.accepted)),
+                   "rejected": _reject_counts(scan)}
+    reason = None
+    if not grasps:
+        reason = _no_grasp_reason(scan)
+        if cfg.exception.enabled:
+            move = camera_move(pts, cloud.viewpoint, c, axes[:, 1], params.grasp_range,
+                               cfg.exception.plane_tol, cfg.exception.ransac_iterations, cfg.seed)
+            timer.lap("exception")
+            if move is not None:
+                move["rescanned"] = False
+                extra["camera_move"] = move
+                if rescan is not None and _move < cfg.exception.max_moves:
+                    new_cloud = rescan(np.asarray(move["to"]))
+                    timer.lap("rescan")
+                    sub = plan_single(new_cloud, gripper, cfg, all_candidates=all_candidates,
+                                      rescan=rescan, _move=_move + 1)
+                    move["rescanned"] = True
+                    move["result"] = sub.status
+                    timing = dict(timer.t)
+                    for k, v in sub.timing_s.items():
+                        if k != "total":
+                            timing[f"move{_move + 1}_{k}"] = v
+                    timing["total"] = sum(timing.values())
+                    sub_extra = dict(sub.extra)
+                    sub_extra["camera_move"] = move | ({"next": sub.extra["camera_move"]}
+                                                       if "camera_move" in sub.extra else {})
+                    return GraspResult(ALGORITHM, sub.grasps, timing, sub.reason,
+                                       sub.features | {"first_view": features}, sub_extra)
+                reason += "; move the camera as given in camera_move and scan again"
+    timer.t["total"] = sum(timer.t.values())
+    return GraspResult(ALGORITHM, grasps, timer.t, reason, features, extra)
+
+
+def _reject_counts(scan) -> dict:
+    codes, counts = np.unique(scan.status, return_counts=True)
+    return {pca_scan.REASONS[int(k)]: int(n) for k, n in zip(codes, counts) if k != pca_scan.ACCEPTED}
+
+
+def _no_grasp_reason(scan) -> str:
+    if len(scan.status) == 0:
+        return "the object is shorter than one scan step"
+    if not (scan.zone >= 0).any():
+        return "no graspable zone: the object is wider than the grasp range on every scan line (step 5)"
+    counts = _reject_counts(scan)
+    worst = max(counts, key=counts.get)
+    return f"no grasp passed the checks (most candidates: {worst})"
+
+
+def virtual_viewpoints(centroid: np.ndarray, y_axis: np.ndarray, start: np.ndarray, end: np.ndarray,
+                       step: float, cap: int) -> tuple[np.ndarray, float]:
+    """Viewpoints q_θi = q_θ0 + iΔθ turning about the principal axis through the centroid from
+    `start` (hand camera) to `end` (head camera), both ends included. Returns (V,3), span (rad)."""
+    from scipy.spatial.transform import Rotation
+
+    y = y_axis / np.linalg.norm(y_axis)
+    a, b = start - centroid, end - centroid
+    a_p, b_p = a - np.dot(a, y) * y, b - np.dot(b, y) * y
+    span = float(np.arctan2(np.dot(np.cross(a_p, b_p), y), np.dot(a_p, b_p)))
+    n = int(min(cap - 1, np.floor(abs(span) / step + 1e-9)))
+    thetas = np.sign(span) * step * np.arange(n + 1)
+    if abs(abs(span) - abs(thetas[-1])) > 1e-9 and len(thetas) < cap:
+        thetas = np.r_[thetas, span]
+    # Keep each viewpoint's height along the axis and distance, interpolating between the ends.
+    frac = np.divide(thetas, span, out=np.zeros_like(thetas), where=abs(span) > 1e-12)
+    rots = Rotation.from_rotvec(thetas[:, None] * y[None, :])
+    r_a, r_b = np.linalg.norm(a_p), np.linalg.norm(b_p)
+    radial = rots.apply(np.tile(a_p / max(r_a, 1e-12), (len(thetas), 1)))
+    radius = (1 - frac) * r_a + frac * r_b
+    height = (1 - frac) * np.dot(a, y) + frac * np.dot(b, y)
+    return centroid + radial * radius[:, None] + height[:, None] * y, span
+
+
+def merge_clouds(clouds: Sequence[Cloud]) -> tuple[Cloud, np.ndarray]:
+    """The "big" cloud of 3.5.1: clouds already in one frame, stacked; returns it and the
+    cameras' viewpoints (K,3) in input order."""
+    if not clouds:
+        raise InputError("no clouds to merge")
+    frames = {c.frame for c in clouds}
+    if len(frames) > 1:
+        raise InputError(f"clouds to merge are in different frames: {sorted(frames)}")
+    pts = np.vstack([c.points for c in clouds])
+    vps = np.stack([c.viewpoint for c in clouds])
+    return Cloud(points=pts, frame=clouds[0].frame, viewpoint=vps.mean(axis=0),
+                 source="+".join(str(c.source) for c in clouds)), vps
+
+
+def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg: PcaConfig, *,
+                    all_candidates: bool = False) -> GraspResult:
+    """3.5: `cloud` is the merged big cloud, `viewpoints` the hand (q_θ0) and head (q_θ1)
+    camera positions in its frame."""
+    timer = _Timer()
+    bad = _check_cloud(cloud, cfg)
+    if bad:
+        return GraspResult(ALGORITHM, [], {"total": 0.0}, reason=bad)
+    vps = np.asarray(viewpoints, float).reshape(-1, 3)
+    if len(vps) < 2:
+        raise InputError("two-camera mode needs two viewpoints (hand, head)")
+    pts = cloud.points
+    frame = pca_frame(pts)
+    c, y = frame.centroid, frame.axes[:, 0]
+    timer.lap("pca")
+    views, span = virtual_viewpoints(c, y, vps[0], vps[1], np.deg2rad(cfg.two_camera.step_deg),
+                                     cfg.two_camera.max_viewpoints)
+    timer.lap("viewpoints")
+    params = scan_params(cfg, gripper)
+    centred = pts - c
+    best: list[tuple[int, object, np.ndarray, int]] = []  # (viewpoint, scan, axes, candidate)
+    per_view = []
+    scans = []
+    for v, vp in enumerate(views):  # one concave hull per virtual viewpoint
+        axes = object_axes(y, c, vp, fallback=frame.axes[:, 1])
+        local = centred @ axes
+        try:
+            scan = pca_scan.scan_view(local, params)
+        except ValueError:
+            per_view.append(None)
+            continue
+        scans.append((v, scan, axes))
+        order = pca_scan.rank_candidates(scan, cfg.angle_tie)
+        per_view.append(float(scan.angle[order[0]]) if len(order) else None)
+        if len(order):
+            best.append((v, scan, axes, order))
+    timer.lap("scan")
+    # Eq 3.10: among the best XOY grasps g_h of the viewpoints, the smallest ΔZ first.
+    best.sort(key=lambda t: (round(float(t[1].dz[t[3][0]]), 12), float(t[1].angle[t[3][0]]), t[0]))
+    grasps: list[Grasp] = []
+    for v, scan, axes, order in best:
+        pick = order if all_candidates else order[:1]
+        grasps.extend(_grasps_from_scan(scan, pick, axes, c, v))
+    if all_candidates:
+        grasps.sort(key=lambda g: (g.metrics["xoz_dz"], g.metrics["xoy_angle"], g.metrics["viewpoint"]))
+    else:
+        grasps = grasps[: cfg.max_grasps]
+    for g in grasps:  # rank by ΔZ: score 1 at ΔZ = 0, 0.5 at Zdif_max
+        g.score = float(1.0 / (1.0 + g.metrics["xoz_dz"] / cfg.zdif_max))
+    timer.lap("select")
+    features = {
+        "viewpoints": views,
+        "centroid": c,
+        "principal_axis": y,
+        "views": {v: _scan_features(s, a, c) for v, s, a in scans},
+    }
+    extra = {
+        "mode": "two_camera",
+        "camera_viewpoints": vps[:2].tolist(),
+        "span_rad": span,
+        "n_viewpoints": int(len(views)),
+        "best_xoy_per_viewpoint": per_view,
+        "dz_per_viewpoint": [None if not len(o) else float(s.dz[o[0]]) for _, s, _, o in
+                             sorted(best, key=lambda t: t[0])],
+    }
+    reason = None if grasps else "no grasp at any virtual viewpoint between the two cameras"
+    timer.t["total"] = sum(timer.t.values())
+    return GraspResult(ALGORITHM, grasps, timer.t, reason, features, extra)
+
+
+def plan(cloud: Cloud, gripper: Gripper, cfg: PcaConfig | None = None, *,
+         viewpoints: np.ndarray | None = None, all_candidates: bool = False,
+         rescan: Callable[[np.ndarray], Cloud] | None = None) -> GraspResult:
+    """Chapter 3 grasps for `cloud`. With `viewpoints` (hand, head camera positions) the cloud
+    is a two-camera "big" cloud (3.5); otherwise a single view seen from `cloud.viewpoint`."""
+    cfg = cfg or PcaConfig()
+    if viewpoints is not None:
+        return plan_two_camera(cloud, viewpoints, gripper, cfg, all_candidates=all_candidates)
+    return plan_single(cloud, gripper, cfg, all_candidates=all_candidates, rescan=rescan)
