@@ -1,0 +1,67 @@
+# Boundary grasping of flat objects (thesis chapter 4). Units: metres, radians.
+
+# Oriented bounding box: "inertia" = axes from the moment of inertia (PCA), as the thesis's OBB;
+# "minimal" = open3d's minimal-volume box (slower, ~15 ms). The main plane is the box face
+# spanned by its two largest extents; the approach is along its normal, away from the sensor.
+obb: inertia
+
+# Concave hull of the projected cloud (shapely): ratio 1 = convex hull, smaller = tighter.
+hull_ratio: 0.2
+# The projected points are averaged on a square grid before the hull: cell size, grown so that
+# at most hull_max_points cells remain (the hull's cost grows with its input).
+hull_cell: 0.003
+hull_max_points: 1000
+
+# The ordered hull is resampled every boundary_spacing (capped at step_radius / 3): these are
+# the boundary points the step search, the variance and the operability test use.
+boundary_spacing: 0.002
+
+# r of Eq 4.1: distance between consecutive step points (start points of finger candidates).
+step_radius: 0.01
+
+# w_f: finger width used to find each finger candidate's end point; null = the gripper's
+# finger_width.
+finger_width: null
+
+# δ and the number of δ steps of the ray-parity search for the inward grasping direction (C.3).
+direction_step: 0.002
+direction_max_steps: 25
+
+# Force balance: largest angle γ_ij between one unit contact force and the reverse of the
+# other (0 = they cancel exactly).
+max_force_angle: 0.35
+
+# Torque balance T_s: largest moment of the two unit contact forces about the grasp centre,
+# i.e. the sideways offset of their lines of action (metres per newton of grip).
+max_torque: 0.01
+
+# Variance threshold on ν = Σ d_i (both grasp sides), d_i = distance of a boundary point under
+# the finger to the finger's line. With boundary points every 2 mm and 3 cm fingers, 0.03 is a
+# mean deviation of about 1 mm.
+max_variance: 0.03
+
+# Grasp range: widths above (gripper max_opening - opening_margin) are removed.
+opening_margin: 0.005
+
+# Operability (Eq 4.2): boundary points more than contact_margin beyond a grasp side, inside the
+# finger's sweep (|x| <= w_h/2, up to the finger's outer face at full opening), are collisions.
+contact_margin: 0.003
+
+# Gravity centre for the gravity criterion: "polygon" = area centroid of the concave hull
+# (uniform flat object, independent of the point density); "points" = mean of the projected points.
+gravity_center: polygon
+
+# Fingertip depth below the nearest face, as a fraction of the object's thickness along the
+# normal, capped so the palm stays palm_clearance above that face.
+grasp_depth_fraction: 0.5
+palm_clearance: 0.005
+
+# Output: at most max_grasps, dropping near-copies (centres closer than dedupe_distance with
+# nearly the same closing direction). all_candidates = every pair within the grasp range,
+# feasible first, each with the criterion that rejected it.
+max_grasps: 10
+dedupe_distance: 0.01
+all_candidates: false
+
+# Fewer points than this: no grasp (status no_grasp).
+min_points: 20

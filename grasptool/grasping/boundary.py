@@ -1,0 +1,256 @@
+"""Boundary grasping of flat objects (thesis chapter 4): `plan(cloud, gripper, cfg)`.
+
+Finger candidates are laid along the ordered concave hull of the cloud projected to its OBB's
+main plane (caging-style), every pair of them is a grasp candidate, and the pairs are filtered
+by force balance, torque, grasp range, variance and operability; the feasible pair whose grasp
+line passes nearest the gravity centre wins (4.3.3). The approach is along the main-plane normal,
+away from the sensor.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+from scipy.spatial.transform import Rotation
+
+from grasptool.cloud import Cloud
+from grasptool.config import StrictModel, default_config_path, load_model
+from grasptool.grasping.boundary_contour import (
+    Contour,
+    canonical_start,
+    finger_candidates,
+    hull_of,
+    inward_sign,
+    main_plane,
+    polygon_centroid,
+    resample_ring,
+    step_points,
+)
+from grasptool.grasping.boundary_pairs import CRITERIA, PairLimits, PairTable, evaluate_pairs
+from grasptool.grasping.types import Grasp, GraspResult, Gripper
+
+ALGORITHM = "boundary"
+
+
+class BoundaryConfig(StrictModel):
+    """Parameters of the boundary algorithm; configs/algorithms/boundary.yaml documents each."""
+
+    obb: Literal["inertia", "minimal"] = "inertia"
+    hull_ratio: float = Field(0.2, gt=0, le=1)
+    hull_cell: float = Field(0.003, gt=0)
+    hull_max_points: int = Field(1000, ge=50)
+    boundary_spacing: float = Field(0.002, gt=0)
+    step_radius: float = Field(0.01, gt=0)
+    finger_width: float | None = Field(None, gt=0)
+    direction_step: float = Field(0.002, gt=0)
+    direction_max_steps: int = Field(25, ge=1)
+    max_force_angle: float = Field(0.35, ge=0, le=np.pi)
+    max_torque: float = Field(0.01, ge=0)
+    max_variance: float = Field(0.03, ge=0)
+    opening_margin: float = Field(0.005, ge=0)
+    contact_margin: float = Field(0.003, ge=0)
+    gravity_center: Literal["polygon", "points"] = "polygon"
+    grasp_depth_fraction: float = Field(0.5, ge=0, le=1)
+    palm_clearance: float = Field(0.005, ge=0)
+    max_grasps: int = Field(10, ge=1)
+    dedupe_distance: float = Field(0.01, ge=0)
+    all_candidates: bool = False
+    min_points: int = Field(20, ge=3)
+
+
+def load_config(path=None, overrides: dict | None = None) -> BoundaryConfig:
+    return load_model(BoundaryConfig, path if path is not None else default_config_path("algorithms", ALGORITHM),
+                      overrides)
+
+
+class _Timer:
+    def __init__(self):
+        self.t0 = self.last = time.perf_counter()
+        self.stages: dict[str, float] = {}
+
+    def lap(self, name: str):
+        now = time.perf_counter()
+        self.stages[name] = now - self.last
+        self.last = now
+
+    def done(self) -> dict[str, float]:
+        self.stages["total"] = time.perf_counter() - self.t0
+        return self.stages
+
+
+def build_contour(points: np.ndarray, viewpoint: np.ndarray, gripper: Gripper, cfg: BoundaryConfig,
+                  timer: _Timer | None = None) -> Contour:
+    """Stages 4.3.1 A-C: OBB, projection, hull, step points, finger candidates, directions."""
+    lap = timer.lap if timer else (lambda name: None)
+    plane, local = main_plane(points, viewpoint, cfg.obb)
+    lap("obb")
+    xy = local[:, :2]
+    hull = hull_of(xy, cfg.hull_cell, cfg.hull_max_points, cfg.hull_ratio)
+    lap("hull")
+    spacing = min(cfg.boundary_spacing, cfg.step_radius / 3)
+    ring = canonical_start(resample_ring(hull, spacing))
+    steps, segs = step_points(ring, cfg.step_radius)
+    lap("step_points")
+    wf = cfg.finger_width or gripper.finger_width
+    fingers = finger_candidates(ring, steps, segs, wf)
+    lap("finger_candidates")
+    sign, probe = inward_sign(fingers, hull, cfg.direction_step, cfg.direction_max_steps)
+    if sign < 0:
+        fingers = type(fingers)(fingers.start, fingers.end, fingers.mid, -fingers.inward,
+                                fingers.variance, fingers.n_points)
+    lap("directions")
+    return Contour(plane, local, hull, ring, steps, fingers, sign, probe)
+
+
+def limits_for(gripper: Gripper, cfg: BoundaryConfig) -> PairLimits:
+    return PairLimits(
+        max_force_angle=cfg.max_force_angle,
+        max_torque=cfg.max_torque,
+        min_opening=gripper.min_opening,
+        max_opening=gripper.max_opening - cfg.opening_margin,
+        max_variance=cfg.max_variance,
+        hand_width=gripper.finger_width,
+        finger_thickness=gripper.finger_thickness,
+        open_width=gripper.max_opening,
+        contact_margin=cfg.contact_margin,
+    )
+
+
+def gravity_centre(contour: Contour, cfg: BoundaryConfig) -> np.ndarray:
+    if cfg.gravity_center == "polygon":
+        return polygon_centroid(contour.hull)
+    return contour.local[:, :2].mean(axis=0)
+
+
+def _dedupe(order: np.ndarray, table: PairTable, distance: float, limit: int) -> list[int]:
+    """Best-first greedy: skip a pair whose centre is within `distance` of a kept one with a
+    closing direction within ~10° (neighbouring finger candidates give near-copies)."""
+    kept: list[int] = []
+    for p in order:  # over ranked grasps, stops after `limit`
+        c, u = table.centre[p], table.closing[p]
+        if any(np.linalg.norm(c - table.centre[q]) < distance and abs(np.dot(u, table.closing[q])) > 0.985
+               for q in kept):
+            continue
+        kept.append(int(p))
+        if len(kept) >= limit:
+            break
+    return kept
+
+
+def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripper, cfg: BoundaryConfig,
+            extent_scale: float) -> list[Grasp]:
+    """Grasp poses in the DESIGN frame: x = closing (finger i -> j, in the main plane), z = the
+    plane normal away from the sensor, origin between the fingertips at depth z_tip."""
+    if not picks:
+        return []
+    plane = contour.plane
+    thickness = plane.z_bottom - plane.z_top
+    depth = min(cfg.grasp_depth_fraction * thickness, max(gripper.finger_depth - cfg.palm_clearance, 0.0))
+    z_tip = plane.z_top + depth
+    p = np.asarray(picks, dtype=np.int64)
+    pos = plane.to_3d(table.centre[p], z_tip)
+    x = table.closing[p] @ plane.axes[:, :2].T  # in-plane, so exactly orthogonal to the normal
+    z = np.broadcast_to(plane.axes[:, 2], x.shape)
+    rot = np.stack([x, np.cross(z, x), z], axis=2)  # columns x, y = z × x, z
+    quat = Rotation.from_matrix(rot).as_quat()
+    quat = np.where(quat[:, 3:4] < 0, -quat, quat)  # canonical sign, as Grasp.from_axes
+    score = 1.0 / (1.0 + table.gravity_distance[p] / extent_scale)
+    feasible = table.feasible[p]
+    if cfg.all_candidates:
+        rejected = table.rejected_by()
+        score = np.where(feasible, score, 0.0)
+    out = []
+    for n, q in enumerate(p):  # one Grasp object per output grasp
+        metrics = {
+            "force_angle": float(table.force_angle[q]),
+            "torque": float(table.torque[q]),
+            "width": float(table.width[q]),
+            "variance": float(table.variance[q]),
+            "operability_collisions": int(table.collisions[q]),
+            "operable": bool(table.passed["operability"][q]),
+            "gravity_distance": float(table.gravity_distance[q]),
+            "fingers": [int(table.i[q]), int(table.j[q])],
+            "feasible": bool(feasible[n]),
+        }
+        if cfg.all_candidates:
+            metrics["rejected_by"] = rejected[q]
+        out.append(Grasp(pos[n], quat[n], float(table.width[q]), float(score[n]), metrics))
+    return out
+
+
+def _features(contour: Contour, table: PairTable | None, gravity: np.ndarray) -> dict:
+    plane, f = contour.plane, contour.fingers
+    feats = {
+        "obb": {"center": plane.origin + plane.axes[:, 2] * (plane.z_top + plane.z_bottom) / 2,
+                "rotation": plane.axes, "extents": plane.extents},
+        "main_plane": {"origin": plane.to_3d(np.zeros((1, 2)))[0], "normal": plane.axes[:, 2],
+                       "axes": plane.axes},
+        "projected": plane.to_3d(contour.local[:, :2]),
+        "hull": plane.to_3d(contour.hull),
+        "boundary": plane.to_3d(contour.boundary),
+        "step_points": plane.to_3d(contour.steps),
+        "finger_candidates": np.stack([plane.to_3d(f.start), plane.to_3d(f.end)], axis=1),
+        "finger_directions": f.inward @ plane.axes[:, :2].T,
+        "gravity_center": plane.to_3d(gravity[None, :])[0],
+        "inward_rule": "ZxX" if contour.inward_sign > 0 else "XxZ",
+    }
+    if table is not None:
+        feats["n_pairs"] = int(len(table.i))
+    return feats
+
+
+def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None) -> GraspResult:
+    """Ranked boundary grasps (best first) for a cloud of one flat object."""
+    cfg = cfg or load_config()
+    timer = _Timer()
+    pts = cloud.points
+    if len(pts) < cfg.min_points:
+        return GraspResult(ALGORITHM, [], timer.done(), reason=f"too few points ({len(pts)} < {cfg.min_points})")
+    if np.linalg.matrix_rank(pts[:: max(1, len(pts) // 500)] - pts.mean(axis=0), tol=1e-6) < 2:
+        return GraspResult(ALGORITHM, [], timer.done(), reason="the points are colinear: no main plane")
+    try:
+        contour = build_contour(pts, cloud.viewpoint, gripper, cfg, timer)
+    except ValueError as exc:  # degenerate projection (e.g. colinear in the plane)
+        return GraspResult(ALGORITHM, [], timer.done(), reason=f"no contour: {exc}")
+    f = contour.fingers
+    gravity = gravity_centre(contour, cfg)
+    extra = {"n_step_points": int(len(contour.steps)), "n_finger_candidates": int(len(f.mid))}
+    if len(f.mid) < 2:
+        return GraspResult(ALGORITHM, [], timer.done(), reason="fewer than two finger candidates on the boundary",
+                           features=_features(contour, None, gravity), extra=extra)
+    table = evaluate_pairs(f.start, f.end, f.mid, f.inward, f.variance, contour.boundary, gravity,
+                           limits_for(gripper, cfg))
+    timer.lap("pairs")
+    passed = {}
+    alive = np.ones(len(table.i), bool)
+    for c in CRITERIA:  # survivors after each filter, in the thesis's order
+        alive &= table.passed[c]
+        passed[c] = int(alive.sum())
+    extra["candidates"] = {"pairs": int(len(table.i)), "after": passed}
+    order = table.ranking()
+    extent_scale = max(float(contour.plane.extents[0]) / 2, 1e-6)
+    if cfg.all_candidates:
+        in_range = np.flatnonzero(table.passed["range"] & ~table.feasible)
+        in_range = in_range[np.lexsort((in_range, table.gravity_distance[in_range]))]
+        picks = [int(p) for p in order] + [int(p) for p in in_range]
+    else:
+        picks = _dedupe(order, table, cfg.dedupe_distance, cfg.max_grasps)
+    grasps = _grasps(table, picks, contour, gripper, cfg, extent_scale)
+    timer.lap("gravity_ranking")
+    feats = _features(contour, table, gravity)
+    feats["chosen_pairs"] = np.array([[table.i[p], table.j[p]] for p in picks[: cfg.max_grasps]], dtype=np.int64).reshape(-1, 2)
+    reason = None
+    if not len(order):
+        worst = next((c for c in CRITERIA if passed[c] == 0), "operability")
+        reason = f"no pair of finger candidates passes all criteria (none left after '{worst}')"
+        if not cfg.all_candidates:
+            grasps = []
+    result = GraspResult(ALGORITHM, grasps, timer.done(), reason=reason, features=feats, extra=extra)
+    if not len(order) and cfg.all_candidates:
+        # Rejected candidates are reported but the result still has no feasible grasp.
+        result.grasps = []
+        result.extra["rejected_candidates"] = [g.to_json() for g in grasps]
+    return result
