@@ -244,7 +244,11 @@ def _read_ascii(path, offset, n, dtype, fields, counts) -> dict:
     table = values[: n * per_point].reshape(n, per_point)
     cols, col = {}, 0
     for name, c in zip(dtype.names, counts):
-        cols[name] = table[:, col] if c == 1 else table[:, col : col + c]
+        values = table[:, col] if c == 1 else table[:, col : col + c]
+        kind = dtype.fields[name][0]
+        if kind.kind == "f" and name not in ("rgb", "rgba"):
+            values = values.astype(kind)  # text of a float32 means that float32, as in binary
+        cols[name] = values
         col += c
     return cols
 
