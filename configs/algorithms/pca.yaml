@@ -19,6 +19,12 @@ clearance: 0.003
 zdif_max: 0.005
 # Largest angle between the two fitted grasp sides (step 6); wider candidates would squeeze the object out.
 max_xoy_angle: 0.9
+# Largest RMS residual of a grasp side's line fit: a side that is not straight within the band
+# (the end of an object, a corner) touches the finger at a point, not along a line.
+max_side_rms: 0.0015
+# An outline edge counts as a grasp side only if |dx/dy| <= this (1 = 45° from the principal
+# axis); flatter edges are the object's ends, where the finger would slip.
+max_side_slope: 1.0
 # XOY angles closer than this rank equal; among them the band nearest the centroid wins.
 angle_tie: 0.005
 # Fingertips go this far past the mean depth of the side points (capped so the palm stays off the object).

@@ -57,6 +57,8 @@ class PcaConfig(StrictModel):
     clearance: float = Field(0.003, ge=0, le=0.05, description="free space each side of the object when the fingers open (m)")
     zdif_max: float = Field(0.005, gt=0, description="Zdif_max: largest |Z1 - Z2| (m)")
     max_xoy_angle: float = Field(0.9, gt=0, le=np.pi, description="largest angle between the fitted sides (rad)")
+    max_side_rms: float = Field(0.0015, gt=0, description="largest RMS residual of a side's line fit (m)")
+    max_side_slope: float = Field(1.0, gt=0, description="|dx/dy| limit of an outline edge that counts as a grasp side")
     angle_tie: float = Field(0.005, ge=0, description="XOY angles this close rank equal; then nearest the centroid wins (rad)")
     grasp_depth: float = Field(0.01, ge=0, le=0.1, description="fingertips this far past the mean side depth (m)")
     max_grasps: int = Field(10, ge=1, le=1000, description="grasps written (all with --all-candidates)")
@@ -84,6 +86,8 @@ def scan_params(cfg: PcaConfig, gripper: Gripper) -> pca_scan.ScanParams:
         min_width=gripper.min_opening,
         zdif_max=cfg.zdif_max,
         max_xoy_angle=cfg.max_xoy_angle,
+        max_side_rms=cfg.max_side_rms,
+        max_side_slope=cfg.max_side_slope,
         grasp_depth=cfg.grasp_depth,
         finger_reach=gripper.finger_depth - cfg.clearance,
     )
@@ -125,6 +129,7 @@ def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index, zone_offset=
         metrics = {
             "xoy_angle": float(scan.angle[i]),
             "xoz_dz": float(scan.dz[i]),
+            "side_rms": float(scan.side_rms[i]),
             "z1": float(scan.z1[i]),
             "z2": float(scan.z2[i]),
             "zone": int(scan.zone[i]) + zone_offset,

@@ -24,6 +24,7 @@ ACCEPTED = 0
 OUT_OF_RANGE = 1  # the line's leftmost-rightmost distance exceeds the grasp range (step 5)
 BAND_UNFIT = 2  # the finger-wide band is not fully on the object or wider than the range
 NO_SIDES = 3  # too few side points / crossings to fit the two grasp sides
+SIDE_CURVED = 6  # a grasp side is not a line within the band (fit residual too large)
 XOY_ANGLE = 4  # angle between the fitted sides above max_xoy_angle (step 6)
 XOZ_DIFF = 5  # |Z1 - Z2| >= zdif_max (step 7)
 REASONS = {
@@ -31,6 +32,7 @@ REASONS = {
     OUT_OF_RANGE: "out_of_grasp_range",
     BAND_UNFIT: "band_not_on_object_or_too_wide",
     NO_SIDES: "too_few_side_points",
+    SIDE_CURVED: "side_not_straight",
     XOY_ANGLE: "xoy_angle_too_large",
     XOZ_DIFF: "xoz_height_difference_too_large",
 }
@@ -51,6 +53,8 @@ class ScanParams:
     min_width: float
     zdif_max: float
     max_xoy_angle: float
+    max_side_rms: float
+    max_side_slope: float
     grasp_depth: float
     finger_reach: float  # finger depth minus clearance: how far past the front the tips may go
 
@@ -67,6 +71,7 @@ class ScanResult:
     x_center: np.ndarray
     width: np.ndarray
     angle: np.ndarray  # XOY angle between the two fitted sides (rad)
+    side_rms: np.ndarray  # larger RMS residual of the two side fits (m)
     z1: np.ndarray
     z2: np.ndarray
     dz: np.ndarray  # |Z1 - Z2| (m)
@@ -100,22 +105,29 @@ def _row_extremes(key: np.ndarray, val: np.ndarray, cell: float) -> np.ndarray:
     return (val == lo[rows]) | (val == hi[rows])
 
 
-def line_crossings(hull: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def line_crossings(hull: np.ndarray, ys: np.ndarray, with_slopes: bool = False):
     """Leftmost and rightmost x where each line y = ys[i] crosses the closed polygon `hull`
     (all lines against all edges at once; nan where a line misses). Half-open edge rule, so a
-    vertex on a line counts once."""
+    vertex on a line counts once. With `with_slopes`, also |dx/dy| of the crossed edges."""
     x0, y0 = hull[:, 0], hull[:, 1]
     x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
     y = ys[:, None]
     crosses = (y0 <= y) != (y1 <= y)
     with np.errstate(divide="ignore", invalid="ignore"):
         x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-    left = np.where(crosses, x_at, np.inf).min(axis=1)
-    right = np.where(crosses, x_at, -np.inf).max(axis=1)
+    xl = np.where(crosses, x_at, np.inf)
+    xr = np.where(crosses, x_at, -np.inf)
+    il, ir = xl.argmin(axis=1), xr.argmax(axis=1)
+    rows = np.arange(len(ys))
+    left, right = xl[rows, il], xr[rows, ir]
     miss = ~crosses.any(axis=1)
     left[miss] = np.nan
     right[miss] = np.nan
-    return left, right
+    if not with_slopes:
+        return left, right
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.abs((x1 - x0) / (y1 - y0))
+    return left, right, slope[il], slope[ir]
 
 
 def _window_sum(a: np.ndarray, h: int) -> np.ndarray:
@@ -125,20 +137,24 @@ def _window_sum(a: np.ndarray, h: int) -> np.ndarray:
     return c[np.minimum(i + h + 1, len(a))] - c[np.maximum(i - h, 0)]
 
 
-def _side_slope(ys, xs, valid, h):
-    """Least-squares slope k of x = k·y + b over each band (Eq 3.5 with x and y swapped),
-    from windowed sums; nan where fewer than 3 lines are valid."""
+def _side_fit(ys, xs, valid, h):
+    """Least-squares line x = k·y + b over each band (Eq 3.5 with x and y swapped, since the
+    sides run along Y), from windowed sums. Returns the slope k and the RMS residual (m);
+    nan where fewer than 3 lines are valid."""
     v = valid.astype(float)
     yv = np.where(valid, ys, 0.0)
     xv = np.where(valid, xs, 0.0)
     n = _window_sum(v, h)
     sy, sx = _window_sum(yv, h), _window_sum(xv, h)
-    syy, sxy = _window_sum(yv * yv, h), _window_sum(xv * yv, h)
+    syy, sxy, sxx = _window_sum(yv * yv, h), _window_sum(xv * yv, h), _window_sum(xv * xv, h)
     with np.errstate(divide="ignore", invalid="ignore"):
-        den = syy - sy * sy / n
-        k = (sxy - sx * sy / n) / den
-    ok = (n >= 3) & (den > 1e-12 * np.maximum(syy, 1e-30))
-    return np.where(ok, k, np.nan)
+        cyy = syy - sy * sy / n
+        cxy = sxy - sx * sy / n
+        cxx = sxx - sx * sx / n
+        k = cxy / cyy
+        rms = np.sqrt(np.maximum(cxx - k * cxy, 0.0) / n)
+    ok = (n >= 3) & (cyy > 1e-12 * np.maximum(syy, 1e-30))
+    return np.where(ok, k, np.nan), np.where(ok, rms, np.nan)
 
 
 def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
@@ -153,8 +169,12 @@ def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
     n_hi = int(np.floor(hull[:, 1].max() / dy))
     ys = np.arange(n_lo, max(n_hi, n_lo - 1) + 1) * dy
     n_lines = len(ys)
-    left, right = line_crossings(hull, ys)
+    left, right, slope_l, slope_r = line_crossings(hull, ys, with_slopes=True)
     valid = np.isfinite(left)
+    # A side contact needs an outline edge closer to Y than max_side_slope allows; crossings
+    # on flatter edges are the object's ends (caps, corners), where a finger would slip.
+    with np.errstate(invalid="ignore"):
+        side_ok = valid & (slope_l <= p.max_side_slope) & (slope_r <= p.max_side_slope)
     line_width = right - left
     in_range = valid & (line_width <= p.grasp_range)
     starts = in_range & ~np.r_[False, in_range[:-1]]
@@ -179,7 +199,7 @@ def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
     h = max(1, int(round(p.band_half / dy)))
     hp = max(h, int(round(p.palm_half / dy)))
     size = 2 * h + 1
-    fill = _window_sum(valid.astype(float), h) / size
+    fill = _window_sum(side_ok.astype(float), h) / size
     band_left = minimum_filter1d(np.where(valid, left, np.inf), size, mode="constant", cval=np.inf)
     band_right = maximum_filter1d(np.where(valid, right, -np.inf), size, mode="constant", cval=-np.inf)
     with np.errstate(invalid="ignore"):
@@ -187,9 +207,10 @@ def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
     x_center = 0.5 * (band_left + band_right)
 
     # Step 6: the two grasp sides as lines, their angle.
-    k_l = _side_slope(ys, left, valid, h)
-    k_r = _side_slope(ys, right, valid, h)
+    k_l, rms_l = _side_fit(ys, left, side_ok, h)
+    k_r, rms_r = _side_fit(ys, right, side_ok, h)
     angle = np.abs(np.arctan(k_l) - np.arctan(k_r))
+    side_rms = np.maximum(rms_l, rms_r)
 
     # Step 7: mean depth of the left and right side points in the band.
     n_l, n_r = _window_sum(cnt_l, h), _window_sum(cnt_r, h)
@@ -210,9 +231,10 @@ def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
         status[(status == ACCEPTED) & ~in_range] = OUT_OF_RANGE
         status[(status == ACCEPTED) & band_bad] = BAND_UNFIT
         status[(status == ACCEPTED) & sides_bad] = NO_SIDES
+        status[(status == ACCEPTED) & ~(side_rms <= p.max_side_rms)] = SIDE_CURVED
         status[(status == ACCEPTED) & (angle > p.max_xoy_angle)] = XOY_ANGLE
         status[(status == ACCEPTED) & ~(dz < p.zdif_max)] = XOZ_DIFF
-    return ScanResult(hull, ys, left, right, zone, status, x_center, width, angle, z1, z2, dz, z_tip)
+    return ScanResult(hull, ys, left, right, zone, status, x_center, width, angle, side_rms, z1, z2, dz, z_tip)
 
 
 def rank_candidates(scan: ScanResult, angle_tie: float) -> np.ndarray:
