@@ -57,7 +57,7 @@ grasp_depth_fraction: 0.5
 palm_clearance: 0.005
 
 # Output: at most max_grasps, dropping near-copies (centres closer than dedupe_distance with
-# nearly the same closing direction). all_candidates = every pair within the grasp range,
+# nearly the same closing direction). all_candidates = every facing pair within the grasp range,
 # feasible first, each with the criterion that rejected it.
 max_grasps: 10
 dedupe_distance: 0.01

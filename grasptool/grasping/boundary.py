@@ -233,7 +233,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None) -> G
     order = table.ranking()
     extent_scale = max(float(contour.plane.extents[0]) / 2, 1e-6)
     if cfg.all_candidates:
-        in_range = np.flatnonzero(table.passed["range"] & ~table.feasible)
+        in_range = np.flatnonzero(table.passed["facing"] & table.passed["range"] & ~table.feasible)
         in_range = in_range[np.lexsort((in_range, table.gravity_distance[in_range]))]
         picks = [int(p) for p in order] + [int(p) for p in in_range]
     else:
