@@ -1,0 +1,42 @@
+# Grasp-execution protocol for `grasptool execute` / `grasptool evaluate` (pybullet, floating gripper).
+# Phases: settle -> approach from the pre-grasp -> close -> lift -> hold -> shake.
+# The thesis (sec. 7.2 D) recommends: reach, grasp, lift and hold for 30 s.
+
+# --- simulation ---
+time_step: 0.004166666666666667   # s per physics step (1/240 s, pybullet's default and stable for 1-2 cm fingers)
+solver_iterations: 30             # constraint-solver iterations per step (pybullet default 50; 30 holds grasps the same, faster)
+check_every: 0.05                 # s between grasp checks during lift, hold and shake
+
+# --- motion ---
+settle_time: 0.3                  # s the object rests on the table before the approach starts
+pregrasp_offset: 0.10             # m back along -approach where the gripper starts (fingers open)
+approach_speed: 0.15              # m/s from the pre-grasp to the grasp pose
+close_speed: 0.10                 # m/s finger closing speed (fingertip speed for revolute fingers)
+close_time: 1.0                   # s at most to close; closing ends earlier when the fingers stall
+lift_height: 0.15                 # m lifted straight up (world +z) after closing
+lift_speed: 0.10                  # m/s
+hold_time: 30.0                   # s held still in the air (simulated)
+base_max_force: 500.0             # N the drive that moves the floating gripper may apply
+
+# --- shakes after the hold: a sine along each axis in turn (world frame) ---
+shake_axes: [x, y, z]             # axes shaken in this order; [] disables the shakes
+shake_amplitude: 0.03             # m peak displacement
+shake_frequency: 2.0              # Hz (peak acceleration = amplitude * (2 pi f)^2, 4.7 m/s^2 here)
+shake_cycles: 2                   # sine periods per axis
+
+# --- gripper physics ---
+finger_friction: 1.0              # lateral friction of the finger pads (rubber); bullet multiplies it with the object's
+
+# --- verdicts ---
+approach_push_tolerance: 0.015    # m the object may be pushed during the approach before it counts as a collision
+approach_track_tolerance: 0.01    # m the gripper may lag its target (blocked) before it counts as a collision
+table_contact_force: 1.0          # N normal force between gripper and table on approach that counts as a collision
+approach_contact_force: 5.0       # N normal force between gripper and object on approach that counts as a collision
+                                  # (a brushing finger pushes a 0.25 kg object with ~1.5 N; landing on it, far more)
+drop_slip: 0.05                   # m of object motion relative to the gripper (since closing) that counts as dropped
+lost_contact_time: 0.1            # s without any gripper-object contact that counts as dropped
+
+# --- execution noise (models robot positioning error; 0 = exact) ---
+position_noise: 0.0               # m, std of a Gaussian offset added to each grasp position
+rotation_noise: 0.0               # rad, std of a random rotation added to each grasp
+seed: 0                           # seed of the noise (trial i uses [seed, i])

@@ -1,0 +1,1 @@
+"""Grasp execution in pybullet: gripper URDFs, object dynamics, the lift-and-hold protocol."""

@@ -1,0 +1,424 @@
+"""Execute grasps in pybullet with a floating gripper: settle, approach, close, lift, hold, shake.
+
+One trial per grasp, each in a freshly reset world (table, object, gripper), so trials are
+independent and the same grasp, protocol and seed give the same result. The gripper base is
+driven by a fixed constraint whose target follows the protocol's path; the fingers by
+force-limited velocity motors (the gripper's `max_force`).
+
+Verdicts (first that applies):
+- "collision_on_approach": the gripper intersects the object or the table at the pre-grasp, is
+  blocked on the way in, pushes the object more than the tolerance, or presses on the table;
+- "missed": after closing, not both fingers touch the object (or the jaws closed fully);
+- "dropped_on_lift": the object slipped out (relative motion > `drop_slip` or no contact) while
+  lifting or during the hold;
+- "dropped_on_shake": the same during the shakes;
+otherwise success.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from grasptool.grasping.types import Grasp, Gripper
+from grasptool.sim.gripper_urdf import GripperModel, gripper_model
+from grasptool.sim.objects import CollisionMesh, collision_mesh, quiet_stdout
+from grasptool.sim.protocol import ObjectPhysics, Protocol
+
+REASONS = ("collision_on_approach", "missed", "dropped_on_lift", "dropped_on_shake")
+_AXES = {"x": np.array([1.0, 0, 0]), "y": np.array([0, 1.0, 0]), "z": np.array([0, 0, 1.0])}
+
+
+@dataclass(frozen=True)
+class SimObject:
+    """The object to grasp: its mesh (mesh frame) placed at `position`/`quaternion` (xyzw) in the
+    grasps' frame, standing on a table whose top is at z = `table_height` (default: the lowest
+    point of the placed mesh)."""
+
+    mesh: Path
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    quaternion: np.ndarray = field(default_factory=lambda: np.array([0.0, 0, 0, 1]))
+    scale: float = 1.0
+    table_height: float | None = None
+    name: str = ""
+
+
+@dataclass
+class TrialResult:
+    index: int
+    success: bool
+    reason: str | None
+    phase: str  # last phase reached
+    slip_distance: float  # m, object motion relative to the gripper from closed to the end
+    time_held: float  # s simulated with the object in the hand after closing
+    contact_count: int  # gripper-object contact points when closed
+    contact_count_end: int
+    grip_opening: float | None  # m between the pads when closed (parallel grippers)
+    object_lift: float  # m the object's centre rose above where it rested
+    sim_time: float
+    wall_time: float
+    grasp: dict
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        for k in ("slip_distance", "time_held", "object_lift", "sim_time", "wall_time"):
+            d[k] = round(float(d[k]), 6)
+        if d["grip_opening"] is not None:
+            d["grip_opening"] = round(float(d["grip_opening"]), 6)
+        return d
+
+
+def _pose_inv(pos, orn):
+    r = Rotation.from_quat(orn).inv()
+    return -r.apply(pos), r
+
+
+class GraspSimulator:
+    """Runs trials of one object with one gripper. `frame_callback(sim, t)` is called every
+    `frame_period` simulated seconds (video / logs)."""
+
+    def __init__(self, obj: SimObject, gripper: Gripper, protocol: Protocol, physics: ObjectPhysics,
+                 gui: bool = False, frame_callback: Callable | None = None, frame_period: float = 0.1):
+        import pybullet
+        import pybullet_utils.bullet_client as bc
+
+        self.obj, self.gripper, self.protocol, self.physics = obj, gripper, protocol, physics
+        self.mesh: CollisionMesh = collision_mesh(obj.mesh, physics, obj.scale)
+        self.model: GripperModel = gripper_model(gripper)
+        self._dir = tempfile.TemporaryDirectory(prefix="grasptool-sim-")
+        self.urdf = Path(self._dir.name) / f"{gripper.name}.urdf"
+        self.urdf.write_text(self.model.urdf)
+        with quiet_stdout():  # the engine prints its start-up line on the C stdout
+            self.p = bc.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self.gui = gui
+        self.frame_callback = frame_callback
+        self.frame_period = frame_period
+        self.visuals = gui or frame_callback is not None
+        self.t = 0.0
+        self.steps = 0
+        self.table_height = self._table_height()
+
+    def close(self) -> None:
+        try:
+            self.p.disconnect()
+        except Exception:  # noqa: BLE001 - already gone
+            pass
+        self._dir.cleanup()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # ---- world -------------------------------------------------------------------------------
+    def _table_height(self) -> float:
+        if self.obj.table_height is not None:
+            return float(self.obj.table_height)
+        import trimesh
+
+        verts = trimesh.load(self.mesh.visual_file, force="mesh").vertices
+        world = Rotation.from_quat(self.obj.quaternion).apply(verts) + self.obj.position
+        return float(world[:, 2].min())
+
+    def _build(self, grasp: Grasp):
+        p, ph, pr = self.p, self.physics, self.protocol
+        p.resetSimulation()
+        p.setGravity(0, 0, -9.81)
+        p.setPhysicsEngineParameter(fixedTimeStep=pr.time_step, numSolverIterations=pr.solver_iterations,
+                                    deterministicOverlappingPairs=1)
+        self.t, self.steps, self._next_frame = 0.0, 0, 0.0
+        size = np.asarray(ph.table_size, float)
+        tpos = [self.obj.position[0], self.obj.position[1], self.table_height - size[2] / 2]
+        tcol = p.createCollisionShape(p.GEOM_BOX, halfExtents=(size / 2).tolist())
+        tvis = p.createVisualShape(p.GEOM_BOX, halfExtents=(size / 2).tolist(), rgbaColor=[0.6, 0.5, 0.4, 1]) \
+            if self.visuals else -1
+        self.table = p.createMultiBody(0, tcol, tvis, basePosition=tpos)
+        p.changeDynamics(self.table, -1, lateralFriction=ph.table_friction)
+        m = self.mesh
+        ocol = p.createCollisionShape(p.GEOM_MESH, fileName=str(m.collision_file))
+        ovis = p.createVisualShape(p.GEOM_MESH, fileName=str(m.visual_file), rgbaColor=[0.2, 0.5, 0.8, 1]) \
+            if self.visuals else -1
+        self.body = p.createMultiBody(m.mass, ocol, ovis, basePosition=self.obj.position.tolist(),
+                                      baseOrientation=self.obj.quaternion.tolist(),
+                                      baseInertialFramePosition=m.center_mass.tolist(),
+                                      baseInertialFrameOrientation=m.inertia_frame.tolist())
+        p.changeDynamics(self.body, -1, lateralFriction=ph.lateral_friction, spinningFriction=ph.spinning_friction,
+                         rollingFriction=ph.rolling_friction, restitution=ph.restitution,
+                         localInertiaDiagonal=m.inertia_diagonal.tolist())
+        pre = grasp.position - grasp.approach * pr.pregrasp_offset
+        self.orn = grasp.quaternion.tolist()
+        self.grip = p.loadURDF(str(self.urdf), pre.tolist(), self.orn, flags=p.URDF_USE_INERTIA_FROM_FILE)
+        for j in self.model.joints:
+            p.changeDynamics(self.grip, j, lateralFriction=pr.finger_friction, jointDamping=0.0)
+            p.setJointMotorControl2(self.grip, j, p.VELOCITY_CONTROL, targetVelocity=0, force=self._joint_force(j))
+        p.changeDynamics(self.grip, -1, lateralFriction=pr.finger_friction)
+        self.cid = p.createConstraint(self.grip, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pre.tolist(),
+                                      childFrameOrientation=self.orn)
+        p.changeConstraint(self.cid, pre.tolist(), self.orn, maxForce=pr.base_max_force)
+
+    def _joint_force(self, j: int) -> float:
+        g = self.gripper
+        if self.model.kind == "parallel":
+            return g.max_force
+        return g.max_force * self.gripper.finger_depth  # torque at the hinge for max_force at the tip
+
+    # ---- stepping ----------------------------------------------------------------------------
+    def _step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self.p.stepSimulation()
+            self.steps += 1
+            self.t += self.protocol.time_step
+            if self.frame_callback is not None and self.t >= self._next_frame:
+                self._next_frame += self.frame_period
+                self.frame_callback(self, self.t)
+            if self.gui:
+                time.sleep(self.protocol.time_step)
+
+    def _move(self, target) -> None:
+        """Set the gripper's target position (world); the orientation stays the grasp's."""
+        self.p.changeConstraint(self.cid, list(map(float, target)), self.orn, maxForce=self.protocol.base_max_force)
+
+    def _steps_for(self, seconds: float) -> int:
+        return max(int(round(seconds / self.protocol.time_step)), 0)
+
+    def gripper_pose(self):
+        """World pose of the grasp frame on the palm (position, xyzw)."""
+        pos, orn = self.p.getBasePositionAndOrientation(self.grip)
+        return np.array(pos), np.array(orn)
+
+    def object_pose(self):
+        pos, orn = self.p.getBasePositionAndOrientation(self.body)
+        return np.array(pos), np.array(orn)
+
+    def _relative_object(self) -> np.ndarray:
+        gp, go = self.gripper_pose()
+        op, _ = self.object_pose()
+        return Rotation.from_quat(go).inv().apply(op - gp)
+
+    def _contacts(self, links=None) -> list:
+        pts = self.p.getContactPoints(self.grip, self.body)
+        if links is None:
+            return pts
+        return [c for c in pts if c[3] in links]
+
+    def _table_force(self) -> float:
+        pts = self.p.getContactPoints(self.grip, self.table)
+        return float(sum(c[9] for c in pts))
+
+    # ---- the protocol ------------------------------------------------------------------------
+    def run(self, grasp: Grasp, index: int = 0) -> TrialResult:
+        wall0 = time.perf_counter()
+        pr = self.protocol
+        g = self._perturb(grasp, index)
+        self._build(g)
+        state = {"phase": "approach", "contacts": 0, "opening": None, "rest": None, "closed_rel": None,
+                 "t_closed": None, "slip": 0.0}
+
+        def done(success: bool, reason: str | None) -> TrialResult:
+            op, _ = self.object_pose()
+            lift = 0.0 if state["rest"] is None else float(op[2] - state["rest"][2])
+            held = 0.0 if state["t_closed"] is None else self.t - state["t_closed"]
+            return TrialResult(index, success, reason, state["phase"], float(state["slip"]),
+                               float(held if reason not in ("collision_on_approach", "missed") else 0.0),
+                               int(state["contacts"]), len(self._contacts()), state["opening"], lift,
+                               self.t, time.perf_counter() - wall0, grasp.to_json())
+
+        # pre-grasp pose already inside the object or the table
+        self.p.performCollisionDetection()
+        if self.p.getClosestPoints(self.grip, self.body, 0.0) or self.p.getClosestPoints(self.grip, self.table, 0.0):
+            return done(False, "collision_on_approach")
+        self._step(self._steps_for(pr.settle_time))
+        rest, _ = self.object_pose()
+        state["rest"] = rest
+
+        # approach
+        start = g.position - g.approach * pr.pregrasp_offset
+        n = max(self._steps_for(pr.pregrasp_offset / pr.approach_speed), 1)
+        for i in range(1, n + 1):
+            target = start + (g.position - start) * (i / n)
+            self._move(target)
+            self._step()
+            if i % 4 == 0 or i == n:
+                if self._approach_blocked(target, rest):
+                    return done(False, "collision_on_approach")
+        self._move(g.position)
+        self._step(self._steps_for(0.05))
+        if self._approach_blocked(g.position, rest):
+            return done(False, "collision_on_approach")
+
+        # close
+        state["phase"] = "close"
+        self._close()
+        left = self._contacts(set(self.model.left))
+        right = self._contacts(set(self.model.right))
+        state["contacts"] = len(left) + len(right)
+        if self.model.kind == "parallel":
+            q = [self.p.getJointState(self.grip, j)[0] for j in self.model.joints]
+            travel = (self.gripper.max_opening - self.gripper.min_opening) / 2
+            state["opening"] = float(self.gripper.max_opening - sum(q))
+            fully_closed = min(q) >= travel - 1e-3
+        else:
+            fully_closed = False
+        if not left or not right or fully_closed:
+            return done(False, "missed")
+        state["closed_rel"] = self._relative_object()
+        state["t_closed"] = self.t
+
+        # lift + hold
+        state["phase"] = "lift"
+        base = g.position.copy()  # the target, not the sagging measured pose
+        lift_n = max(self._steps_for(pr.lift_height / pr.lift_speed), 1)
+        up = np.array([0.0, 0.0, pr.lift_height])
+        check_n = max(self._steps_for(pr.check_every), 1)
+        lost = [0.0]
+
+        def dropped() -> bool:
+            rel = self._relative_object()
+            state["slip"] = float(np.linalg.norm(rel - state["closed_rel"]))
+            if self._contacts():
+                lost[0] = 0.0
+            else:
+                lost[0] += pr.check_every
+            return state["slip"] > pr.drop_slip or lost[0] >= pr.lost_contact_time - 1e-9
+
+        for i in range(1, lift_n + 1):
+            self._move(base + up * (i / lift_n))
+            self._step()
+            if i % check_n == 0 and dropped():
+                return done(False, "dropped_on_lift")
+        top = base + up
+        state["phase"] = "hold"
+        hold_n = self._steps_for(pr.hold_time)
+        done_n = 0
+        while done_n < hold_n:
+            k = min(check_n, hold_n - done_n)
+            self._step(k)
+            done_n += k
+            if dropped():
+                return done(False, "dropped_on_lift")
+
+        # shakes
+        state["phase"] = "shake"
+        period_n = self._steps_for(pr.shake_cycles / pr.shake_frequency)
+        for axis in pr.shake_axes:
+            for i in range(1, period_n + 1):
+                s = pr.shake_amplitude * math.sin(2 * math.pi * pr.shake_frequency * i * pr.time_step)
+                self._move(top + _AXES[axis] * s)
+                self._step()
+                if i % check_n == 0 and dropped():
+                    return done(False, "dropped_on_shake")
+            self._move(top)
+        if period_n and pr.shake_axes:
+            self._step(check_n)
+            if dropped():
+                return done(False, "dropped_on_shake")
+        state["phase"] = "end"
+        dropped()
+        return done(True, None)
+
+    def _perturb(self, grasp: Grasp, index: int) -> Grasp:
+        pr = self.protocol
+        if pr.position_noise == 0 and pr.rotation_noise == 0:
+            return grasp
+        rng = np.random.default_rng([pr.seed, index])
+        pos = grasp.position + rng.normal(0.0, pr.position_noise, 3)
+        rot = Rotation.from_rotvec(rng.normal(0.0, pr.rotation_noise, 3)) * Rotation.from_quat(grasp.quaternion)
+        return Grasp(pos, rot.as_quat(), grasp.width, grasp.score, grasp.metrics)
+
+    def _approach_blocked(self, target, rest) -> bool:
+        pr = self.protocol
+        gp, _ = self.gripper_pose()
+        if np.linalg.norm(gp - target) > pr.approach_track_tolerance:
+            return True
+        op, _ = self.object_pose()
+        if np.linalg.norm(op - rest) > pr.approach_push_tolerance:
+            return True
+        if sum(c[9] for c in self._contacts()) > pr.approach_contact_force:
+            return True  # pressing on the object (e.g. a finger landing on top of it)
+        return self._table_force() > pr.table_contact_force
+
+    def _close(self) -> None:
+        """Close with force-limited velocity motors until the fingers stall or time runs out.
+
+        Under-actuated fingers: the distal phalanx is held straight (as a tendon-and-spring
+        finger does in free motion) until its proximal phalanx touches the object or stalls;
+        then it curls on, wrapping the object."""
+        p, pr, m = self.p, self.protocol, self.model
+        n = max(self._steps_for(pr.close_time), 1)
+        if m.kind == "parallel":
+            v = pr.close_speed
+            p.setJointMotorControlArray(self.grip, list(m.joints), p.VELOCITY_CONTROL, targetVelocities=[v, v],
+                                        forces=[self.gripper.max_force] * 2)
+        else:
+            w = pr.close_speed / self.gripper.finger_depth
+            p.setJointMotorControlArray(self.grip, list(m.proximal), p.VELOCITY_CONTROL, targetVelocities=[w, w],
+                                        forces=[self._joint_force(j) for j in m.proximal])
+            curling = set()
+            self._hold_distal(curling)
+        stall_needed = self._steps_for(0.1)
+        stalled = 0
+        for i in range(n):
+            self._step()
+            if m.kind != "parallel" and i % 2 == 0:
+                for finger in (m.left, m.right):
+                    prox = finger[0]
+                    if prox in curling:
+                        continue
+                    vel = p.getJointState(self.grip, prox)[1]
+                    if self._contacts({prox}) or (i > stall_needed and abs(vel) < 0.05 * w):
+                        curling.add(prox)
+                        dist = list(finger[1:])
+                        p.setJointMotorControlArray(self.grip, dist, p.VELOCITY_CONTROL,
+                                                    targetVelocities=[w] * len(dist),
+                                                    forces=[self._joint_force(j) * 0.5 for j in dist])
+            vels = [abs(p.getJointState(self.grip, j)[1]) for j in m.joints]
+            speed = pr.close_speed if m.kind == "parallel" else pr.close_speed / self.gripper.finger_depth
+            stalled = stalled + 1 if max(vels) < 0.05 * speed else 0
+            if i > stall_needed and stalled >= stall_needed:
+                break
+        self._step(self._steps_for(0.05))
+
+    def _hold_distal(self, curling: set) -> None:
+        p, m = self.p, self.model
+        for finger in (m.left, m.right):
+            if finger[0] in curling:
+                continue
+            dist = list(finger[1:])
+            # a stiff servo at the straight pose: the finger's mechanical stop (bullet's joint
+            # limits give way under the proximal motor's push)
+            p.setJointMotorControlArray(self.grip, dist, p.POSITION_CONTROL, targetPositions=[0.0] * len(dist),
+                                        forces=[self._joint_force(j) * 2.0 for j in dist],
+                                        positionGains=[1.0] * len(dist), velocityGains=[1.0] * len(dist))
+
+
+@dataclass
+class ExecutionSummary:
+    trials: list[TrialResult]
+    wall_time: float
+
+    @property
+    def success_rate(self) -> float:
+        return sum(t.success for t in self.trials) / len(self.trials) if self.trials else 0.0
+
+    @property
+    def trials_per_second(self) -> float:
+        return len(self.trials) / self.wall_time if self.wall_time > 0 else 0.0
+
+
+def execute_grasps(grasps: list[Grasp], obj: SimObject, gripper: Gripper, protocol: Protocol,
+                   physics: ObjectPhysics, gui: bool = False, frame_callback=None,
+                   frame_period: float = 0.1) -> ExecutionSummary:
+    """One trial per grasp (in order), each in a fresh world."""
+    t0 = time.perf_counter()
+    with GraspSimulator(obj, gripper, protocol, physics, gui=gui, frame_callback=frame_callback,
+                        frame_period=frame_period) as sim:
+        trials = [sim.run(g, i) for i, g in enumerate(grasps)]
+    return ExecutionSummary(trials, time.perf_counter() - t0)

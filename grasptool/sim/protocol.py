@@ -1,0 +1,67 @@
+"""Typed configs of the execution protocol (configs/sim/protocol.yaml) and of the object
+physics (configs/sim/object.yaml)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field
+
+from grasptool.config import StrictModel, default_config_path, load_model
+
+
+class Protocol(StrictModel):
+    time_step: float = Field(1.0 / 240.0, gt=0, le=0.02)
+    solver_iterations: int = Field(30, ge=1, le=500)
+    check_every: float = Field(0.05, gt=0)
+    settle_time: float = Field(0.3, ge=0)
+    pregrasp_offset: float = Field(0.10, ge=0)
+    approach_speed: float = Field(0.15, gt=0)
+    close_speed: float = Field(0.10, gt=0)
+    close_time: float = Field(1.0, gt=0)
+    lift_height: float = Field(0.15, ge=0)
+    lift_speed: float = Field(0.10, gt=0)
+    hold_time: float = Field(30.0, ge=0)
+    base_max_force: float = Field(500.0, gt=0)
+    shake_axes: list[Literal["x", "y", "z"]] = Field(default_factory=lambda: ["x", "y", "z"])
+    shake_amplitude: float = Field(0.03, ge=0)
+    shake_frequency: float = Field(2.0, gt=0)
+    shake_cycles: int = Field(2, ge=0)
+    finger_friction: float = Field(1.0, ge=0)
+    approach_push_tolerance: float = Field(0.015, gt=0)
+    approach_track_tolerance: float = Field(0.01, gt=0)
+    table_contact_force: float = Field(1.0, ge=0)
+    approach_contact_force: float = Field(5.0, ge=0)
+    drop_slip: float = Field(0.05, gt=0)
+    lost_contact_time: float = Field(0.1, ge=0)
+    position_noise: float = Field(0.0, ge=0)
+    rotation_noise: float = Field(0.0, ge=0)
+    seed: int = 0
+
+
+class Decomposition(StrictModel):
+    resolution: int = Field(100000, ge=10000, le=16000000)
+    concavity: float = Field(0.0025, ge=0, le=1)
+    max_hulls_vertices: int = Field(64, ge=4, le=1024)
+
+
+class ObjectPhysics(StrictModel):
+    mass: float | None = Field(0.25, gt=0)
+    density: float = Field(500.0, gt=0)
+    lateral_friction: float = Field(0.8, ge=0)
+    spinning_friction: float = Field(0.003, ge=0)
+    rolling_friction: float = Field(0.0001, ge=0)
+    restitution: float = Field(0.0, ge=0, le=1)
+    table_friction: float = Field(0.6, ge=0)
+    table_size: tuple[float, float, float] = (1.0, 1.0, 0.05)
+    decomposition: Decomposition = Field(default_factory=Decomposition)
+
+
+def load_protocol(path: str | Path | None = None, overrides: dict | None = None) -> Protocol:
+    """The protocol YAML (default: configs/sim/protocol.yaml) with optional key overrides."""
+    return load_model(Protocol, path or default_config_path("sim", "protocol"), overrides)
+
+
+def load_object_physics(path: str | Path | None = None, overrides: dict | None = None) -> ObjectPhysics:
+    return load_model(ObjectPhysics, path or default_config_path("sim", "object"), overrides)
