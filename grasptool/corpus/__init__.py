@@ -1,0 +1,1 @@
+"""Object meshes and the bundled cloud corpus."""
