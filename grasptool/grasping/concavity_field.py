@@ -1,0 +1,389 @@
+"""Shortest-path concavity (thesis 5.2.1): mesh, convex hull, free space between them, distances.
+
+The free space between the object's mesh and a slightly enlarged convex hull is tetrahedralised
+with TetGen (constrained Delaunay: the mesh and hull triangles are kept as faces, so no
+tetrahedron crosses the object's surface), or, as a fallback, by an unconstrained Delaunay of
+the same vertices whose tetrahedra are kept when their centroid lies outside the mesh.
+
+Distances through that space are solved as the eikonal equation |∇T| = 1 on the tetrahedra, with
+T fixed to the signed distance to the hull on every node on or outside the true convex hull.
+The solver starts from Dijkstra on the tetrahedra's edges (scipy.sparse.csgraph; an upper bound,
+a few percent too long because paths must follow edges) and relaxes it with the simplex update of
+the fast-marching/fast-iterative methods (Hopf–Lax minimum over each opposite face and its edges
+of the linearly interpolated arrival time plus the straight distance), restricted to the nodes
+whose neighbours changed. That update is exact for planar fronts, which is what makes the value
+inside a hole equal the straight distance to the hull plane rather than a zig-zag along edges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import ConvexHull, Delaunay, cKDTree
+
+from grasptool.errors import InputError
+
+
+@dataclass
+class FreeSpace:
+    nodes: np.ndarray  # (N,3); the first n_mesh rows are the mesh vertices in order
+    tets: np.ndarray  # (M,4) tetrahedra of the free space only
+    n_mesh: int
+    method: str  # "tetgen" or "delaunay"
+
+
+@dataclass
+class ConcavityField:
+    mesh_vertices: np.ndarray
+    mesh_faces: np.ndarray
+    vertex_values: np.ndarray  # concavity (m) per mesh vertex, >= 0
+    hull_equations: np.ndarray  # (F,4) outward planes n.x + d <= 0 inside
+    hull_vertices: np.ndarray
+    free: FreeSpace
+    sweeps: int  # relaxation sweeps used
+    dijkstra_values: np.ndarray  # per mesh vertex, before relaxation (for comparison)
+
+
+# ----------------------------------------------------------------------------------- mesh
+
+
+def reconstruct_mesh(points: np.ndarray, normals: np.ndarray | None, method: str, *,
+                     poisson_depth: int = 7, density_quantile: float = 0.0,
+                     bpa_radii_factors=(1.0, 2.0, 4.0), normal_k: int = 20,
+                     target_vertices: int = 3000) -> tuple[np.ndarray, np.ndarray]:
+    """Triangle mesh of a full cloud: open3d Poisson or ball pivoting, then decimated to about
+    `target_vertices` (the free-space solve scales with the mesh, the grasp analysis does not
+    need more detail than the cloud's own spacing gives). Returns (vertices, faces)."""
+    import open3d as o3d
+
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    if normals is None:
+        pcd.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(normal_k))
+        # a full cloud has no single viewpoint: orient along a spanning tree of the surface
+        pcd.orient_normals_consistent_tangent_plane(normal_k)
+        # ... whose overall sign is arbitrary: make most normals point away from the centroid
+        n = np.asarray(pcd.normals)
+        if np.einsum("ij,ij->i", n, points - points.mean(axis=0)).mean() < 0:
+            pcd.normals = o3d.utility.Vector3dVector(-n)
+    else:
+        pcd.normals = o3d.utility.Vector3dVector(normals)
+    if method == "poisson":
+        mesh, dens = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=poisson_depth)
+        if density_quantile > 0:
+            dens = np.asarray(dens)
+            mesh.remove_vertices_by_mask(dens < np.quantile(dens, density_quantile))
+    elif method == "ball_pivoting":
+        spacing = float(np.median(cKDTree(points).query(points, k=2)[0][:, 1]))
+        radii = o3d.utility.DoubleVector([spacing * f for f in bpa_radii_factors])
+        mesh = o3d.geometry.TriangleMesh.create_from_point_cloud_ball_pivoting(pcd, radii)
+    else:  # validated by the config model; kept for library callers
+        raise ValueError(f"unknown mesh method {method!r}")
+    if len(mesh.triangles) == 0:
+        raise InputError(f"mesh reconstruction ({method}) produced no triangles")
+    n_tri = 2 * int(target_vertices)
+    if len(mesh.triangles) > n_tri:
+        mesh = mesh.simplify_quadric_decimation(n_tri)
+    return clean_mesh(np.asarray(mesh.vertices), np.asarray(mesh.triangles))
+
+
+def clean_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Drop degenerate/duplicate triangles and unreferenced vertices (TetGen rejects them)."""
+    import open3d as o3d
+
+    m = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(np.asarray(vertices, float)),
+                                  o3d.utility.Vector3iVector(np.asarray(faces, np.int32)))
+    m.remove_duplicated_vertices()
+    m.remove_degenerate_triangles()
+    m.remove_duplicated_triangles()
+    m.remove_non_manifold_edges()
+    m.remove_unreferenced_vertices()
+    v, f = np.asarray(m.vertices), np.asarray(m.triangles)
+    # zero-area slivers survive remove_degenerate_triangles (it only drops repeated indices)
+    a = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+    keep = a > 1e-14
+    if not keep.all():
+        m.remove_triangles_by_mask(~keep)
+        m.remove_unreferenced_vertices()
+        v, f = np.asarray(m.vertices), np.asarray(m.triangles)
+    if len(f) < 4:
+        raise InputError("the reconstructed mesh is degenerate (fewer than 4 triangles)")
+    return v.copy(), f.astype(np.int64)
+
+
+# ----------------------------------------------------------------------------------- hull
+
+
+def outer_hull(vertices: np.ndarray, margin: float, max_edge: float):
+    """The convex hull (equations, for the signed distance) and a "proper outer" copy pushed
+    out by `margin` and subdivided to `max_edge` (so the hull surface has nodes to start from).
+    The margin keeps the hull's triangles off the mesh's: coplanar touching facets are what
+    makes a constrained tetrahedralisation fail."""
+    import trimesh
+
+    hull = ConvexHull(vertices)
+    hv = vertices[hull.vertices]
+    c = hv.mean(axis=0)
+    # push each hull vertex out along its direction from the centre so every face moves >= margin
+    d = hv - c
+    inner = -(c @ hull.equations[:, :3].T + hull.equations[:, 3]).max()  # centre-to-face minimum
+    scale = 1.0 + margin / max(inner, 1e-9)
+    outer = c + d * scale
+    faces = np.searchsorted(hull.vertices, hull.simplices)
+    ov, of = trimesh.remesh.subdivide_to_size(outer, faces, max_edge=max_edge, max_iter=12)
+    return hull, np.asarray(ov, float), np.asarray(of, np.int64)
+
+
+def hull_signed_distance(points: np.ndarray, equations: np.ndarray) -> np.ndarray:
+    """Distance to the hull boundary: positive inside (exact), negative outside (distance to
+    the farthest violated face plane: exact off faces, a lower bound near edges)."""
+    return -(points @ equations[:, :3].T + equations[:, 3]).max(axis=1)
+
+
+# ----------------------------------------------------------------------------- free space
+
+
+def free_space_samples(mv, mf, equations, spacing: float, seed: int = 0) -> np.ndarray:
+    """Jittered grid points inside the hull and outside the object, at least spacing/3 from the
+    surface: extra nodes for the tetrahedralisation so long slivers between far-apart surface
+    vertices do not dominate the distances (the update's error grows with element size)."""
+    import open3d as o3d
+
+    if spacing <= 0:
+        return np.zeros((0, 3))
+    lo, hi = mv.min(axis=0), mv.max(axis=0)
+    axes = [np.arange(lo[i] + spacing / 2, hi[i], spacing) for i in range(3)]
+    g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    rng = np.random.default_rng(seed)
+    g = g + rng.uniform(-0.2, 0.2, g.shape) * spacing  # jitter avoids co-spherical degeneracies
+    g = g[hull_signed_distance(g, equations) > spacing / 3]
+    if len(g) == 0:
+        return g
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(mv.astype(np.float32)), o3d.core.Tensor(mf.astype(np.uint32)))
+    sd = scene.compute_signed_distance(o3d.core.Tensor(g.astype(np.float32)), nsamples=3).numpy()
+    return g[sd > spacing / 3]
+
+
+def free_space_tetgen(mv, mf, hv, hf, switches: str, extra: np.ndarray | None = None) -> FreeSpace:
+    import tetgen
+
+    nm = len(mv)
+    V = np.vstack([mv, hv] + ([extra] if extra is not None and len(extra) else []))
+    F = np.vstack([mf, hf + nm]).astype(np.int32)
+    tg = tetgen.TetGen(V, F)
+    try:
+        nodes, elems, attr, _ = tg.tetrahedralize(switches=switches)
+    except RuntimeError as exc:
+        raise _TetgenFailed(str(exc)) from None
+    nodes = np.asarray(nodes, float)
+    elems = np.asarray(elems, np.int64)
+    if len(elems) == 0 or attr is None or np.size(attr) == 0:
+        raise _TetgenFailed("no tetrahedra or no region attributes")
+    if len(nodes) < len(V) or not np.allclose(nodes[:nm], mv):
+        raise _TetgenFailed("input vertices were not kept in order")
+    attr = np.asarray(attr).reshape(len(elems), -1)[:, 0]
+    on_hull = np.zeros(len(nodes), bool)
+    on_hull[nm:nm + len(hv)] = True
+    # the free space = every region bounded by the hull (the object's inside touches none)
+    free_regions = np.unique(attr[on_hull[elems].any(axis=1)])
+    return FreeSpace(nodes, elems[np.isin(attr, free_regions)], nm, "tetgen")
+
+
+class _TetgenFailed(Exception):
+    pass
+
+
+def free_space_delaunay(mv, mf, hv, extra: np.ndarray | None = None) -> FreeSpace:
+    """Unconstrained Delaunay of mesh + hull vertices; tetrahedra whose centroid is inside the
+    mesh (open3d ray-casting occupancy) are the object and are dropped."""
+    import open3d as o3d
+
+    nm = len(mv)
+    nodes = np.vstack([mv, hv] + ([extra] if extra is not None and len(extra) else []))
+    tets = Delaunay(nodes).simplices.astype(np.int64)
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(mv.astype(np.float32)), o3d.core.Tensor(mf.astype(np.uint32)))
+    cent = nodes[tets].mean(axis=1).astype(np.float32)
+    inside = scene.compute_occupancy(o3d.core.Tensor(cent), nsamples=3).numpy() > 0.5
+    return FreeSpace(nodes, tets[~inside], nm, "delaunay")
+
+
+# ------------------------------------------------------------------------------ distances
+
+
+def _edges(tets: np.ndarray) -> np.ndarray:
+    e = np.vstack([tets[:, [i, j]] for i in range(4) for j in range(i + 1, 4)])
+    e.sort(axis=1)
+    # duplicates would add up in a sparse matrix; a 1-D key is much faster than unique(axis=0)
+    n = int(tets.max()) + 1
+    key = np.unique(e[:, 0] * n + e[:, 1])
+    return np.column_stack([key // n, key % n])
+
+
+def dijkstra_from(nodes: np.ndarray, tets: np.ndarray, sources: np.ndarray) -> np.ndarray:
+    """Shortest edge-path length from any source node (multi-source via a virtual root)."""
+    n = len(nodes)
+    e = _edges(tets)
+    w = np.linalg.norm(nodes[e[:, 0]] - nodes[e[:, 1]], axis=1)
+    src = np.flatnonzero(sources)
+    rows = np.concatenate([e[:, 0], e[:, 1], np.full(len(src), n)])
+    cols = np.concatenate([e[:, 1], e[:, 0], src])
+    # the root's edges weigh ~0 (an explicit 0 would be dropped as "no edge")
+    vals = np.concatenate([w, w, np.full(len(src), 1e-15)])
+    g = sp.csr_matrix((vals, (rows, cols)), shape=(n + 1, n + 1))
+    return dijkstra(g, directed=True, indices=n)[:n]
+
+
+class _LocalSolver:
+    """Precomputed geometry of every (tetrahedron, target vertex) pair for the simplex update."""
+
+    def __init__(self, nodes: np.ndarray, tets: np.ndarray):
+        # entry k = (tet, local vertex j): target t, opposite face (a, b, c)
+        opp = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
+        self.t = tets.T.reshape(-1)  # entries grouped by local vertex
+        face = np.concatenate([tets[:, opp[j]] for j in range(4)])
+        self.a, self.b, self.c = face[:, 0], face[:, 1], face[:, 2]
+        xt, xa, xb, xc = nodes[self.t], nodes[self.a], nodes[self.b], nodes[self.c]
+        e1, e2, v = xb - xa, xc - xa, xt - xa
+        g11, g12, g22 = (e1 * e1).sum(1), (e1 * e2).sum(1), (e2 * e2).sum(1)
+        det = g11 * g22 - g12 * g12
+        ok = det > 1e-30 * np.maximum(g11 * g22, 1e-300)
+        det = np.where(ok, det, 1.0)
+        self.i11, self.i12, self.i22 = g22 / det, -g12 / det, g11 / det
+        self.w1, self.w2 = (e1 * v).sum(1), (e2 * v).sum(1)
+        nrm = np.cross(e1, e2)
+        nn = np.linalg.norm(nrm, axis=1)
+        self.h = np.abs((nrm * v).sum(1)) / np.where(nn > 0, nn, 1.0)  # height of t over the face
+        self.face_ok = ok & (self.h > 0)
+        # barycentric coordinates of t's foot on the face plane
+        self.beta1 = self.i11 * self.w1 + self.i12 * self.w2
+        self.beta2 = self.i12 * self.w1 + self.i22 * self.w2
+        # edges (a,b), (a,c), (b,c) of the face seen from t: start, end, length, foot, height
+        self.edges = []
+        for p, q in ((self.a, self.b), (self.a, self.c), (self.b, self.c)):
+            e = nodes[q] - nodes[p]
+            w = xt - nodes[p]
+            L = np.linalg.norm(e, axis=1)
+            s = (w * e).sum(1) / np.maximum(L, 1e-300)
+            hh = np.sqrt(np.maximum((w * w).sum(1) - s * s, 0.0))
+            self.edges.append((p, q, L, s, hh))
+
+    def update(self, T: np.ndarray, k: np.ndarray) -> np.ndarray:
+        """Candidate arrival time at the target of the entries `k` (inf when none)."""
+        ta, tb, tc = T[self.a[k]], T[self.b[k]], T[self.c[k]]
+        best = np.full(len(k), np.inf)
+        with np.errstate(invalid="ignore", over="ignore"):
+            for p, q, L, s, hh in self.edges:
+                tp, tq = T[p[k]], T[q[k]]
+                Lk, sk, hk = L[k], s[k], hh[k]
+                # vertex updates (cover one-sided known edges)
+                best = np.minimum(best, tp + np.hypot(hk, sk))
+                best = np.minimum(best, tq + np.hypot(hk, Lk - sk))
+                cc = (tq - tp) / Lk
+                inner = np.abs(cc) < 1
+                root = np.sqrt(np.maximum(1 - cc * cc, 1e-300))
+                st = np.clip(sk - cc * hk / root, 0.0, Lk)
+                val = tp + cc * st + np.hypot(hk, sk - st)
+                best = np.where(inner & (val < best), val, best)
+            d1, d2 = tb - ta, tc - ta
+            i11, i12, i22 = self.i11[k], self.i12[k], self.i22[k]
+            a1 = i11 * d1 + i12 * d2
+            a2 = i12 * d1 + i22 * d2
+            qn = a1 * d1 + a2 * d2  # |g_parallel|^2
+            rt = np.sqrt(np.maximum(1 - qn, 1e-300))
+            hk = self.h[k]
+            sback = hk / rt
+            l1 = self.beta1[k] - sback * a1
+            l2 = self.beta2[k] - sback * a2
+            val = ta + a1 * self.w1[k] + a2 * self.w2[k] + rt * hk
+            ok = self.face_ok[k] & (qn < 1) & (l1 >= 0) & (l2 >= 0) & (l1 + l2 <= 1)
+            best = np.where(ok & (val < best), val, best)
+        return np.where(np.isnan(best), np.inf, best)
+
+
+def eikonal_distance(nodes: np.ndarray, tets: np.ndarray, fixed: np.ndarray, fixed_values: np.ndarray,
+                     initial: np.ndarray, lower: np.ndarray | None = None, max_sweeps: int = 200,
+                     tol: float = 1e-9) -> tuple[np.ndarray, int]:
+    """Relax `initial` (an upper bound, e.g. Dijkstra) to the solution of |∇T| = 1 on the
+    tetrahedra with T = fixed_values on `fixed` nodes. Only entries touching a node that changed
+    in the previous sweep are recomputed (fast iterative method).
+
+    `lower` is a known lower bound (the straight-line distance to the hull): where two fronts
+    meet (e.g. the middle of a hole, reached from above and below) linear interpolation across
+    the ridge under-estimates, and the bound stops that error from spreading."""
+    T = np.where(fixed, fixed_values, initial).astype(float)
+    lower = np.full(len(nodes), -np.inf) if lower is None else np.where(fixed, -np.inf, lower)
+    solver = _LocalSolver(nodes, tets)
+    free_entry = ~fixed[solver.t]
+    changed = np.ones(len(nodes), bool)
+    sweeps = 0
+    for sweeps in range(1, max_sweeps + 1):
+        active = np.flatnonzero(free_entry & (changed[solver.a] | changed[solver.b] | changed[solver.c]))
+        if active.size == 0:
+            sweeps -= 1
+            break
+        cand = solver.update(T, active)
+        new = T.copy()
+        np.minimum.at(new, solver.t[active], cand)
+        new = np.maximum(new, lower)
+        changed = new < T - tol
+        T = new
+        if not changed.any():
+            break
+    return T, sweeps
+
+
+def concavity_field(mesh_vertices: np.ndarray, mesh_faces: np.ndarray, *, hull_margin: float,
+                    hull_max_edge: float, free_space: str = "tetgen", tetgen_switches: str = "pYAQ",
+                    max_sweeps: int = 200, sample_spacing: float = 0.0, seed: int = 0,
+                    timing: dict | None = None) -> ConcavityField:
+    """Concavity of every mesh vertex: shortest distance from the convex hull through the free
+    space (thesis 5.2.1). `timing` (if given) receives hull / tetrahedralisation / fast_marching."""
+    import time
+
+    timing = {} if timing is None else timing
+    t0 = time.perf_counter()
+    hull, hv, hf = outer_hull(mesh_vertices, hull_margin, hull_max_edge)
+    timing["hull"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    extra = free_space_samples(mesh_vertices, mesh_faces, hull.equations, sample_spacing, seed)
+    free = None
+    if free_space == "tetgen":
+        try:
+            free = free_space_tetgen(mesh_vertices, mesh_faces, hv, hf, tetgen_switches, extra)
+        except _TetgenFailed:
+            free = None  # e.g. a self-intersecting reconstruction: fall back, say so in `method`
+    if free is None:
+        free = free_space_delaunay(mesh_vertices, mesh_faces, hv, extra)
+        if free_space == "tetgen":
+            free.method = "delaunay (tetgen failed)"
+    timing["tetrahedralisation"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    phi = hull_signed_distance(free.nodes, hull.equations)
+    scale = float(np.ptp(mesh_vertices, axis=0).max())
+    fixed = phi <= 1e-6 * scale  # on or outside the true hull: concavity is the (signed) hull distance
+    init = dijkstra_from(free.nodes, free.tets, fixed)
+    T, sweeps = eikonal_distance(free.nodes, free.tets, fixed, np.minimum(phi, 0.0), init, phi, max_sweeps)
+    nm = free.n_mesh
+    vals = T[:nm]
+    # vertices no free tetrahedron reaches (closed inner cavities) are not concave from outside
+    vals = np.where(np.isfinite(vals), np.maximum(vals, 0.0), 0.0)
+    dij = np.where(np.isfinite(init[:nm]), init[:nm], 0.0)
+    timing["fast_marching"] = time.perf_counter() - t0
+    return ConcavityField(mesh_vertices, mesh_faces, vals, hull.equations, hull.points[hull.vertices],
+                          free, sweeps, dij)
+
+
+def values_at(points: np.ndarray, vertices: np.ndarray, values: np.ndarray, k: int = 4) -> np.ndarray:
+    """Concavity of arbitrary (surface) points: inverse-distance mean of the k nearest vertices."""
+    k = int(min(k, len(vertices)))
+    d, i = cKDTree(vertices).query(points, k=k)
+    if k == 1:
+        return values[i]
+    w = 1.0 / np.maximum(d, 1e-12)
+    return (values[i] * w).sum(axis=1) / w.sum(axis=1)
