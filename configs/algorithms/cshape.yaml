@@ -1,0 +1,80 @@
+# C-shape configuration-space grasping (thesis chapter 6.2). Units: metres, degrees where named.
+# The C-shape itself (w, r1, r2) comes from the gripper config, see docs/cshape.md.
+
+# Search order. "first": normals in a seeded random order until one yields a grasp (the
+# thesis's search); "best": every normal, all passing candidates ranked by force balance.
+mode: first
+# Grasps written to the JSON (best first).
+top_k: 5
+# Seed of the random normal order (and of RANSAC in the table search).
+seed: 0
+# δ: incremental angle of the C-shape axis about the normal (step 4). Angles 0, δ, 2δ, ... < 180°
+# (the C is symmetric under a half turn), the first along the local principal axis.
+delta_deg: 15.0
+# Neighbours of the local PCA that gives each normal (Eq 6.5).
+normal_k: 16
+# Neighbours of the wider local PCA whose main axis is the first C-shape axis.
+axis_k: 64
+# Voxel of the down-sampled point set Ω_d whose nearest cloud points carry the normals (step 3).
+normal_voxel: 0.012
+# Stop after this many normals (null = all of them).
+max_normals: null
+# Voxel of the object points used by the collision test (0 = every point).
+collision_voxel: 0.003
+# Fewest object points inside the C for a grasp.
+min_enclosed: 8
+# Opening needed = object extent along the closing direction + this (capped at max_opening).
+width_margin: 0.004
+# A grasp side (steps 7-8) = enclosed points within this distance of the extreme along closing.
+side_band: 0.004
+# Fewest points on each grasp side to fit its line.
+min_side_points: 3
+# Step 7: largest mean distance of the side points to their fitted line (the thesis sums the
+# distances; the mean does not grow with the point density).
+variance_threshold: 0.004
+# Step 8: largest accepted force-balance angle σ = |atan kθ| + |atan kξ| (radians). The thesis's
+# final grasps stay within 0.326 rad (section 7.1); 0.35 rejects clearly unbalanced sides.
+max_sigma: 0.35
+# The grasp depth is at the contacts: the points within this distance of each side's extreme
+# (at least three per side).
+contact_band: 0.0005
+# ... and at least this far below the first contact, so the fingers overlap the object.
+min_grasp_depth: 0.01
+# Also require the gripper's palm/finger boxes at the emitted pose to hold no cloud or manmade
+# point and to stay above the table (the C models the fingers, not the palm).
+check_gripper_boxes: true
+# Also list every passing candidate (not only top_k) in the JSON's "extra".
+all_candidates: false
+
+# The manmade unseen part (step 4, Eq 6.8): camera rays through the boundary points extended
+# behind the object.
+unseen:
+  enabled: true
+  # Pixel size of the occupancy image the boundary is found on, in metres at the cloud's depth.
+  pixel: 0.004
+  # How far the rays are extended (null = the largest extent of the cloud, capped by max_depth).
+  depth: null
+  max_depth: 0.25
+  # Spacing of the manmade points along each ray.
+  step: 0.004
+
+# The support plane: no C-shape or gripper box may go below it.
+table:
+  # auto: RANSAC plane near `up` with the object above it (its points are dropped), else, for
+  # world-frame clouds, a plane normal to `up` through the object's lowest point;
+  # plane: `plane` below; none: no table.
+  mode: auto
+  # [a, b, c, d] with a*x + b*y + c*z + d = 0 in the cloud frame (mode: plane).
+  plane: null
+  # Table normal in the cloud frame (null: any plane direction; no lowest-point fallback).
+  up: [0.0, 0.0, 1.0]
+  # RANSAC planes tilted more than this from `up` are not the table.
+  max_tilt_deg: 25.0
+  ransac_threshold: 0.005
+  ransac_iterations: 300
+  # A plane holding fewer of the points is not a table.
+  min_inlier_fraction: 0.15
+  # Assume a support through the lowest point when no table is seen (world frames only).
+  support_fallback: true
+  # Least height above the table of any part of the C-shape or the gripper.
+  clearance: 0.003

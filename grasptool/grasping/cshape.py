@@ -1,0 +1,380 @@
+"""Fast C-shape grasping for unknown objects (thesis chapter 6.2, steps 2-8).
+
+`plan(cloud, gripper, cfg)`:
+  step 2-3  normals by local PCA towards the viewpoint (Eq 6.5), at a KD-tree down-sampled set
+            of points (the nearest cloud point to each voxel centre), with their local main axis;
+  step 4    the manmade unseen part (Eq 6.8, cshape_unseen.py); per normal, C-shapes rotated
+            about the normal by k·δ, the first C axis along the local principal axis;
+  step 5    C centre from the YOZ projection (Eq 6.9);
+  step 6    collision: no cloud or manmade point of the slab |x| <= w/2 inside C_c (Eq 6.1),
+            no C-shape corner below the table;
+  step 7    local variance of the two grasp sides below a threshold;
+  step 8    force balance σ = |atan kθ| + |atan kξ| (smaller = sides more parallel, see
+            docs/cshape.md on the thesis's wording), then the gripper's palm/finger boxes at the
+            emitted pose must be free of cloud, manmade points and table.
+mode "first": normals in a seeded random order until one yields a grasp (the thesis's search);
+mode "best": every normal, all passing candidates ranked by σ.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from grasptool.cloud import Cloud
+from grasptool.errors import InputError
+from grasptool.grasping.cshape_config import CShapeConfig
+from grasptool.grasping.cshape_geometry import CShape, centre_height, fit_lines, inside_cshape, outline
+from grasptool.grasping.cshape_table import Table, find_table
+from grasptool.grasping.cshape_unseen import manmade_unseen
+from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.perception.features import local_pca
+from grasptool.perception.segment import voxel_downsample
+
+ALGORITHM = "cshape"
+
+# Rejection reasons, in the order the tests run (codes are stored per candidate).
+REASONS = ("ok", "overhang", "collision", "collision_unseen", "table", "empty", "too_narrow",
+           "few_side_points", "variance", "unbalanced", "gripper_collision")
+R = {name: i for i, name in enumerate(REASONS)}
+
+__all__ = ["plan", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "Scene", "prepare",
+           "evaluate_normal"]
+
+
+@dataclass
+class Scene:
+    """Everything the per-normal search needs, computed once per cloud."""
+
+    c: CShape
+    gripper: Gripper
+    cfg: CShapeConfig
+    points: np.ndarray  # object points (table removed)
+    tree: cKDTree  # over `points`
+    obstacles: np.ndarray  # collision cloud: down-sampled object points, then manmade points
+    n_visible: int  # obstacles[:n_visible] are object points
+    obstacle_tree: cKDTree
+    table: Table | None
+    radius: float  # neighbourhood radius that covers every C-shape of a normal
+    angles: np.ndarray  # (K,) δ multiples
+    cos: np.ndarray  # cos/sin of the angles
+    sin: np.ndarray
+    outline: np.ndarray  # (P, 2) C outline (y, z) about its centre
+
+
+def downsampled_normals(points: np.ndarray, viewpoint: np.ndarray, voxel: float, k: int,
+                        tree: cKDTree | None = None, axis_k: int = 64):
+    """Steps 2-3: indices of the down-sampled points, their normals (towards the viewpoint) and
+    local main axes. The thesis computes every normal and then looks up the one of the nearest
+    cloud point to each down-sampled point; computing the normal only at those points gives the
+    same normals for a fraction of the work."""
+    tree = tree or cKDTree(points)
+    sel = voxel_downsample(points, voxel)
+    k = int(min(k, len(points)))
+    _, nb = tree.query(points[sel], k=k)
+    _, vecs = local_pca(points, nb.reshape(len(sel), k))
+    normals = vecs[:, :, 0]
+    flip = np.einsum("ij,ij->i", normals, viewpoint - points[sel]) < 0
+    normals[flip] *= -1
+    # The first C axis: the principal axis of a wider neighbourhood (the local shape, not the
+    # sensor's sampling pattern that dominates a 16-point neighbourhood).
+    ka = int(min(axis_k, len(points)))
+    _, nb = tree.query(points[sel], k=ka)
+    _, avecs = local_pca(points, nb.reshape(len(sel), ka))
+    return sel, normals, avecs[:, :, 2]
+
+
+def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, features: dict):
+    """Table, normals, manmade part and collision cloud (stages timed into `timing`)."""
+    rng = np.random.default_rng(cfg.seed)
+    t = time.perf_counter()
+    table, keep = find_table(cloud.points, cloud.viewpoint, cloud.frame, cfg.table, rng)
+    points = cloud.points[keep]
+    timing["table"] = time.perf_counter() - t
+    if len(points) < max(cfg.normal_k, cfg.min_enclosed):
+        return None, None, f"too few object points ({len(points)}) for the C-shape search"
+    features["cloud"] = points
+    if table is not None:
+        features["table"] = table.as_list()
+
+    t = time.perf_counter()
+    tree = cKDTree(points)
+    sel, normals, axes = downsampled_normals(points, cloud.viewpoint, cfg.normal_voxel, cfg.normal_k, tree,
+                                              cfg.axis_k)
+    timing["normals"] = time.perf_counter() - t
+    features["normals"] = {"points": points[sel], "normals": normals}
+
+    t = time.perf_counter()
+    if cfg.unseen.enabled:
+        extent = float(np.max(np.ptp(points, axis=0)))
+        depth = cfg.unseen.depth if cfg.unseen.depth is not None else min(extent, cfg.unseen.max_depth)
+        unseen = manmade_unseen(points, cloud.viewpoint, cfg.unseen.pixel, depth, cfg.unseen.step)
+        manmade = unseen.points
+        if table is not None and len(manmade):  # the table is solid: nothing hidden below it
+            manmade = manmade[table.height(manmade) > 0]
+        features["unseen"] = manmade
+        features["boundary"] = points[unseen.boundary]
+    else:
+        manmade = np.zeros((0, 3))
+    timing["unseen"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    visible = points[voxel_downsample(points, cfg.collision_voxel)]
+    obstacles = np.vstack([visible, manmade])
+    c = CShape.from_gripper(gripper)
+    zlim = c.r1 + c.r2
+    radius = float(np.hypot(np.hypot(c.w / 2, c.r2), zlim))
+    # The C is symmetric under a half turn about the normal: angles in [0, π) suffice.
+    k_angles = max(1, int(round(np.pi / np.radians(cfg.delta_deg))))
+    angles = np.arange(k_angles) * np.radians(cfg.delta_deg)
+    scene = Scene(c, gripper, cfg, points, tree, obstacles, len(visible), cKDTree(obstacles), table,
+                  radius, angles, np.cos(angles), np.sin(angles), outline(c))
+    timing["collision_cloud"] = time.perf_counter() - t
+    return scene, (sel, normals, axes), None
+
+
+def _cross(p, q):
+    """3-vector cross product (np.cross is slow for single vectors)."""
+    return np.array([p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]])
+
+
+def _frame(n: np.ndarray, a: np.ndarray, angles: np.ndarray):
+    """C axes per angle: x rotated about n from the main axis a (projected ⟂ n) by δ_k."""
+    a = a - n * np.dot(a, n)
+    na = np.linalg.norm(a)
+    if na < 1e-9:  # main axis along the normal (degenerate): any perpendicular
+        a = np.cross(n, np.eye(3)[int(np.argmin(np.abs(n)))])
+        na = np.linalg.norm(a)
+    a = a / na
+    b = _cross(n, a)
+    ca, sa = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    return a, b, ca * a + sa * b, -sa * a + ca * b  # a, b, x_k (K,3), y_k (K,3)
+
+
+def evaluate_normal(scene: Scene, p: np.ndarray, n: np.ndarray, a: np.ndarray) -> dict:
+    """Steps 4-8 for every C-shape about one normal, vectorised over angles x points.
+
+    Returns per-angle arrays: reason code, centre height zc, closing/axis directions, and for
+    passing ones the grasp position, width, σ, variance and counts."""
+    c, cfg = scene.c, scene.cfg
+    K = len(scene.angles)
+    a, b, xk, yk = _frame(n, a, scene.angles)
+    out = {"reason": np.zeros(K, int), "zc": np.full(K, np.nan), "x": xk, "y": yk, "n": n, "p": p,
+           "delta": scene.angles.copy(), "coll_visible": np.zeros(K, int),
+           "coll_unseen": np.zeros(K, int)}
+
+    # Only points that can touch a C of this normal: its centre lies in [-r1, r1] along n
+    # (below: the normal's own point; above: "overhang"), so the C spans
+    # z in [-r1 - tip_depth, r1 + r2], within sqrt((w/2)² + r2²) of the normal line.
+    q = scene.obstacles - p
+    z = q @ n
+    u, v = q @ a, q @ b
+    near = (z >= -c.r1 - c.tip_depth) & (z <= c.r1 + c.r2) & (u * u + v * v <= (c.w / 2) ** 2 + c.r2**2)
+    idx = np.flatnonzero(near)
+    u, v, z = u[idx], v[idx], z[idx]
+    X = scene.cos[:, None] * u + scene.sin[:, None] * v
+    # Work on the slab members only (|x| <= w/2, a fifth of the points or less), as flat
+    # (angle, point) pairs; per-angle results are reduced with ufunc.at / bincount.
+    kk, jj = np.nonzero(np.abs(X) <= c.w / 2)
+    y = -scene.sin[kk] * u[jj] + scene.cos[kk] * v[jj]
+    zz = z[jj]
+    # Step 5: Zc_max (see centre_height); the normal's own point bounds it below by -r1.
+    f = np.where(np.abs(y) <= c.r1, zz - np.sqrt(np.maximum(c.r1**2 - y * y, 0.0)), -np.inf)
+    zc = np.full(K, -c.r1)
+    np.maximum.at(zc, kk, f)
+    out["zc"] = zc
+    reason = np.where(zc > c.r1, R["overhang"], 0)
+
+    # Step 6: any slab point inside C_c (Eq 6.1) is a collision.
+    hit = inside_cshape(y, zz, np.zeros_like(y), c, zc[kk])
+    is_vis = idx[jj] < scene.n_visible
+    out["coll_visible"] = np.bincount(kk[hit & is_vis], minlength=K)
+    out["coll_unseen"] = np.bincount(kk[hit & ~is_vis], minlength=K)
+    reason = np.where((reason == 0) & (out["coll_visible"] > 0), R["collision"], reason)
+    reason = np.where((reason == 0) & (out["coll_unseen"] > 0), R["collision_unseen"], reason)
+
+    if scene.table is not None:
+        # lowest point of the C (its outline at both ends of the slab) above the table
+        ol = scene.outline  # (P, 2): y, z about the centre
+        hy = yk @ scene.table.normal  # (K,)
+        hx = np.abs(xk @ scene.table.normal) * c.w / 2
+        hn = float(n @ scene.table.normal)
+        base = scene.table.height(p[None])[0] + zc * hn
+        low = base - hx + (ol[:, 0][None, :] * hy[:, None] + ol[:, 1][None, :] * hn).min(axis=1)
+        reason = np.where((reason == 0) & (low < cfg.table.clearance), R["table"], reason)
+
+    alive = np.flatnonzero(reason == 0)
+    out["reason"] = reason
+    if len(alive):
+        _grasp_geometry(scene, out, alive, p, n, a, b)
+    return out
+
+
+def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
+    """Steps 7-8 and the emitted pose, on the full object cloud, for the collision-free angles."""
+    c, cfg, g = scene.c, scene.cfg, scene.gripper
+    h = c.tip_depth
+    ang = scene.angles[alive]
+    zc = out["zc"][alive]
+    q = scene.points - p
+    z = q @ n
+    u, v = q @ a, q @ b
+    near = (z >= zc.min() - h) & (z <= zc.max() + c.r1) & (u * u + v * v <= (c.w / 2) ** 2 + c.r1**2)
+    u, v, z = u[near], v[near], z[near]
+    ca, sa = np.cos(ang)[:, None], np.sin(ang)[:, None]
+    X = ca * u + sa * v
+    Y = -sa * u + ca * v
+    Zr = z[None, :] - zc[:, None]  # height above the C centre
+    enc = (np.abs(X) <= c.w / 2) & (np.abs(Y) < c.r1) & (Zr >= -h) & (Zr <= c.r1)
+    count = enc.sum(axis=1)
+    inf = np.inf
+    ymin = np.where(enc, Y, inf).min(axis=1)
+    ymax = np.where(enc, Y, -inf).max(axis=1)
+    extent = np.where(count > 0, ymax - ymin, 0.0)
+    width = np.minimum(extent + cfg.width_margin, g.max_opening)
+    left = enc & (Y <= (ymin + cfg.side_band)[:, None])
+    right = enc & (Y >= (ymax - cfg.side_band)[:, None])
+    k_l, _, v_l, n_l, ok_l = fit_lines(X, Y, left, cfg.min_side_points)
+    k_r, _, v_r, n_r, ok_r = fit_lines(X, Y, right, cfg.min_side_points)
+    variance = (v_l * n_l + v_r * n_r) / np.maximum(n_l + n_r, 1)
+    sigma = np.abs(np.arctan(k_l)) + np.abs(np.arctan(k_r))
+
+    # Grasp depth: the depth of the two contacts (the outermost points on each side: those
+    # within contact_band of the extreme, at least 3), at least min_grasp_depth below the first
+    # contact so the fingers overlap the object.
+    d_l = np.where(enc, Y - ymin[:, None], inf)
+    d_r = np.where(enc, ymax[:, None] - Y, inf)
+    z_side = []
+    for d in (d_l, d_r):
+        third = np.partition(d, min(2, d.shape[1] - 1), axis=1)[:, min(2, d.shape[1] - 1)]
+        m = d <= np.maximum(cfg.contact_band, third)[:, None]
+        z_side.append((m * Zr).sum(axis=1) / np.maximum(m.sum(axis=1), 1))
+    z_best = (z_side[0] + z_side[1]) / 2
+    z_top = np.where(enc, Zr, -inf).max(axis=1)
+    z_grasp = zc + np.minimum(z_best, z_top - cfg.min_grasp_depth)
+    y_mid = (ymin + ymax) / 2
+
+    reason = np.zeros(len(alive), int)
+    reason = np.where(count < cfg.min_enclosed, R["empty"], reason)
+    reason = np.where((reason == 0) & (extent < g.min_opening), R["too_narrow"], reason)
+    reason = np.where((reason == 0) & ~(ok_l & ok_r), R["few_side_points"], reason)
+    reason = np.where((reason == 0) & (variance > cfg.variance_threshold), R["variance"], reason)
+    reason = np.where((reason == 0) & (sigma > cfg.max_sigma), R["unbalanced"], reason)
+
+    yk = out["y"][alive]
+    pos = p + y_mid[:, None] * yk + z_grasp[:, None] * n
+    grasps: list[Grasp | None] = [None] * len(alive)
+    for j in np.flatnonzero(reason == 0):  # few survivors per normal: a loop over candidates
+        gr = Grasp.from_axes(pos[j], yk[j], -n, width[j], 1.0 - sigma[j] / np.pi)
+        if cfg.check_gripper_boxes and _boxes_blocked(gr, scene):
+            reason[j] = R["gripper_collision"]
+            continue
+        grasps[j] = gr
+
+    for key, val in (("width", width), ("sigma", sigma), ("variance", variance),
+                     ("variance_sum", v_l * n_l + v_r * n_r), ("k_theta", k_l), ("k_xi", k_r),
+                     ("enclosed", count), ("side_points", n_l + n_r), ("position", pos)):
+        full = np.full((len(scene.angles),) + np.shape(val)[1:], np.nan)
+        full[alive] = val
+        out[key] = full
+    out["reason"][alive] = reason
+    out["grasps"] = {int(alive[j]): gr for j, gr in enumerate(grasps) if gr is not None}
+
+
+def _boxes_blocked(grasp: Grasp, scene: Scene) -> bool:
+    """The gripper's palm and fingers (open, on approach) must hold no cloud or manmade point
+    and stay above the table."""
+    boxes = grasp.gripper_boxes(scene.gripper)
+    for box in boxes:
+        r = float(np.linalg.norm(box.half_extents))
+        near = scene.obstacle_tree.query_ball_point(box.center, r)
+        if near and box.contains(scene.obstacles[np.asarray(near)]).any():
+            return True
+        if scene.table is not None and scene.table.height(box.corners()).min() < scene.cfg.table.clearance:
+            return True
+    return False
+
+
+def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> GraspResult:
+    """C-shape grasps for a (segmented) single-view object cloud, ranked best first."""
+    cfg = cfg or CShapeConfig()
+    t_all = time.perf_counter()
+    timing: dict[str, float] = {}
+    features: dict = {}
+    if len(cloud) == 0:
+        raise InputError("empty cloud")
+    scene, normals, why = prepare(cloud, gripper, cfg, timing, features)
+    if scene is None:
+        timing["total"] = time.perf_counter() - t_all
+        return GraspResult(ALGORITHM, [], timing, why, features)
+    sel, nrm, axes = normals
+
+    t = time.perf_counter()
+    m = len(sel)
+    if cfg.mode == "first":
+        order = np.random.default_rng(cfg.seed).permutation(m)
+    else:
+        order = np.arange(m)
+    if cfg.max_normals is not None:
+        order = order[: cfg.max_normals]
+    found: list[tuple] = []  # (sigma, variance, normal rank, angle, grasp)
+    log_rows = []
+    tested = 0
+    for rank, i in enumerate(order):
+        res = evaluate_normal(scene, scene.points[sel[i]], nrm[i], axes[i])
+        tested += 1
+        log_rows.append((int(i), res))
+        for k, gr in res.get("grasps", {}).items():
+            gr.metrics = {
+                "sigma": float(res["sigma"][k]), "variance": float(res["variance"][k]),
+                "variance_sum": float(res["variance_sum"][k]), "delta": float(res["delta"][k]),
+                "delta_deg": float(np.degrees(res["delta"][k])), "normal_index": int(i),
+                "normal_rank": int(rank), "point_index": int(sel[i]), "zc": float(res["zc"][k]),
+                "k_theta": float(res["k_theta"][k]), "k_xi": float(res["k_xi"][k]),
+                "enclosed_points": int(res["enclosed"][k]), "side_points": int(res["side_points"][k]),
+                "collisions_visible": int(res["coll_visible"][k]),
+                "collisions_unseen": int(res["coll_unseen"][k]),
+            }
+            found.append((float(res["sigma"][k]), float(res["variance"][k]), rank, k, gr))
+        if cfg.mode == "first" and found:
+            break
+    timing["search"] = time.perf_counter() - t
+
+    found.sort(key=lambda f: f[:4])
+    grasps = [f[4] for f in found[: cfg.top_k]]
+    features["cshapes"] = _candidate_table(log_rows, scene)
+    counts = {name: int((features["cshapes"]["reason"] == i).sum()) for i, name in enumerate(REASONS)}
+    extra = {"normals": int(m), "normals_tested": tested, "candidates": int(len(features["cshapes"]["reason"])),
+             "rejected": {k: v for k, v in counts.items() if k != "ok"}, "passed": len(found),
+             "c_shape": {"w": scene.c.w, "r1": scene.c.r1, "r2": scene.c.r2},
+             "table": None if scene.table is None else {"plane": scene.table.as_list(), "source": scene.table.source,
+                                                          "removed_points": scene.table.removed},
+             "points": int(len(scene.points)), "unseen_points": int(len(scene.obstacles) - scene.n_visible)}
+    if cfg.all_candidates:
+        extra["all_candidates"] = [g.to_json() for g in (f[4] for f in found)]
+    features["grasps"] = grasps
+    timing["total"] = time.perf_counter() - t_all
+    reason = None if grasps else f"no collision-free, balanced C-shape over {tested} normals"
+    return GraspResult(ALGORITHM, grasps, timing, reason, features, extra)
+
+
+def _candidate_table(rows, scene: Scene) -> dict:
+    """Every tested C-shape (centre, axes, reason) as flat arrays for the log."""
+    if not rows:
+        return {"centre": np.zeros((0, 3)), "x": np.zeros((0, 3)), "y": np.zeros((0, 3)),
+                "z": np.zeros((0, 3)), "reason": np.zeros(0, int), "normal_index": np.zeros(0, int)}
+    cen, xs, ys, zs, rs, ni = [], [], [], [], [], []
+    for i, res in rows:
+        K = len(res["reason"])
+        cen.append(res["p"] + res["zc"][:, None] * res["n"])
+        xs.append(res["x"])
+        ys.append(res["y"])
+        zs.append(np.broadcast_to(res["n"], (K, 3)))
+        rs.append(res["reason"])
+        ni.append(np.full(K, i))
+    return {"centre": np.vstack(cen), "x": np.vstack(xs), "y": np.vstack(ys), "z": np.vstack(zs),
+            "reason": np.concatenate(rs), "normal_index": np.concatenate(ni),
+            "reasons": list(REASONS), "r1": scene.c.r1, "r2": scene.c.r2, "w": scene.c.w}
