@@ -1,0 +1,104 @@
+"""`grasptool boundary`: grasps of flat objects from their main-plane boundary (thesis ch. 4)."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import click
+import numpy as np
+
+from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
+from grasptool.commands.common import batch_options, input_options, parse_vector
+from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
+
+
+def _boundary_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts: dict) -> int:
+    from grasptool.grasping.boundary import load_config, plan
+    from grasptool.grasping.types import load_gripper
+    from grasptool.io.clouds import read_cloud
+    from grasptool.io.grasps import write_grasps
+
+    if job.output.suffix.lower() != ".json":
+        raise InputError(f"{job.output}: the grasp output must be a .json file")
+    gripper = load_gripper(gripper_ref)
+    cfg = load_config(config_path, overrides)
+    cloud = read_cloud(job.input, **read_opts)
+    result = plan(cloud, gripper, cfg)
+    write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
+    if job.log is not None:
+        write_log(job.log, cloud, result, gripper)
+    return EXIT_OK if result.status == "ok" else EXIT_NO_RESULT
+
+
+def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None:
+    """Input cloud, the chapter-4 features (OBB, main plane, hull, step points, finger
+    candidates with their grasping directions, gravity centre) and the best grasps."""
+    from grasptool.grasping.types import Box
+    from grasptool.io.mcaplog import (BLUE, GREEN, GREY, RED, YELLOW, McapLog, box, entity, line_list,
+                                      line_strip, sphere)
+
+    frame = cloud.frame
+    f = result.features
+    with McapLog(path) as log:
+        log.cloud("/boundary/input", cloud.points, frame=frame, t=0.0)
+        if "obb" in f:
+            o = f["obb"]
+            ax, ext = np.asarray(o["rotation"]), np.asarray(o["extents"])
+            ents = [entity("obb", box(Box(np.asarray(o["center"]), ax, ext / 2), (0.6, 0.6, 0.6, 0.25)), frame=frame)]
+            c0 = np.asarray(f["main_plane"]["origin"])
+            corners = [c0 + ax[:, 0] * sx * ext[0] / 2 + ax[:, 1] * sy * ext[1] / 2
+                       for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+            ents.append(entity("main_plane", line_strip(corners, GREY, closed=True), frame=frame))
+            log.scene("/boundary/obb", ents, t=0.1)
+            log.cloud("/boundary/projected", f["projected"], colors=(0.4, 0.6, 1.0), frame=frame, t=0.2)
+            log.scene("/boundary/hull", [entity("hull", line_strip(f["hull"], GREEN, closed=True), frame=frame)], t=0.3)
+            log.scene("/boundary/step_points", [entity("step_points", *[sphere(p, 0.002, RED) for p in f["step_points"]],
+                                                       frame=frame)], t=0.4)
+            fc = np.asarray(f["finger_candidates"])
+            if len(fc):
+                mids = fc.mean(axis=1)
+                dirs = np.stack([mids, mids + 0.01 * np.asarray(f["finger_directions"])], axis=1)
+                log.scene("/boundary/finger_candidates", [
+                    entity("fingers", line_list(fc, (0.6, 0.2, 0.8, 1.0), 0.003), frame=frame),
+                    entity("directions", line_list(dirs, BLUE, 0.001), frame=frame)], t=0.5)
+            log.scene("/boundary/gravity_center", [entity("gravity", sphere(f["gravity_center"], 0.004, YELLOW),
+                                                          frame=frame)], t=0.6)
+        for k, g in enumerate(result.grasps[:max_grippers]):
+            log.gripper(f"/boundary/grasps/{k}", g, gripper, color=BLUE if k else RED, frame=frame, t=1.0, id=f"grasp{k}")
+        log.log("info" if result.grasps else "warning",
+                f"boundary: {len(result.grasps)} grasps" + (f" ({result.reason})" if result.reason else ""), t=1.0)
+
+
+@click.command("boundary")
+@click.argument("inputs", nargs=-1, required=True)
+@batch_options
+@input_options
+@click.option("--gripper", "gripper_ref", default="lacquey_fetch", show_default=True,
+              help="Gripper config: a bundled name (lacquey_fetch, pr2, ...) or a YAML path.")
+@click.option("--config", "config_path", type=click.Path(), default=None,
+              help="YAML config (default configs/algorithms/boundary.yaml).")
+@click.option("--all-candidates", is_flag=True, default=False,
+              help="Write every facing pair within the grasp range, feasible first, with the criterion that rejected it.")
+@click.option("--step-radius", type=float, default=None, help="r of Eq 4.1: spacing of the finger candidates (m).")
+@click.option("--max-grasps", type=click.IntRange(min=1), default=None, help="Grasps written (after de-duplication).")
+def boundary(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, config_path, all_candidates,
+             step_radius, max_grasps):
+    """Grasps for flat objects from the boundary of their main plane (thesis chapter 4): finger
+    candidates along the concave hull, pairs filtered by force balance, torque, grasp range,
+    variance and operability, ranked by the distance of the gravity centre to the grasp line.
+    Writes one grasp JSON per input; exit 3 when no pair passes."""
+    from grasptool.config import resolve_named
+    from grasptool.grasping.boundary import load_config
+    from grasptool.grasping.types import load_gripper
+
+    overrides = {"all_candidates": True if all_candidates else None, "step_radius": step_radius,
+                 "max_grasps": max_grasps}
+    load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    load_config(config_path, overrides)
+    gripper_path = str(resolve_named("grippers", gripper_ref))
+    read_opts = {"topic": topic, "index": index, "viewpoint": parse_vector(viewpoint, 3, "--viewpoint")}
+    planned = plan_outputs(expand_inputs(inputs), output, ".json", log)
+    fn = functools.partial(_boundary_job, gripper_ref=gripper_path, config_path=config_path,
+                           overrides=overrides, read_opts=read_opts)
+    return run_batch(planned, fn, jobs, label="boundary")
