@@ -121,8 +121,9 @@ class _Timer:
         self._last = now
 
 
-def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index, zone_offset=0) -> list[Grasp]:
+def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index) -> list[Grasp]:
     grasps = []
+    quat = None
     for i in order:
         local = np.array([scan.x_center[i], scan.ys[i], scan.z_tip[i]])
         pos = centroid + axes @ local
@@ -132,13 +133,18 @@ def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index, zone_offset=
             "side_rms": float(scan.side_rms[i]),
             "z1": float(scan.z1[i]),
             "z2": float(scan.z2[i]),
-            "zone": int(scan.zone[i]) + zone_offset,
+            "zone": int(scan.zone[i]),
             "line": int(i),
             "y": float(scan.ys[i]),
             "viewpoint": int(viewpoint_index),
         }
-        grasps.append(Grasp.from_axes(pos, axes[:, 0], axes[:, 2], float(scan.width[i]),
-                                      float(np.cos(scan.angle[i])), metrics))
+        width, score = float(scan.width[i]), float(np.cos(scan.angle[i]))
+        if quat is None:  # every candidate of one view shares the object frame's orientation
+            g = Grasp.from_axes(pos, axes[:, 0], axes[:, 2], width, score, metrics)
+            quat = g.quaternion
+        else:
+            g = Grasp(pos, quat.copy(), width, score, metrics)
+        grasps.append(g)
     return grasps
 
 
@@ -331,6 +337,9 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
     for g in grasps:  # rank by ΔZ: score 1 at ΔZ = 0, 0.5 at Zdif_max
         g.score = float(1.0 / (1.0 + g.metrics["xoz_dz"] / cfg.zdif_max))
     timer.lap("select")
+    per_view_dz: list = [None] * len(views)
+    for v, scan, _, order in best:
+        per_view_dz[v] = float(scan.dz[order[0]])
     features = {
         "viewpoints": views,
         "centroid": c,
@@ -343,8 +352,7 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
         "span_rad": span,
         "n_viewpoints": int(len(views)),
         "best_xoy_per_viewpoint": per_view,
-        "dz_per_viewpoint": [None if not len(o) else float(s.dz[o[0]]) for _, s, _, o in
-                             sorted(best, key=lambda t: t[0])],
+        "dz_per_viewpoint": per_view_dz,
     }
     reason = None if grasps else "no grasp at any virtual viewpoint between the two cameras"
     timer.t["total"] = sum(timer.t.values())
@@ -360,3 +368,33 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: PcaConfig | None = None, *,
     if viewpoints is not None:
         return plan_two_camera(cloud, viewpoints, gripper, cfg, all_candidates=all_candidates)
     return plan_single(cloud, gripper, cfg, all_candidates=all_candidates, rescan=rescan)
+
+
+def _world(axes, centroid, local):
+    return centroid + np.asarray(local, float) @ axes.T
+
+
+def drawable_features(result: GraspResult) -> dict:
+    """The result's geometry in the cloud frame in the shape `grasptool show` draws
+    ({name: {"type": "points" | "polyline" | "polygon", "data": [[x, y, z], ...]}})."""
+    f = result.features
+    if "views" in f:  # two cameras: the view of the best grasp, and the virtual viewpoints
+        out = {"virtual_viewpoints": {"type": "points", "data": np.asarray(f["viewpoints"]).tolist()}}
+        if result.grasps and result.grasps[0].metrics["viewpoint"] in f["views"]:
+            out |= drawable_features(GraspResult(result.algorithm, [], features=f["views"][result.grasps[0].metrics["viewpoint"]]))
+        return out
+    if "axes" not in f:
+        return {}
+    axes, c = f["axes"], f["centroid"]
+    hull = f["hull_xy"]
+    out = {"concave_hull": {"type": "polygon", "data": _world(axes, c, np.c_[hull, np.zeros(len(hull))]).tolist()}}
+    ys = np.asarray(f["scan_y"])
+    if len(ys):
+        out["principal_axis"] = {"type": "polyline",
+                                 "data": _world(axes, c, [[0, ys.min(), 0], [0, ys.max(), 0]]).tolist()}
+        z = np.asarray(f["zone"]) >= 0
+        zone_pts = np.r_[np.c_[f["scan_left"][z], ys[z]], np.c_[f["scan_right"][z], ys[z]]]
+        if len(zone_pts):
+            out["graspable_zone"] = {"type": "points",
+                                     "data": _world(axes, c, np.c_[zone_pts, np.zeros(len(zone_pts))]).tolist()}
+    return out

@@ -1,0 +1,203 @@
+"""`grasptool pca`: PCA-frame grasping on single-view or two-camera clouds (thesis chapter 3)."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import click
+import numpy as np
+
+from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
+from grasptool.commands.common import batch_options, input_options, parse_vector
+from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
+
+
+def parse_two_camera(value: str | None):
+    """--two-camera: 'sidecar' (each input's own <stem>.gt.json), a sidecar path, or
+    'x,y,z;x,y,z' (hand camera; head camera)."""
+    if value is None:
+        return None
+    text = value.strip()
+    if text == "sidecar":
+        return "sidecar"
+    if ";" in text:
+        parts = [p for p in text.split(";") if p.strip()]
+        if len(parts) != 2:
+            raise click.BadParameter(f"--two-camera needs two viewpoints 'x,y,z;x,y,z', got {value!r}")
+        return np.stack([parse_vector(p, 3, "--two-camera viewpoint") for p in parts])
+    if not Path(text).exists():
+        raise click.BadParameter(f"--two-camera: {text}: no such sidecar file (or give 'x,y,z;x,y,z' or 'sidecar')")
+    return Path(text)
+
+
+def sidecar_viewpoints(path) -> np.ndarray:
+    """(hand, head) camera positions of a two-camera scan's sidecar (cameras named head/hand;
+    otherwise in the sidecar's order)."""
+    from grasptool.io.meshes import load_sidecar
+
+    gt = load_sidecar(path)
+    cams = gt.cameras
+    if len(cams) < 2:
+        raise InputError(f"{gt.path}: the sidecar lists {len(cams)} camera(s); two-camera mode needs 2")
+    names = [str(c.get("name", "")) for c in cams]
+    if "hand" in names and "head" in names:
+        cams = [cams[names.index("hand")], cams[names.index("head")]]
+    return np.array([c["position"] for c in cams[:2]], float)
+
+
+def sidecar_rescan(cloud_path):
+    """A re-scan from a new camera position for the camera move of 3.2.3, when the input has a
+    sidecar with the object's mesh: the same camera model renders the posed mesh (and table)
+    looking at the object; the object's points (rendered labels) are returned. None otherwise."""
+    from grasptool.io.meshes import sidecar_path
+
+    side = sidecar_path(cloud_path)
+    if not side.exists():
+        return None
+    from grasptool.io.meshes import load_mesh, load_sidecar
+    from grasptool.perception.scan import SceneObject, Table, load_camera, look_at, render
+
+    gt = load_sidecar(side)
+    if not gt.objects or not gt.cameras:
+        return None
+    objects = [SceneObject(o["name"], load_mesh(gt.mesh_path(i), scale=float(o.get("mesh_scale", 1.0))),
+                           gt.object_pose(i), gt.mesh_path(i), float(o.get("mesh_scale", 1.0)))
+               for i, o in enumerate(gt.objects)]
+    table = None
+    if gt.table is not None:
+        t = gt.table
+        table = Table(size=tuple(t["size"]), thickness=t["thickness"], center=tuple(t["center"]), top_z=t["top_z"])
+    camera = load_camera(gt.cameras[0]["model"])
+    target = gt.object_pose(0)[:3, 3]
+    seed = int(gt.data.get("seed", 0)) + 1
+    noise = bool(gt.data.get("noise", True))
+
+    def rescan(viewpoint):
+        from grasptool.cloud import Cloud
+
+        scan = render(objects, camera, look_at(viewpoint, target), table=table, noise=noise, seed=seed,
+                      name="moved")
+        keep = scan.labels == 1
+        if not keep.any():
+            raise InputError(f"{cloud_path}: the moved camera does not see the object")
+        pts = scan.cloud.points[keep]
+        return Cloud(points=pts, frame=scan.cloud.frame, viewpoint=np.asarray(viewpoint, float),
+                     source=f"{cloud_path}:rescan")
+
+    return rescan
+
+
+def _pca_job(job: Job, cfg, gripper, read_opts: dict, two_camera, all_candidates: bool,
+             rescan_mode: bool | None, do_segment: bool) -> int:
+    from grasptool.grasping.pca import drawable_features, plan
+    from grasptool.io.clouds import read_cloud
+    from grasptool.io.grasps import write_grasps
+
+    cloud = read_cloud(job.input, **read_opts)
+    if do_segment:
+        from grasptool.config import default_config_path, load_model
+        from grasptool.perception.segment import SegmentConfig, segment
+
+        seg = segment(cloud, load_model(SegmentConfig, default_config_path("algorithms", "segment")))
+        cloud = seg.objects[0]
+    viewpoints = None
+    if isinstance(two_camera, str) and two_camera == "sidecar":
+        viewpoints = sidecar_viewpoints(job.input)
+    elif isinstance(two_camera, Path):
+        viewpoints = sidecar_viewpoints(two_camera)
+    elif two_camera is not None:
+        viewpoints = two_camera
+    rescan = None
+    if viewpoints is None and rescan_mode is not False:
+        rescan = sidecar_rescan(job.input)
+        if rescan is None and rescan_mode:
+            raise InputError(f"{job.input}: --rescan needs a ground-truth sidecar with the object's mesh")
+    result = plan(cloud, gripper, cfg, viewpoints=viewpoints, all_candidates=all_candidates, rescan=rescan)
+    result.extra["features"] = drawable_features(result)
+    write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
+    if job.log is not None:
+        _write_log(job.log, cloud, result, gripper)
+    return EXIT_OK if result.grasps else EXIT_NO_RESULT
+
+
+def _write_log(path: Path, cloud, result, gripper) -> None:
+    from grasptool.io import mcaplog as ml
+
+    frame = cloud.frame
+    feats = result.extra.get("features", {})
+    with ml.McapLog(path) as log:
+        log.cloud("/pca/input", cloud.points, frame=frame, t=0.0)
+        f = result.features.get("views", {}).get(result.grasps[0].metrics["viewpoint"]) \
+            if "views" in result.features and result.grasps else result.features
+        if "axes" in f:
+            q = _quat(f["axes"])
+            log.transform(frame, "pca_object", f["centroid"], q, t=0.0)
+        prims = []
+        if "concave_hull" in feats:
+            prims.append(ml.line_strip(feats["concave_hull"]["data"], ml.YELLOW, closed=True))
+        if "principal_axis" in feats:
+            prims.append(ml.line_strip(feats["principal_axis"]["data"], ml.RED))
+        if "graspable_zone" in feats:
+            log.cloud("/pca/graspable_zone", feats["graspable_zone"]["data"], colors=[0.2, 0.4, 1.0], frame=frame, t=1.0)
+        for p in feats.get("virtual_viewpoints", {}).get("data", []):
+            prims.append(ml.sphere(p, 0.01, ml.GREY))
+        if prims:
+            log.scene("/pca/features", [ml.entity("pca_features", *prims, frame=frame, t=1.0)], t=1.0)
+        for k, g in enumerate(result.grasps[:10]):
+            log.gripper("/pca/candidates", g, gripper, color=ml.GREY, frame=frame, t=2.0, id=f"candidate_{k}")
+        if result.grasps:
+            log.gripper("/pca/grasp", result.grasps[0], gripper, color=ml.GREEN, frame=frame, t=3.0, id="grasp")
+        move = result.extra.get("camera_move")
+        if move:
+            start = np.asarray(move["from"])
+            end = np.asarray(move["to"])
+            log.scene("/pca/camera_move", [ml.entity("camera_move", ml.sphere(start, 0.015, ml.RED),
+                                                     ml.sphere(end, 0.015, ml.GREEN),
+                                                     ml.line_strip([start, move["pivot"], end], ml.BLUE),
+                                                     frame=frame, t=2.0)], t=2.0)
+        log.log("info", f"pca: {result.status}" + (f" ({result.reason})" if result.reason else ""), t=3.0)
+
+
+def _quat(axes):
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(np.asarray(axes)).as_quat()
+
+
+@click.command("pca")
+@click.argument("inputs", nargs=-1, required=True)
+@batch_options
+@input_options
+@click.option("--gripper", default="lacquey_fetch", show_default=True, help="Gripper config name or YAML path.")
+@click.option("--config", "config_path", type=click.Path(), default=None,
+              help="YAML config (default configs/algorithms/pca.yaml).")
+@click.option("--all-candidates", is_flag=True, help="Write every accepted candidate, not only the best few.")
+@click.option("--two-camera", "two_camera", default=None, metavar="sidecar|SIDECAR|X,Y,Z;X,Y,Z",
+              help="Input is a merged two-camera cloud (3.5); camera positions (hand; head) from each "
+                   "input's sidecar ('sidecar'), a given sidecar, or two points.")
+@click.option("--rescan/--no-rescan", "rescan", default=None,
+              help="Camera move (3.2.3): re-render the sidecar's mesh from the new viewpoint and search "
+                   "again (default: when the input has a sidecar).")
+@click.option("--segment", "do_segment", is_flag=True,
+              help="Run `segment` first (distance filter, table removal, largest cluster).")
+@click.option("--scan-step", type=float, default=None, help="Δy between scan lines (m).")
+@click.option("--zdif-max", type=float, default=None, help="Largest |Z1 - Z2| (m).")
+def pca(inputs, output, jobs, log, viewpoint, topic, index, gripper, config_path, all_candidates,
+        two_camera, rescan, do_segment, scan_step, zdif_max):
+    """Grasps along the principal axis of each INPUT cloud: concave hull of the XOY projection,
+    scan lines, force balance on XOY and XOZ (thesis chapter 3). Writes one grasp JSON per input;
+    exit code 3 when no grasp is found (the JSON then says why and, for a single view, how to
+    move the camera)."""
+    from grasptool.grasping.pca import load_config
+    from grasptool.grasping.types import load_gripper
+
+    grip = load_gripper(gripper)
+    cfg = load_config(config_path, {"scan_step": scan_step, "zdif_max": zdif_max})
+    cams = parse_two_camera(two_camera)
+    read_opts = {"topic": topic, "index": index, "viewpoint": parse_vector(viewpoint, 3, "--viewpoint")}
+    paths = expand_inputs(inputs)
+    planned = plan_outputs(paths, output, ".grasps.json", log)
+    fn = functools.partial(_pca_job, cfg=cfg, gripper=grip, read_opts=read_opts, two_camera=cams,
+                           all_candidates=all_candidates, rescan_mode=rescan, do_segment=do_segment)
+    return run_batch(planned, fn, jobs, label="pca")
