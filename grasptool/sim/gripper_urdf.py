@@ -28,6 +28,7 @@ class GripperModel:
     right: tuple[int, ...]
     kind: str
     finger_lengths: tuple[float, ...]  # per phalanx along the approach axis (m)
+    boxes: tuple = ()  # (link index, centre in the link frame, full size) per link; palm = -1
 
     @property
     def proximal(self) -> tuple[int, int]:
@@ -85,15 +86,17 @@ def gripper_model(g: Gripper) -> GripperModel:
     parts = [f'<?xml version="1.0"?>\n<robot name="{g.name}">\n']
     off = 0
     parts.append(_link("palm", palm_mass, palm_size, (0, 0, -fd - pd / 2), inertial_at_origin=True))
+    boxes = [(-1, (0.0, 0.0, -fd - pd / 2), palm_size)]
     x0 = g.max_opening / 2 + t / 2  # finger centre line at full opening
     if g.kind == "parallel":
         travel = (g.max_opening - g.min_opening) / 2
         size = (t, fw, fd)
         for i, (side, sign) in enumerate((("left", -1), ("right", 1))):
             parts.append(_link(f"finger_{side}", FINGER_MASS, size, (0, 0, -fd / 2), rgba="0.8 0.5 0.2 1"))
+            boxes.append((off + i, (0.0, 0.0, -fd / 2), size))
             parts.append(_joint(f"finger_{side}_joint", "prismatic", "palm", f"finger_{side}",
                                 (sign * x0, 0, 0), (-sign, 0, 0), 0.0, travel, g.max_force, 1.0))
-        return GripperModel("".join(parts) + "</robot>\n", (off,), (off + 1,), "parallel", (fd,))
+        return GripperModel("".join(parts) + "</robot>\n", (off,), (off + 1,), "parallel", (fd,), tuple(boxes))
     # under-actuated: equal phalanges hinged at the palm face (z = -fd), curling about +-y
     n = max(g.phalanges, 2)
     length = fd / n
@@ -105,6 +108,7 @@ def gripper_model(g: Gripper) -> GripperModel:
         for k in range(n):
             name = f"{side}_phalanx{k + 1}"
             parts.append(_link(name, FINGER_MASS, (t, fw, length), (0, 0, length / 2), rgba="0.8 0.5 0.2 1"))
+            boxes.append((idx, (0.0, 0.0, length / 2), (t, fw, length)))
             origin = (sign * x0, 0, -fd) if k == 0 else (0, 0, length)
             upper = 1.3 if k == 0 else 1.6
             # rotating (0,0,1) about +y moves it towards +x: inwards for the left finger
@@ -114,4 +118,4 @@ def gripper_model(g: Gripper) -> GripperModel:
             idx += 1
             parent = name
     return GripperModel("".join(parts) + "</robot>\n", tuple(left), tuple(right), "underactuated",
-                        tuple([length] * n))
+                        tuple([length] * n), tuple(boxes))

@@ -1,0 +1,115 @@
+"""`grasptool evaluate`: grasp-success rates of algorithms over a corpus, beside the random baseline."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from grasptool.errors import InputError
+
+
+def _run(job):  # top level: picklable for the process pool
+    from grasptool.sim.evaluate import run_pose
+
+    return run_pose(job)
+
+
+@click.command("evaluate")
+@click.option("--algorithm", "algorithms", required=True,
+              help="Algorithm(s), comma-separated: cshape, pca, boundary, concavity, random.")
+@click.option("--corpus", type=click.Path(file_okay=False), default="clouds", show_default=True,
+              help="Folder of clouds with ground-truth sidecars (*.gt.json).")
+@click.option("-o", "--output", default="results/eval", show_default=True, type=click.Path(file_okay=False),
+              help="Folder for results.json, success.md, success.csv, success.png.")
+@click.option("--gripper", default="lacquey_fetch", show_default=True, help="Gripper config name or YAML.")
+@click.option("--poses", type=click.IntRange(min=1), default=5, show_default=True,
+              help="Random object poses (yaw, shift on the table) per object.")
+@click.option("--top", "top_k", type=click.IntRange(min=1), default=3, show_default=True,
+              help="Grasps executed per algorithm and pose (the best k).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Object poses run in parallel processes.")
+@click.option("--hold", "hold_time", type=click.FloatRange(min=0), default=None,
+              help="Override the protocol's hold time (simulated seconds).")
+@click.option("--quick", is_flag=True, help="3 objects, 2 poses, top 1, 5 s hold: a fast smoke run.")
+@click.option("--no-baseline", is_flag=True, help="Leave out the random antipodal baseline.")
+def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold_time, quick, no_baseline):
+    """Scan every corpus object at several seeded poses, plan with each algorithm (and the random
+    antipodal baseline) on the same cloud, execute the top grasps in pybullet and write
+    success-rate tables per object and algorithm. Missing algorithms are "not available" rows."""
+    import time
+
+    from grasptool.grasping.types import load_gripper
+    from grasptool.io.atomic import write_json, write_text
+    from grasptool.sim.evaluate import (ALGORITHMS, BASELINE, PoseJob, aggregate, bar_plot, corpus_sidecars,
+                                        csv_table, markdown_table)
+
+    names = [a.strip() for a in algorithms.split(",") if a.strip()]
+    unknown = [a for a in names if a not in ALGORITHMS]
+    if unknown or not names:
+        raise InputError(f"unknown algorithm {', '.join(unknown) or '(none)'} (known: {', '.join(ALGORITHMS)})")
+    if not no_baseline and BASELINE not in names:
+        names.append(BASELINE)
+    load_gripper(gripper)  # fail early on a bad gripper
+    sidecars = corpus_sidecars(Path(corpus))
+    overrides = {}
+    if quick:
+        sidecars, poses, top_k = sidecars[:3], min(poses, 2), 1
+        overrides["hold_time"] = 5.0
+    if hold_time is not None:
+        overrides["hold_time"] = hold_time
+    import json
+
+    objects = [json.loads(p.read_text())["objects"][0]["name"] for p in sidecars]
+    job_list = [PoseJob(p, name, k, seed, tuple(names), gripper, top_k, overrides)
+                for p, name in zip(sidecars, objects) for k in range(poses)]
+    t0 = time.perf_counter()
+    records = _map(job_list, jobs)
+    wall = time.perf_counter() - t0
+    records.sort(key=lambda r: (objects.index(r["object"]), r["pose"], names.index(r["algorithm"])))
+    rows = aggregate(records, names, objects, top_k)
+    n_trials = sum(len(r.get("trials", [])) for r in records)
+    out = Path(output)
+    doc = {"schema": "grasptool.evaluation/1", "corpus": str(corpus), "gripper": gripper, "poses": poses,
+           "top_k": top_k, "seed": seed, "protocol_overrides": overrides, "algorithms": names,
+           "objects": objects, "table": rows, "records": records,
+           "wall_time_s": round(wall, 3), "trials": n_trials,
+           "trials_per_s": round(n_trials / wall, 4) if wall > 0 else None}
+    write_json(out / "results.json", doc)
+    write_text(out / "success.md", markdown_table(rows, top_k))
+    write_text(out / "success.csv", csv_table(rows, top_k))
+    bar_plot(out / "success.png", rows, objects, names)
+    for r in rows:
+        if r["object"] == "ALL":
+            rate = "not available" if r.get("status") != "ok" else f"{100 * (r['top1_success'] or 0):.0f}% top-1"
+            click.echo(f"{r['algorithm']}: {rate}", err=True)
+    click.echo(f"{n_trials} trials in {wall:.1f} s -> {out}/", err=True)
+    return 0
+
+
+def _map(job_list, jobs: int) -> list[dict]:
+    """Run the pose jobs (in processes when jobs > 1) with a progress bar on a terminal."""
+    import os
+    import sys
+    from concurrent.futures import ProcessPoolExecutor
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    show = sys.stderr.isatty() and not os.environ.get("CI")
+    records: list[dict] = []
+    with Progress(TextColumn("[bold]evaluating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  TextColumn("{task.description}"), console=Console(stderr=True), disable=not show) as prog:
+        task = prog.add_task("", total=len(job_list))
+        if jobs > 1 and len(job_list) > 1:
+            with ProcessPoolExecutor(max_workers=jobs) as pool:
+                for job, recs in zip(job_list, pool.map(_run, job_list)):
+                    records.extend(recs)
+                    prog.update(task, advance=1, description=f"{job.object_name} #{job.pose_index}")
+        else:
+            for job in job_list:
+                prog.update(task, description=f"{job.object_name} #{job.pose_index}")
+                records.extend(_run(job))
+                prog.update(task, advance=1)
+    return records

@@ -1,0 +1,254 @@
+"""Grasp-success evaluation over a corpus: scan -> algorithm -> execute, per object and pose.
+
+For every sidecar of the corpus (the object's mesh, table and camera) and `poses` seeded random
+placements (yaw and a small shift on the table), the object is rendered by the virtual camera
+(grasptool.perception.scan), its points are taken with the ground-truth labels (so the numbers
+measure the grasp algorithm, not the segmentation), every algorithm plans on the same cloud and
+its top-k grasps are executed in pybullet. The random antipodal sampler runs on the same cloud
+as the baseline.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+ALGORITHMS = ("cshape", "pca", "boundary", "concavity", "random")
+BASELINE = "random"
+
+
+@dataclass(frozen=True)
+class PoseJob:
+    sidecar: Path
+    object_name: str
+    pose_index: int
+    seed: int
+    algorithms: tuple[str, ...]
+    gripper: str
+    top_k: int
+    protocol_overrides: dict = field(default_factory=dict)
+    shift: float = 0.03
+
+
+def algorithm_module(name: str):
+    """The module exposing `plan(cloud, gripper, cfg)`, or None when it is not available."""
+    mod_name = "grasptool.grasping.baseline" if name == BASELINE else f"grasptool.grasping.{name}"
+    try:
+        mod = importlib.import_module(mod_name)
+    except ImportError:
+        return None
+    return mod if callable(getattr(mod, "plan", None)) else None
+
+
+def corpus_sidecars(corpus: Path) -> list[Path]:
+    from grasptool.errors import InputError
+
+    if not corpus.is_dir():
+        raise InputError(f"{corpus}: corpus directory not found")
+    found = sorted(corpus.rglob("*.gt.json"))
+    if not found:
+        raise InputError(f"{corpus}: no ground-truth sidecars (*.gt.json) in the corpus")
+    # one entry per object (several clouds of one object are the same object)
+    seen, out = set(), []
+    for p in found:
+        name = json.loads(p.read_text())["objects"][0]["name"]
+        if name not in seen:
+            seen.add(name)
+            out.append(p)
+    return out
+
+
+def pose_seed(seed: int, name: str, k: int) -> list[int]:
+    h = int.from_bytes(hashlib.sha256(name.encode()).digest()[:4], "little")
+    return [int(seed), h, int(k)]
+
+
+def _render(job: PoseJob):
+    """The object's cloud at this job's random pose, and where the object stands."""
+    from grasptool.io.meshes import load_mesh, load_sidecar
+    from grasptool.perception.scan import CameraPose, SceneObject, Table, load_camera, place_on_table, render
+
+    gt = load_sidecar(job.sidecar)
+    o = gt.objects[0]
+    mesh = load_mesh(gt.mesh_path(0), float(o.get("mesh_scale", 1.0)))
+    t = gt.table or {}
+    table = Table(size=tuple(t.get("size", (0.6, 0.5))), thickness=float(t.get("thickness", 0.0)),
+                  center=tuple(t.get("center", (0.0, 0.0))), top_z=float(t.get("top_z", 0.0)))
+    rng = np.random.default_rng(pose_seed(job.seed, job.object_name, job.pose_index))
+    yaw = float(rng.uniform(0.0, 360.0))
+    xy = np.asarray(table.center) + rng.uniform(-job.shift, job.shift, 2)
+    T = place_on_table(mesh, xy=tuple(xy), yaw_deg=yaw, top_z=table.top_z)
+    obj = SceneObject(job.object_name, mesh, T, gt.mesh_path(0), float(o.get("mesh_scale", 1.0)))
+    cam = gt.cameras[0]
+    # the sidecar's camera looked at the object's old place: aim it at the new one
+    pose = CameraPose.from_matrix(cam["matrix"])
+    old_T = gt.object_pose(0)
+    shift = T[:3, 3] - old_T[:3, 3]
+    shift[2] = 0.0
+    pose = CameraPose(pose.position + shift, pose.rotation)
+    scan = render([obj], load_camera(cam["model"]), pose, table=table, noise=bool(gt.data.get("noise", True)),
+                  seed=pose_seed(job.seed, job.object_name, job.pose_index))
+    cloud = scan.cloud.select(scan.labels > 0)
+    return cloud, obj, table, yaw, xy
+
+
+def run_pose(job: PoseJob) -> list[dict]:
+    """Every algorithm on one object pose; one record per algorithm."""
+    from grasptool.grasping.types import load_gripper
+    from grasptool.sim.execute import SimObject, execute_grasps
+    from grasptool.sim.protocol import load_object_physics, load_protocol
+
+    gripper = load_gripper(job.gripper)
+    protocol = load_protocol(None, job.protocol_overrides)
+    physics = load_object_physics()
+    base = {"object": job.object_name, "pose": job.pose_index}
+    try:
+        cloud, obj, table, yaw, xy = _render(job)
+    except Exception as exc:  # noqa: BLE001 - a pose that cannot be rendered is reported, not fatal
+        return [{**base, "algorithm": a, "status": "error", "reason": f"render: {exc}"} for a in job.algorithms]
+    base.update({"yaw_deg": round(yaw, 6), "xy": [round(float(v), 6) for v in xy], "n_points": len(cloud)})
+    sim_obj = SimObject(mesh=Path(obj.mesh_path), position=obj.pose[:3, 3].copy(),
+                        quaternion=Rotation.from_matrix(obj.pose[:3, :3]).as_quat(), scale=obj.mesh_scale,
+                        table_height=table.top_z, name=obj.name)
+    records = []
+    for name in job.algorithms:
+        rec = {**base, "algorithm": name}
+        mod = algorithm_module(name)
+        if mod is None:
+            records.append({**rec, "status": "not_available"})
+            continue
+        t0 = time.perf_counter()
+        try:
+            cfg = mod.load_config() if hasattr(mod, "load_config") else None
+            result = mod.plan(cloud, gripper, cfg)
+        except Exception as exc:  # noqa: BLE001 - one algorithm failing must not stop the others
+            records.append({**rec, "status": "error", "reason": f"{exc.__class__.__name__}: {exc}",
+                            "plan_s": time.perf_counter() - t0})
+            continue
+        plan_s = time.perf_counter() - t0
+        grasps = list(result.grasps)[: job.top_k]
+        if not grasps:
+            records.append({**rec, "status": "no_grasp", "reason": result.reason, "plan_s": plan_s,
+                            "trials": []})
+            continue
+        summary = execute_grasps(grasps, sim_obj, gripper, protocol, physics)
+        records.append({**rec, "status": "ok", "plan_s": plan_s, "sim_s": summary.wall_time,
+                        "trials": [t.to_json() for t in summary.trials]})
+    return records
+
+
+def _rate(n: int, d: int):
+    return round(n / d, 4) if d else None
+
+
+def aggregate(records: list[dict], algorithms, objects, top_k: int) -> list[dict]:
+    """One row per (algorithm, object) and an "ALL" row per algorithm.
+
+    top1: the algorithm's best grasp held (a pose without a grasp counts as a failure);
+    topk: fraction of the executed top-k grasps that held; any_k: a pose where one of them held."""
+    rows = []
+    for alg in algorithms:
+        mine = [r for r in records if r["algorithm"] == alg]
+        if mine and all(r["status"] == "not_available" for r in mine):
+            rows.append({"algorithm": alg, "object": "ALL", "status": "not available"})
+            continue
+        for obj in list(objects) + ["ALL"]:
+            rs = [r for r in mine if obj == "ALL" or r["object"] == obj]
+            if not rs:
+                continue
+            poses = len(rs)
+            top1 = sum(1 for r in rs if r.get("trials") and r["trials"][0]["success"])
+            executed = [t for r in rs for t in r.get("trials", [])]
+            anyk = sum(1 for r in rs if any(t["success"] for t in r.get("trials", [])))
+            reasons: dict[str, int] = {}
+            for t in executed:
+                if t["reason"]:
+                    reasons[t["reason"]] = reasons.get(t["reason"], 0) + 1
+            plan = [r["plan_s"] for r in rs if "plan_s" in r]
+            rows.append({
+                "algorithm": alg, "object": obj, "status": "ok", "poses": poses,
+                "no_grasp": sum(1 for r in rs if r["status"] == "no_grasp"),
+                "errors": sum(1 for r in rs if r["status"] == "error"),
+                "top1_success": _rate(top1, poses),
+                **({} if top_k == 1 else {
+                    f"top{top_k}_success": _rate(sum(t["success"] for t in executed), len(executed)),
+                    f"any{top_k}_success": _rate(anyk, poses)}),
+                "trials": len(executed),
+                "mean_plan_s": round(float(np.mean(plan)), 4) if plan else None,
+                "failures": reasons,
+            })
+    return rows
+
+
+def _k_cols(top_k: int) -> list[str]:
+    return [] if top_k == 1 else [f"top{top_k}_success", f"any{top_k}_success"]
+
+
+def markdown_table(rows: list[dict], top_k: int) -> str:
+    cols = ["algorithm", "object", "poses", "top1_success", *_k_cols(top_k), "no_grasp", "errors",
+            "mean_plan_s", "failures"]
+    out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        if r.get("status") != "ok":
+            out.append(f"| {r['algorithm']} | {r['object']} | " + " | ".join(["not available"] + [""] * (len(cols) - 3)) + " |")
+            continue
+        cells = []
+        for c in cols:
+            v = r.get(c)
+            if c == "failures":
+                v = ", ".join(f"{k}: {n}" for k, n in sorted(v.items())) or "-"
+            elif isinstance(v, float) and c.endswith("success"):
+                v = f"{100 * v:.0f}%"
+            cells.append("-" if v is None else str(v))
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
+
+
+def csv_table(rows: list[dict], top_k: int) -> str:
+    import csv
+    import io
+
+    cols = ["algorithm", "object", "status", "poses", "top1_success", *_k_cols(top_k), "no_grasp", "errors",
+            "trials", "mean_plan_s"]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=cols, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in cols})
+    return buf.getvalue()
+
+
+def bar_plot(path: Path, rows: list[dict], objects, algorithms) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from grasptool.io.atomic import atomic_path
+
+    algs = [a for a in algorithms if any(r["algorithm"] == a and r.get("status") == "ok" for r in rows)]
+    labels = list(objects) + ["ALL"]
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(labels) + 2), 4.0))
+    width = 0.8 / max(len(algs), 1)
+    for i, alg in enumerate(algs):
+        vals = []
+        for obj in labels:
+            r = next((r for r in rows if r["algorithm"] == alg and r["object"] == obj and r.get("status") == "ok"), None)
+            vals.append(100 * (r["top1_success"] or 0.0) if r else 0.0)
+        ax.bar(np.arange(len(labels)) + (i - (len(algs) - 1) / 2) * width, vals, width, label=alg)
+    ax.set_xticks(np.arange(len(labels)))
+    ax.set_xticklabels(labels, rotation=30, ha="right")
+    ax.set_ylabel("top-1 grasp success (%)")
+    ax.set_ylim(0, 105)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=120)
+    plt.close(fig)
