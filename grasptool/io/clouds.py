@@ -90,8 +90,16 @@ def read_cloud(path, *, topic: str | None = None, index: int | None = None, view
     extra = {}
     if parts.get("dropped"):
         extra["dropped"] = parts["dropped"]
+    points = parts["points"]
+    if len(points) and np.isfinite(points).all():  # nothing to drop: skip finite_cloud's copy
+        return Cloud(
+            points, normals=parts.get("normals"), colors=parts.get("colors"), frame=parts.get("frame") or "camera",
+            viewpoint=np.zeros(3) if vp is None else vp,
+            viewpoint_rotation=np.array([0.0, 0.0, 0.0, 1.0]) if rot is None else rot,
+            source=str(path), **extra,
+        )
     return finite_cloud(
-        parts["points"],
+        points,
         normals=parts.get("normals"),
         colors=parts.get("colors"),
         frame=parts.get("frame") or "camera",

@@ -162,10 +162,10 @@ def read_pcd(path: Path) -> dict:
     else:
         raise InputError(f"{path}: unknown PCD DATA type {data!r} (expected ascii, binary or binary_compressed)")
 
-    points = np.column_stack([cols["x"], cols["y"], cols["z"]]).astype(np.float64)
+    points = _stack(cols, ("x", "y", "z"))
     normals = None
     if all(k in cols for k in ("normal_x", "normal_y", "normal_z")):
-        normals = np.column_stack([cols["normal_x"], cols["normal_y"], cols["normal_z"]]).astype(np.float64)
+        normals = _stack(cols, ("normal_x", "normal_y", "normal_z"))
     colors = None
     for cname in ("rgb", "rgba"):
         if cname in cols:
@@ -189,6 +189,14 @@ def read_pcd(path: Path) -> dict:
     quat = quat / norm if norm > 0 else np.array([0.0, 0.0, 0.0, 1.0])
     return dict(points=points, normals=normals, colors=colors, viewpoint=np.array(vp[:3]),
                 viewpoint_rotation=quat, frame=frame)
+
+
+def _stack(cols: dict, names) -> np.ndarray:
+    """(N,3) float64 straight from three columns (no float32 intermediate: big clouds)."""
+    out = np.empty((len(cols[names[0]]), 3), dtype=np.float64)
+    for i, name in enumerate(names):
+        out[:, i] = cols[name]
+    return out
 
 
 def _read_compressed(path, offset, available, n, dtype) -> dict:
