@@ -32,7 +32,7 @@ def test_one_input_writes_valid_grasps_and_a_log(cli, inputs, tmp_path):
     assert 1 <= len(grasps) <= doc["config"]["max_grasps"]
     for g in grasps:
         assert g.width <= doc["gripper"]["max_opening"]
-        for key in ("force_angle", "torque", "width", "variance", "operable", "gravity_distance"):
+        for key in ("force_angle", "torque", "contact_width", "variance", "operable", "gravity_distance"):
             assert key in g.metrics
     for stage in ("obb", "hull", "step_points", "finger_candidates", "pairs", "total"):
         assert stage in doc["timing_s"]

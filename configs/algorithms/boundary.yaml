@@ -40,8 +40,11 @@ max_torque: 0.01
 # mean deviation of about 1 mm.
 max_variance: 0.03
 
-# Grasp range: widths above (gripper max_opening - opening_margin) are removed.
-opening_margin: 0.005
+# Grasp range: the opening a grasp needs is the distance d between its two grasp sides plus
+# width_clearance (the hull of grid-averaged points sits up to half a cell inside the true
+# outline, and the fingers must not touch down on the edge); grasps needing more than the
+# gripper's max_opening are removed. The JSON width is this opening; metrics.contact_width is d.
+width_clearance: 0.006
 
 # Operability (Eq 4.2): boundary points more than contact_margin beyond a grasp side, inside the
 # finger's sweep (|x| <= w_h/2, up to the finger's outer face at full opening), are collisions.
@@ -51,9 +54,12 @@ contact_margin: 0.003
 # (uniform flat object, independent of the point density); "points" = mean of the projected points.
 gravity_center: polygon
 
-# Fingertip depth below the nearest face, as a fraction of the object's thickness along the
-# normal, capped so the palm stays palm_clearance above that face.
-grasp_depth_fraction: 0.5
+# Fingertip depth below the nearest face, as a fraction of the object's (visible) thickness
+# along the normal: deep enough to reach the widest part of rounded objects, kept tip_clearance
+# above the far face (the table under a flat object) and shallow enough that the palm stays
+# palm_clearance above the nearest face.
+grasp_depth_fraction: 0.75
+tip_clearance: 0.003
 palm_clearance: 0.005
 
 # Output: at most max_grasps, dropping near-copies (centres closer than dedupe_distance with

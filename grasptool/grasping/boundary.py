@@ -50,10 +50,11 @@ class BoundaryConfig(StrictModel):
     max_force_angle: float = Field(0.35, ge=0, le=np.pi)
     max_torque: float = Field(0.01, ge=0)
     max_variance: float = Field(0.03, ge=0)
-    opening_margin: float = Field(0.005, ge=0)
+    width_clearance: float = Field(0.006, ge=0)
     contact_margin: float = Field(0.003, ge=0)
     gravity_center: Literal["polygon", "points"] = "polygon"
-    grasp_depth_fraction: float = Field(0.5, ge=0, le=1)
+    grasp_depth_fraction: float = Field(0.75, ge=0, le=1)
+    tip_clearance: float = Field(0.003, ge=0)
     palm_clearance: float = Field(0.005, ge=0)
     max_grasps: int = Field(10, ge=1)
     dedupe_distance: float = Field(0.01, ge=0)
@@ -110,7 +111,7 @@ def limits_for(gripper: Gripper, cfg: BoundaryConfig) -> PairLimits:
         max_force_angle=cfg.max_force_angle,
         max_torque=cfg.max_torque,
         min_opening=gripper.min_opening,
-        max_opening=gripper.max_opening - cfg.opening_margin,
+        max_opening=gripper.max_opening - cfg.width_clearance,
         max_variance=cfg.max_variance,
         hand_width=gripper.finger_width,
         finger_thickness=gripper.finger_thickness,
@@ -148,8 +149,9 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
         return []
     plane = contour.plane
     thickness = plane.z_bottom - plane.z_top
-    depth = min(cfg.grasp_depth_fraction * thickness, max(gripper.finger_depth - cfg.palm_clearance, 0.0))
-    z_tip = plane.z_top + depth
+    depth = min(cfg.grasp_depth_fraction * thickness, thickness - cfg.tip_clearance,
+                gripper.finger_depth - cfg.palm_clearance)
+    z_tip = plane.z_top + max(depth, 0.0)
     p = np.asarray(picks, dtype=np.int64)
     pos = plane.to_3d(table.centre[p], z_tip)
     x = table.closing[p] @ plane.axes[:, :2].T  # in-plane, so exactly orthogonal to the normal
@@ -162,12 +164,13 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
     if cfg.all_candidates:
         rejected = table.rejected_by()
         score = np.where(feasible, score, 0.0)
+    opening = table.width[p] + cfg.width_clearance  # the opening needed, with clearance
     out = []
     for n, q in enumerate(p):  # one Grasp object per output grasp
         metrics = {
             "force_angle": float(table.force_angle[q]),
             "torque": float(table.torque[q]),
-            "width": float(table.width[q]),
+            "contact_width": float(table.width[q]),
             "variance": float(table.variance[q]),
             "operability_collisions": int(table.collisions[q]),
             "operable": bool(table.passed["operability"][q]),
@@ -177,7 +180,7 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
         }
         if cfg.all_candidates:
             metrics["rejected_by"] = rejected[q]
-        out.append(Grasp(pos[n], quat[n], float(table.width[q]), float(score[n]), metrics))
+        out.append(Grasp(pos[n], quat[n], float(opening[n]), float(score[n]), metrics))
     return out
 
 
