@@ -13,7 +13,8 @@ band_width: null
 # Fraction of a band's scan lines that must cross the object (so the finger lies on it fully).
 min_band_fill: 0.8
 # Free space kept on each side of the object when the fingers open: the grasp range is
-# max_opening - 2 * clearance. Also kept between the palm and the object's front.
+# max_opening - 2 * clearance. Also kept between the palm and the object's front. A grasp's
+# width (the opening it needs) is the object's width plus one clearance.
 clearance: 0.003
 # Zdif_max of step 7: candidates with |Z1 - Z2| at or above it are dropped.
 zdif_max: 0.005
@@ -27,8 +28,9 @@ max_side_rms: 0.0015
 max_side_slope: 1.0
 # XOY angles closer than this rank equal; among them the band nearest the centroid wins.
 angle_tie: 0.005
-# Fingertips go this far past the mean depth of the side points (capped so the palm stays off the object).
-grasp_depth: 0.01
+# Fingertips go this far past the depth of the widest section (the outermost points of the
+# band), capped so the palm stays off the object.
+grasp_depth: 0.005
 # Number of grasps written (every accepted candidate with --all-candidates).
 max_grasps: 10
 # Fewer points than this: no principal axis, no grasp.

@@ -88,8 +88,17 @@ def sidecar_rescan(cloud_path):
     return rescan
 
 
+def sidecar_table(cloud_path):
+    """The table plane [a, b, c, d] of the input's sidecar, or None."""
+    from grasptool.io.meshes import load_sidecar, sidecar_path
+
+    if not sidecar_path(cloud_path).exists():
+        return None
+    return load_sidecar(cloud_path).table_plane
+
+
 def _pca_job(job: Job, cfg, gripper, read_opts: dict, two_camera, all_candidates: bool,
-             rescan_mode: bool | None, do_segment: bool) -> int:
+             rescan_mode: bool | None, do_segment: bool, table_plane) -> int:
     from grasptool.grasping.pca import drawable_features, plan
     from grasptool.io.clouds import read_cloud
     from grasptool.io.grasps import write_grasps
@@ -101,6 +110,10 @@ def _pca_job(job: Job, cfg, gripper, read_opts: dict, two_camera, all_candidates
 
         seg = segment(cloud, load_model(SegmentConfig, default_config_path("algorithms", "segment")))
         cloud = seg.objects[0]
+        if table_plane is None and seg.table is not None:
+            table_plane = np.r_[seg.table.normal, seg.table.offset]
+    if table_plane is None:
+        table_plane = sidecar_table(job.input)
     viewpoints = None
     if isinstance(two_camera, str) and two_camera == "sidecar":
         viewpoints = sidecar_viewpoints(job.input)
@@ -113,7 +126,10 @@ def _pca_job(job: Job, cfg, gripper, read_opts: dict, two_camera, all_candidates
         rescan = sidecar_rescan(job.input)
         if rescan is None and rescan_mode:
             raise InputError(f"{job.input}: --rescan needs a ground-truth sidecar with the object's mesh")
-    result = plan(cloud, gripper, cfg, viewpoints=viewpoints, all_candidates=all_candidates, rescan=rescan)
+    result = plan(cloud, gripper, cfg, viewpoints=viewpoints, all_candidates=all_candidates, rescan=rescan,
+                  table_plane=table_plane)
+    if table_plane is not None:
+        result.extra["table_plane"] = [float(v) for v in table_plane]
     result.extra["features"] = drawable_features(result)
     write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
     if job.log is not None:
@@ -181,10 +197,13 @@ def _quat(axes):
                    "again (default: when the input has a sidecar).")
 @click.option("--segment", "do_segment", is_flag=True,
               help="Run `segment` first (distance filter, table removal, largest cluster).")
+@click.option("--table-plane", default=None, metavar="A,B,C,D",
+              help="Table plane a x + b y + c z + d = 0 (above > 0): grasps reaching below it are "
+                   "dropped (default: from --segment or the input's sidecar).")
 @click.option("--scan-step", type=float, default=None, help="Δy between scan lines (m).")
 @click.option("--zdif-max", type=float, default=None, help="Largest |Z1 - Z2| (m).")
 def pca(inputs, output, jobs, log, viewpoint, topic, index, gripper, config_path, all_candidates,
-        two_camera, rescan, do_segment, scan_step, zdif_max):
+        two_camera, rescan, do_segment, table_plane, scan_step, zdif_max):
     """Grasps along the principal axis of each INPUT cloud: concave hull of the XOY projection,
     scan lines, force balance on XOY and XOZ (thesis chapter 3). Writes one grasp JSON per input;
     exit code 3 when no grasp is found (the JSON then says why and, for a single view, how to
@@ -199,5 +218,6 @@ def pca(inputs, output, jobs, log, viewpoint, topic, index, gripper, config_path
     paths = expand_inputs(inputs)
     planned = plan_outputs(paths, output, ".grasps.json", log)
     fn = functools.partial(_pca_job, cfg=cfg, gripper=grip, read_opts=read_opts, two_camera=cams,
-                           all_candidates=all_candidates, rescan_mode=rescan, do_segment=do_segment)
+                           all_candidates=all_candidates, rescan_mode=rescan, do_segment=do_segment,
+                           table_plane=parse_vector(table_plane, 4, "--table-plane"))
     return run_batch(planned, fn, jobs, label="pca")

@@ -60,7 +60,7 @@ class PcaConfig(StrictModel):
     max_side_rms: float = Field(0.0015, gt=0, description="largest RMS residual of a side's line fit (m)")
     max_side_slope: float = Field(1.0, gt=0, description="|dx/dy| limit of an outline edge that counts as a grasp side")
     angle_tie: float = Field(0.005, ge=0, description="XOY angles this close rank equal; then nearest the centroid wins (rad)")
-    grasp_depth: float = Field(0.01, ge=0, le=0.1, description="fingertips this far past the mean side depth (m)")
+    grasp_depth: float = Field(0.005, ge=0, le=0.1, description="fingertips this far past the widest section (m)")
     max_grasps: int = Field(10, ge=1, le=1000, description="grasps written (all with --all-candidates)")
     min_points: int = Field(20, ge=3, description="fewer points: no principal axis")
     seed: int = 0
@@ -121,12 +121,13 @@ class _Timer:
         self._last = now
 
 
-def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index) -> list[Grasp]:
+def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index, margin: float) -> list[Grasp]:
+    """Grasps for the candidates `order`; the width is the opening needed: the object's width
+    across the band plus `margin` (half the clearance on each side)."""
     grasps = []
     quat = None
-    for i in order:
-        local = np.array([scan.x_center[i], scan.ys[i], scan.z_tip[i]])
-        pos = centroid + axes @ local
+    positions = _positions(scan, order, axes, centroid)
+    for i, pos in zip(order, positions):
         metrics = {
             "xoy_angle": float(scan.angle[i]),
             "xoz_dz": float(scan.dz[i]),
@@ -137,8 +138,9 @@ def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index) -> list[Gras
             "line": int(i),
             "y": float(scan.ys[i]),
             "viewpoint": int(viewpoint_index),
+            "object_width": float(scan.width[i]),
         }
-        width, score = float(scan.width[i]), float(np.cos(scan.angle[i]))
+        width, score = float(scan.width[i] + margin), float(np.cos(scan.angle[i]))
         if quat is None:  # every candidate of one view shares the object frame's orientation
             g = Grasp.from_axes(pos, axes[:, 0], axes[:, 2], width, score, metrics)
             quat = g.quaternion
@@ -146,6 +148,29 @@ def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index) -> list[Gras
             g = Grasp(pos, quat.copy(), width, score, metrics)
         grasps.append(g)
     return grasps
+
+
+def _positions(scan, idx, axes, centroid) -> np.ndarray:
+    local = np.c_[scan.x_center[idx], scan.ys[idx], scan.z_tip[idx]]
+    return centroid + local @ axes.T
+
+
+def reject_below_table(scan, axes, centroid, gripper: Gripper, table_plane) -> None:
+    """Mark accepted candidates whose open gripper (palm and finger boxes) would reach below
+    the table plane [a, b, c, d] (a x + b y + c z + d >= 0 above). All candidates of one view
+    share the orientation, so the lowest box corner is one offset for all."""
+    if table_plane is None:
+        return
+    idx = scan.accepted
+    if len(idx) == 0:
+        return
+    plane = np.asarray(table_plane, float)
+    norm = np.linalg.norm(plane[:3])
+    n, d = plane[:3] / norm, plane[3] / norm
+    probe = Grasp.from_axes(np.zeros(3), axes[:, 0], axes[:, 2], gripper.max_opening, 0.0)
+    lowest = min(float((b.corners() @ n).min()) for b in probe.gripper_boxes(gripper))
+    height = _positions(scan, idx, axes, centroid) @ n + d + lowest
+    scan.status[idx[height < 0]] = pca_scan.BELOW_TABLE
 
 
 def _scan_features(scan, axes, centroid) -> dict:
@@ -168,7 +193,8 @@ def _check_cloud(cloud: Cloud, cfg: PcaConfig) -> str | None:
 
 
 def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidates: bool = False,
-                rescan: Callable[[np.ndarray], Cloud] | None = None, _move: int = 0) -> GraspResult:
+                rescan: Callable[[np.ndarray], Cloud] | None = None, table_plane=None,
+                _move: int = 0) -> GraspResult:
     """Single view (3.2.2), with the camera move of 3.2.3 when nothing is found. `rescan`, when
     given, returns the cloud seen from a new viewpoint (e.g. a renderer of a known mesh); then
     the search is repeated there, up to cfg.exception.max_moves times."""
@@ -191,11 +217,12 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
         scan = pca_scan.scan_view(local, params)
     except ValueError as exc:  # colinear projection: no hull
         return GraspResult(ALGORITHM, [], {"total": sum(timer.t.values())}, reason=f"no outline: {exc}")
+    reject_below_table(scan, axes, c, gripper, table_plane)
     timer.lap("scan")
     order = pca_scan.rank_candidates(scan, cfg.angle_tie)
     if not all_candidates:
         order = order[: cfg.max_grasps]
-    grasps = _grasps_from_scan(scan, order, axes, c, _move)
+    grasps = _grasps_from_scan(scan, order, axes, c, _move, cfg.clearance)
     timer.lap("select")
     features = _scan_features(scan, axes, c)
     extra: dict = {"mode": "single_view", "viewpoint": cloud.viewpoint.tolist(),
@@ -216,7 +243,7 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
                     new_cloud = rescan(np.asarray(move["to"]))
                     timer.lap("rescan")
                     sub = plan_single(new_cloud, gripper, cfg, all_candidates=all_candidates,
-                                      rescan=rescan, _move=_move + 1)
+                                      rescan=rescan, table_plane=table_plane, _move=_move + 1)
                     move["rescanned"] = True
                     move["result"] = sub.status
                     timing = dict(timer.t)
@@ -288,7 +315,7 @@ def merge_clouds(clouds: Sequence[Cloud]) -> tuple[Cloud, np.ndarray]:
 
 
 def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg: PcaConfig, *,
-                    all_candidates: bool = False) -> GraspResult:
+                    all_candidates: bool = False, table_plane=None) -> GraspResult:
     """3.5: `cloud` is the merged big cloud, `viewpoints` the hand (q_θ0) and head (q_θ1)
     camera positions in its frame."""
     timer = _Timer()
@@ -318,6 +345,7 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
         except ValueError:
             per_view.append(None)
             continue
+        reject_below_table(scan, axes, c, gripper, table_plane)
         scans.append((v, scan, axes))
         order = pca_scan.rank_candidates(scan, cfg.angle_tie)
         per_view.append(float(scan.angle[order[0]]) if len(order) else None)
@@ -329,7 +357,7 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
     grasps: list[Grasp] = []
     for v, scan, axes, order in best:
         pick = order if all_candidates else order[:1]
-        grasps.extend(_grasps_from_scan(scan, pick, axes, c, v))
+        grasps.extend(_grasps_from_scan(scan, pick, axes, c, v, cfg.clearance))
     if all_candidates:
         grasps.sort(key=lambda g: (g.metrics["xoz_dz"], g.metrics["xoy_angle"], g.metrics["viewpoint"]))
     else:
@@ -361,13 +389,16 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: PcaConfig | None = None, *,
          viewpoints: np.ndarray | None = None, all_candidates: bool = False,
-         rescan: Callable[[np.ndarray], Cloud] | None = None) -> GraspResult:
+         rescan: Callable[[np.ndarray], Cloud] | None = None, table_plane=None) -> GraspResult:
     """Chapter 3 grasps for `cloud`. With `viewpoints` (hand, head camera positions) the cloud
-    is a two-camera "big" cloud (3.5); otherwise a single view seen from `cloud.viewpoint`."""
+    is a two-camera "big" cloud (3.5); otherwise a single view seen from `cloud.viewpoint`.
+    `table_plane` [a, b, c, d] (when known) drops grasps whose gripper would reach below it."""
     cfg = cfg or PcaConfig()
     if viewpoints is not None:
-        return plan_two_camera(cloud, viewpoints, gripper, cfg, all_candidates=all_candidates)
-    return plan_single(cloud, gripper, cfg, all_candidates=all_candidates, rescan=rescan)
+        return plan_two_camera(cloud, viewpoints, gripper, cfg, all_candidates=all_candidates,
+                               table_plane=table_plane)
+    return plan_single(cloud, gripper, cfg, all_candidates=all_candidates, rescan=rescan,
+                       table_plane=table_plane)
 
 
 def _world(axes, centroid, local):

@@ -25,6 +25,7 @@ OUT_OF_RANGE = 1  # the line's leftmost-rightmost distance exceeds the grasp ran
 BAND_UNFIT = 2  # the finger-wide band is not fully on the object or wider than the range
 NO_SIDES = 3  # too few side points / crossings to fit the two grasp sides
 SIDE_CURVED = 6  # a grasp side is not a line within the band (fit residual too large)
+BELOW_TABLE = 7  # the open gripper would reach below the table plane
 XOY_ANGLE = 4  # angle between the fitted sides above max_xoy_angle (step 6)
 XOZ_DIFF = 5  # |Z1 - Z2| >= zdif_max (step 7)
 REASONS = {
@@ -33,6 +34,7 @@ REASONS = {
     BAND_UNFIT: "band_not_on_object_or_too_wide",
     NO_SIDES: "too_few_side_points",
     SIDE_CURVED: "side_not_straight",
+    BELOW_TABLE: "gripper_below_table",
     XOY_ANGLE: "xoy_angle_too_large",
     XOZ_DIFF: "xoz_height_difference_too_large",
 }
@@ -69,7 +71,7 @@ class ScanResult:
     # Per candidate (one per line; use `status == ACCEPTED` to pick the usable ones):
     status: np.ndarray  # (L,) int reason code
     x_center: np.ndarray
-    width: np.ndarray
+    width: np.ndarray  # object width across the band (m)
     angle: np.ndarray  # XOY angle between the two fitted sides (rad)
     side_rms: np.ndarray  # larger RMS residual of the two side fits (m)
     z1: np.ndarray
@@ -194,6 +196,15 @@ def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
     sum_r = np.bincount(li_on[is_right], weights=z_on[is_right], minlength=n_lines)
     z_front = np.full(n_lines, np.inf)
     np.minimum.at(z_front, li_on, z_on)
+    # Depth of each line's outermost points: where the object is widest, i.e. where the
+    # fingers' closing line should pass.
+    lo = np.full(n_lines, np.inf)
+    hi = np.full(n_lines, -np.inf)
+    np.minimum.at(lo, li_on, x_on)
+    np.maximum.at(hi, li_on, x_on)
+    ext = (x_on == lo[li_on]) | (x_on == hi[li_on])
+    cnt_e = np.bincount(li_on[ext], minlength=n_lines).astype(float)
+    sum_e = np.bincount(li_on[ext], weights=z_on[ext], minlength=n_lines)
 
     # Bands: finger-wide windows of lines around each line.
     h = max(1, int(round(p.band_half / dy)))
@@ -218,10 +229,12 @@ def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
         z1 = _window_sum(sum_l, h) / n_l
         z2 = _window_sum(sum_r, h) / n_r
     dz = np.abs(z1 - z2)
-    # Fingertips a little past the contact depth, but never so deep that the palm (behind the
-    # fingers) reaches the front of the object within the palm's band.
+    # Fingertips a little past the depth of the widest section, but never so deep that the
+    # palm (behind the fingers) reaches the front of the object within the palm's band.
     front = minimum_filter1d(z_front, 2 * hp + 1, mode="constant", cval=np.inf)
-    z_tip = np.minimum(0.5 * (z1 + z2) + p.grasp_depth, front + p.finger_reach)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z_wide = _window_sum(sum_e, h) / _window_sum(cnt_e, h)
+    z_tip = np.minimum(z_wide + p.grasp_depth, front + p.finger_reach)
 
     status = np.full(n_lines, ACCEPTED, dtype=np.int64)
     with np.errstate(invalid="ignore"):
