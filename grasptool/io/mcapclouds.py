@@ -13,7 +13,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from grasptool.errors import InputError
 
@@ -44,12 +43,25 @@ def _get(obj, name, default=None):
     return getattr(obj, name, default)
 
 
-def _reader(fh):
-    from mcap.reader import make_reader
+def _factories():
     from mcap_protobuf.decoder import DecoderFactory as ProtobufFactory
     from mcap_ros2.decoder import DecoderFactory as Ros2Factory
 
-    return make_reader(fh, decoder_factories=[Ros2Factory(), ProtobufFactory(), _JsonDecoderFactory()])
+    return [Ros2Factory(), ProtobufFactory(), _JsonDecoderFactory()]
+
+
+def _reader(fh):
+    from mcap.reader import make_reader
+
+    return make_reader(fh, decoder_factories=_factories())
+
+
+def _decode(schema, channel, message):
+    for factory in _factories():
+        decoder = factory.decoder_for(channel.message_encoding, schema)
+        if decoder is not None:
+            return decoder(message.data)
+    raise InputError(f"no decoder for {schema.name} messages in {channel.message_encoding} encoding")
 
 
 def _channels(path, fh) -> dict[str, str]:
@@ -100,9 +112,10 @@ def _read(path, fh, topic, index) -> dict:
     fh.seek(0)
     found = None
     count = 0
-    for schema, _, message, decoded in _reader(fh).iter_decoded_messages(topics=[topic]):
+    # walk the raw messages and decode only the chosen one (clouds are big)
+    for schema, channel, message in _reader(fh).iter_messages(topics=[topic]):
         if count == index:
-            found = (schema.name, message.log_time, decoded)
+            found = (schema.name, message.log_time, _decode(schema, channel, message))
             break
         count += 1
     if found is None:
@@ -182,6 +195,8 @@ def _foxglove_cloud(path, msg) -> dict:
         if np.linalg.norm(rot) == 0:
             rot = np.array([0.0, 0.0, 0.0, 1.0])
         # points are given relative to the pose: move them into frame_id
+        from scipy.spatial.transform import Rotation
+
         r = Rotation.from_quat(rot)
         points = r.apply(points) + vp
         if normals is not None:
