@@ -41,7 +41,7 @@ class Protocol(StrictModel):
 
 
 class Decomposition(StrictModel):
-    resolution: int = Field(100000, ge=10000, le=16000000)
+    resolution: int = Field(1000000, ge=10000, le=16000000)
     concavity: float = Field(0.0025, ge=0, le=1)
     max_hulls_vertices: int = Field(64, ge=4, le=1024)
 
