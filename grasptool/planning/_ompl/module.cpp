@@ -1,0 +1,522 @@
+// pybind11 bindings: the sphere-robot validity checker and the 23 OMPL geometric planners of
+// the thesis's study (Lei 2018, 6.3), built against the system OMPL (Debian libompl-dev 1.5).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <ompl/base/Planner.h>
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalStates.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/config.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+#include <ompl/util/Time.h>
+
+#include <ompl/geometric/planners/est/BiEST.h>
+#include <ompl/geometric/planners/est/EST.h>
+#include <ompl/geometric/planners/est/ProjEST.h>
+#include <ompl/geometric/planners/fmt/BFMT.h>
+#include <ompl/geometric/planners/fmt/FMT.h>
+#include <ompl/geometric/planners/kpiece/BKPIECE1.h>
+#include <ompl/geometric/planners/kpiece/KPIECE1.h>
+#include <ompl/geometric/planners/kpiece/LBKPIECE1.h>
+#include <ompl/geometric/planners/pdst/PDST.h>
+#include <ompl/geometric/planners/prm/LazyPRM.h>
+#include <ompl/geometric/planners/prm/LazyPRMstar.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/prm/SPARS.h>
+#include <ompl/geometric/planners/prm/SPARStwo.h>
+#include <ompl/geometric/planners/rrt/BiTRRT.h>
+#include <ompl/geometric/planners/rrt/LBTRRT.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/geometric/planners/rrt/TRRT.h>
+#include <ompl/geometric/planners/sbl/SBL.h>
+#include <ompl/geometric/planners/stride/STRIDE.h>
+
+#include <algorithm>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "robot_checker.hpp"
+
+namespace py = pybind11;
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+using Factory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr &)>;
+
+// Thesis names (MoveIt's) -> OMPL classes, in the order of the thesis's tables.
+static const std::vector<std::pair<std::string, Factory>> &registry() {
+    static const std::vector<std::pair<std::string, Factory>> r = {
+#define GT_PLANNER(NAME, CLS) {NAME, [](const ob::SpaceInformationPtr &si) { return std::make_shared<og::CLS>(si); }}
+        GT_PLANNER("SBL", SBL),           GT_PLANNER("EST", EST),
+        GT_PLANNER("BiEST", BiEST),       GT_PLANNER("ProjEST", ProjEST),
+        GT_PLANNER("KPIECE", KPIECE1),    GT_PLANNER("BKPIECE", BKPIECE1),
+        GT_PLANNER("LBKPIECE", LBKPIECE1), GT_PLANNER("RRT", RRT),
+        GT_PLANNER("RRTConnect", RRTConnect), GT_PLANNER("PDST", PDST),
+        GT_PLANNER("STRIDE", STRIDE),     GT_PLANNER("PRM", PRM),
+        GT_PLANNER("LazyPRM", LazyPRM),   GT_PLANNER("RRTstar", RRTstar),
+        GT_PLANNER("PRMstar", PRMstar),   GT_PLANNER("LazyPRMstar", LazyPRMstar),
+        GT_PLANNER("FMT", FMT),           GT_PLANNER("BFMT", BFMT),
+        GT_PLANNER("LBTRRT", LBTRRT),     GT_PLANNER("TRRT", TRRT),
+        GT_PLANNER("BiTRRT", BiTRRT),     GT_PLANNER("SPARS", SPARS),
+        GT_PLANNER("SPARStwo", SPARStwo),
+#undef GT_PLANNER
+    };
+    return r;
+}
+
+static std::vector<std::string> plannerNames() {
+    std::vector<std::string> out;
+    for (const auto &p : registry()) out.push_back(p.first);
+    return out;
+}
+
+static std::string join(const std::vector<std::string> &v) {
+    std::ostringstream s;
+    for (std::size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
+    return s.str();
+}
+
+static const Factory &factory(const std::string &name) {
+    for (const auto &p : registry())
+        if (p.first == name) return p.second;
+    throw std::invalid_argument("unknown planner '" + name + "' (known: " + join(plannerNames()) + ")");
+}
+
+// ---------------------------------------------------------------------------------------------
+// numpy helpers
+static gt::Iso isoFrom(const py::array_t<double, py::array::c_style | py::array::forcecast> &a) {
+    if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4) throw std::invalid_argument("expected a 4x4 matrix");
+    gt::Iso t = gt::Iso::Identity();
+    auto r = a.unchecked<2>();
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 4; ++j) t.matrix()(i, j) = r(i, j);
+    return t;
+}
+
+static gt::Iso isoAt(const py::detail::unchecked_reference<double, 3> &r, py::ssize_t k) {
+    gt::Iso t = gt::Iso::Identity();
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 4; ++j) t.matrix()(i, j) = r(k, i, j);
+    return t;
+}
+
+using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+static void requireShape(const Arr &a, std::vector<py::ssize_t> shape, const char *what) {
+    bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
+    for (std::size_t i = 0; ok && i < shape.size(); ++i) ok = shape[i] < 0 || a.shape(i) == shape[i];
+    if (!ok) throw std::invalid_argument(std::string(what) + ": wrong array shape");
+}
+
+static std::vector<double> toVec(const Arr &a, int n, const char *what) {
+    if (a.ndim() != 1 || a.shape(0) != n)
+        throw std::invalid_argument(std::string(what) + ": expected " + std::to_string(n) + " joint values");
+    return std::vector<double>(a.data(), a.data() + n);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checker exposed to Python.
+class PyChecker {
+public:
+    PyChecker(const std::vector<int> &parents, const Arr &origins, const Arr &axes, const std::vector<int> &q_index,
+              const std::vector<bool> &prismatic, const std::vector<int> &sphere_links, const Arr &sphere_centers,
+              const Arr &sphere_radii, int dof, const Arr &base) {
+        const auto L = static_cast<py::ssize_t>(parents.size());
+        requireShape(origins, {L, 4, 4}, "origins");
+        requireShape(axes, {L, 3}, "axes");
+        if ((py::ssize_t)q_index.size() != L || (py::ssize_t)prismatic.size() != L)
+            throw std::invalid_argument("q_index/prismatic: one entry per link");
+        const auto S = static_cast<py::ssize_t>(sphere_links.size());
+        requireShape(sphere_centers, {S, 3}, "sphere_centers");
+        requireShape(sphere_radii, {S}, "sphere_radii");
+        auto o = origins.unchecked<3>();
+        auto ax = axes.unchecked<2>();
+        std::vector<gt::Link> links(L);
+        for (py::ssize_t i = 0; i < L; ++i) {
+            links[i].parent = parents[i];
+            links[i].origin = isoAt(o, i);
+            links[i].axis = gt::Vec3(ax(i, 0), ax(i, 1), ax(i, 2)).normalized();
+            links[i].q_index = q_index[i];
+            links[i].prismatic = prismatic[i];
+        }
+        auto c = sphere_centers.unchecked<2>();
+        auto r = sphere_radii.unchecked<1>();
+        std::vector<gt::Sphere> spheres(S);
+        for (py::ssize_t i = 0; i < S; ++i) spheres[i] = {sphere_links[i], gt::Vec3(c(i, 0), c(i, 1), c(i, 2)), r(i)};
+        impl = std::make_shared<gt::RobotChecker>(std::move(links), std::move(spheres), dof, isoFrom(base));
+    }
+
+    std::shared_ptr<gt::RobotChecker> impl;
+};
+
+static py::array_t<bool> checkMany(const PyChecker &c, const Arr &q) {
+    const int dof = c.impl->dof();
+    requireShape(q, {-1, dof}, "states");
+    const auto n = q.shape(0);
+    py::array_t<bool> out(n);
+    auto o = out.mutable_unchecked<1>();
+    const double *d = q.data();
+    for (py::ssize_t i = 0; i < n; ++i) o(i) = c.impl->isValid(d + i * dof);
+    return out;
+}
+
+static py::array_t<int> classifyMany(const PyChecker &c, const Arr &q) {
+    const int dof = c.impl->dof();
+    requireShape(q, {-1, dof}, "states");
+    const auto n = q.shape(0);
+    py::array_t<int> out(n);
+    auto o = out.mutable_unchecked<1>();
+    for (py::ssize_t i = 0; i < n; ++i) o(i) = c.impl->classify(q.data() + i * dof);
+    return out;
+}
+
+static py::array_t<double> forwardFrames(const PyChecker &c, const Arr &q) {
+    auto v = toVec(q, c.impl->dof(), "q");
+    std::vector<gt::Iso> frames;
+    c.impl->forward(v.data(), frames);
+    py::array_t<double> out({(py::ssize_t)frames.size(), (py::ssize_t)4, (py::ssize_t)4});
+    auto o = out.mutable_unchecked<3>();
+    for (std::size_t k = 0; k < frames.size(); ++k)
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) o(k, i, j) = frames[k].matrix()(i, j);
+    return out;
+}
+
+static py::array_t<double> sphereCenters(const PyChecker &c, const Arr &q) {
+    auto v = toVec(q, c.impl->dof(), "q");
+    std::vector<gt::Iso> frames;
+    c.impl->forward(v.data(), frames);
+    const auto &sp = c.impl->spheres();
+    py::array_t<double> out({(py::ssize_t)sp.size(), (py::ssize_t)3});
+    auto o = out.mutable_unchecked<2>();
+    for (std::size_t k = 0; k < sp.size(); ++k) {
+        gt::Vec3 w = frames[sp[k].link] * sp[k].center;
+        for (int i = 0; i < 3; ++i) o(k, i) = w[i];
+    }
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Planning.
+class Validity : public ob::StateValidityChecker {
+public:
+    Validity(const ob::SpaceInformationPtr &si, std::shared_ptr<gt::RobotChecker> c)
+        : ob::StateValidityChecker(si), c_(std::move(c)) {}
+    bool isValid(const ob::State *s) const override {
+        return c_->isValid(s->as<ob::RealVectorStateSpace::StateType>()->values);
+    }
+
+private:
+    std::shared_ptr<gt::RobotChecker> c_;
+};
+
+static ob::SpaceInformationPtr makeSpace(const std::shared_ptr<gt::RobotChecker> &c, double lvsf) {
+    const int dof = c->dof();
+    auto space = std::make_shared<ob::RealVectorStateSpace>(dof);
+    ob::RealVectorBounds b(dof);
+    for (int i = 0; i < dof; ++i) {
+        b.setLow(i, c->lower()[i]);
+        b.setHigh(i, c->upper()[i]);
+    }
+    space->setBounds(b);
+    space->setLongestValidSegmentFraction(lvsf);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker(std::make_shared<Validity>(si, c));
+    si->setup();
+    return si;
+}
+
+static std::map<std::string, std::string> defaultParams(const std::string &name) {
+    auto c = std::make_shared<gt::RobotChecker>(std::vector<gt::Link>{gt::Link{}}, std::vector<gt::Sphere>{}, 1,
+                                                gt::Iso::Identity());
+    auto si = makeSpace(c, 0.01);
+    auto planner = factory(name)(si);
+    std::map<std::string, std::string> out;
+    planner->params().getParams(out);
+    return out;
+}
+
+// Apply name=value pairs; an unknown name or a rejected value is an error naming the valid ones.
+static void applyParams(const std::string &name, const ob::PlannerPtr &planner,
+                        const std::map<std::string, std::string> &params) {
+    std::vector<std::string> known;
+    planner->params().getParamNames(known);
+    for (const auto &kv : params) {
+        if (std::find(known.begin(), known.end(), kv.first) == known.end())
+            throw std::invalid_argument("planner " + name + " has no parameter '" + kv.first +
+                                        "' (valid: " + (known.empty() ? std::string("none") : join(known)) + ")");
+        if (!planner->params().setParam(kv.first, kv.second))
+            throw std::invalid_argument("planner " + name + ": invalid value '" + kv.second + "' for parameter '" +
+                                        kv.first + "'");
+    }
+}
+
+static py::list pathToList(const og::PathGeometric &p, int dof) {
+    py::list out;
+    for (std::size_t i = 0; i < p.getStateCount(); ++i) {
+        const double *v = p.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values;
+        out.append(std::vector<double>(v, v + dof));
+    }
+    return out;
+}
+
+// Every segment of `p` checked at joint-space steps of at most `step` (L2, radians).
+static bool denseValid(const gt::RobotChecker &c, const og::PathGeometric &p, int dof, double step) {
+    std::vector<double> q(dof);
+    for (std::size_t i = 0; i < p.getStateCount(); ++i) {
+        const double *a = p.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values;
+        if (!c.isValid(a)) return false;
+        if (i + 1 == p.getStateCount()) break;
+        const double *b = p.getState(i + 1)->as<ob::RealVectorStateSpace::StateType>()->values;
+        double d = 0;
+        for (int k = 0; k < dof; ++k) d += (b[k] - a[k]) * (b[k] - a[k]);
+        const int n = std::max(1, static_cast<int>(std::ceil(std::sqrt(d) / step)));
+        for (int s = 1; s < n; ++s) {
+            const double t = static_cast<double>(s) / n;
+            for (int k = 0; k < dof; ++k) q[k] = a[k] + t * (b[k] - a[k]);
+            if (!c.isValid(q.data())) return false;
+        }
+    }
+    return true;
+}
+
+static py::dict plan(const PyChecker &checker, const std::string &name, const Arr &start_a, const Arr &goals_a,
+                     const std::map<std::string, std::string> &params, double time_limit, long long seed,
+                     double lvsf, bool simplify, double simplify_time, double dense_step, double goal_threshold) {
+    const auto &c = checker.impl;
+    const int dof = c->dof();
+    auto start = toVec(start_a, dof, "start");
+    requireShape(goals_a, {-1, dof}, "goals");
+    if (goals_a.shape(0) < 1) throw std::invalid_argument("at least one goal state is needed");
+    if (time_limit <= 0) throw std::invalid_argument("time limit must be positive");
+    if (lvsf <= 0 || lvsf > 1) throw std::invalid_argument("longest_valid_segment_fraction must be in (0, 1]");
+    const Factory &make = factory(name);
+
+    py::dict out;
+    out["planner"] = name;
+    py::list reasons;
+    if (!c->withinLimits(start.data())) reasons.append("start violates the joint limits");
+    else if (!c->isValid(start.data())) reasons.append("start state is in collision or violates the constraint");
+    int valid_goals = 0;
+    for (py::ssize_t g = 0; g < goals_a.shape(0); ++g)
+        if (c->isValid(goals_a.data() + g * dof)) ++valid_goals;
+    if (valid_goals == 0) reasons.append("no goal state is valid");
+    if (py::len(reasons) > 0) {
+        out["status"] = "Invalid start or goal";
+        out["solved"] = false;
+        out["exact"] = false;
+        out["reason"] = py::str("; ").attr("join")(reasons);
+        return out;
+    }
+
+    if (seed >= 0) {
+        // setSeed after the first RNG exists prints an error but still re-seeds the generator,
+        // which makes a fresh planner repeat its samples; silence that message.
+        const auto level = ompl::msg::getLogLevel();
+        ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+        ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed == 0 ? 1 : seed));
+        ompl::msg::setLogLevel(level);
+    }
+    c->resetChecks();
+    auto si = makeSpace(c, lvsf);
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    ob::ScopedState<> s(si->getStateSpace());
+    for (int k = 0; k < dof; ++k) s[k] = start[k];
+    pdef->addStartState(s);
+    auto goal = std::make_shared<ob::GoalStates>(si);
+    for (py::ssize_t g = 0; g < goals_a.shape(0); ++g) {
+        if (!c->isValid(goals_a.data() + g * dof)) continue;
+        ob::ScopedState<> gs(si->getStateSpace());
+        for (int k = 0; k < dof; ++k) gs[k] = goals_a.data()[g * dof + k];
+        goal->addState(gs);
+    }
+    goal->setThreshold(goal_threshold);
+    pdef->setGoal(goal);
+
+    ob::PlannerPtr planner = make(si);
+    applyParams(name, planner, params);
+    planner->setProblemDefinition(pdef);
+
+    ob::PlannerStatus status;
+    double solve_time = 0.0;
+    {
+        py::gil_scoped_release release;
+        const auto t0 = std::chrono::steady_clock::now();
+        planner->setup();
+        status = planner->solve(ob::timedPlannerTerminationCondition(time_limit));
+        solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    out["status"] = status.asString();
+    out["solve_time"] = solve_time;
+    const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION;
+    out["exact"] = exact;
+    out["solved"] = exact;
+    out["checks_solve"] = c->checks();
+    {
+        ob::PlannerData pd(si);
+        planner->getPlannerData(pd);
+        out["graph_states"] = pd.numVertices();
+        out["graph_motions"] = pd.numEdges();
+    }
+    std::map<std::string, std::string> used;
+    planner->params().getParams(used);
+    out["params"] = used;
+    if (!pdef->hasSolution()) {
+        out["reason"] = "no solution within the time limit (" + status.asString() + ")";
+        return out;
+    }
+    auto raw = *pdef->getSolutionPath()->as<og::PathGeometric>();
+    out["raw_path"] = pathToList(raw, dof);
+    out["raw_length"] = raw.length();
+    out["raw_states"] = raw.getStateCount();
+    out["approximate_difference"] = pdef->getSolutionDifference();
+    if (!exact) {
+        out["reason"] = "only an approximate solution was found (" + status.asString() + ")";
+        return out;
+    }
+    og::PathGeometric final_path = raw;
+    double simplify_s = 0.0;
+    bool simplified_used = false;
+    std::string note;
+    if (simplify) {
+        py::gil_scoped_release release;
+        const auto t0 = std::chrono::steady_clock::now();
+        og::PathGeometric p = raw;
+        og::PathSimplifier ps(si, pdef->getGoal());
+        ps.simplify(p, simplify_time);
+        simplify_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        // OMPL 1.5's simplifier can return a path failing its own check: keep the raw path then.
+        if (p.check() && denseValid(*c, p, dof, dense_step)) {
+            final_path = p;
+            simplified_used = true;
+        } else {
+            note = "simplified path failed re-validation; raw path kept";
+        }
+    }
+    out["simplify_time"] = simplify_s;
+    out["simplified"] = simplified_used;
+    const bool dense_ok = denseValid(*c, final_path, dof, dense_step);
+    if (!dense_ok && note.empty()) note = "path failed dense re-validation";
+    out["dense_valid"] = dense_ok;
+    out["path"] = pathToList(final_path, dof);
+    out["length"] = final_path.length();
+    out["smoothness"] = final_path.smoothness();
+    out["checks_total"] = c->checks();
+    out["note"] = note;
+    if (!dense_ok) {
+        out["solved"] = false;
+        out["reason"] = note;
+    }
+    return out;
+}
+
+PYBIND11_MODULE(_ompl, m) {
+    m.doc() = "OMPL planners (all 23 of the thesis's study) and a sphere-robot validity checker";
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    m.attr("OMPL_VERSION") = OMPL_VERSION;
+
+    py::class_<PyChecker>(m, "Checker")
+        .def(py::init<const std::vector<int> &, const Arr &, const Arr &, const std::vector<int> &,
+                      const std::vector<bool> &, const std::vector<int> &, const Arr &, const Arr &, int, const Arr &>(),
+             py::arg("parents"), py::arg("origins"), py::arg("axes"), py::arg("q_index"), py::arg("prismatic"),
+             py::arg("sphere_links"), py::arg("sphere_centers"), py::arg("sphere_radii"), py::arg("dof"),
+             py::arg("base"))
+        .def_property_readonly("dof", [](const PyChecker &c) { return c.impl->dof(); })
+        .def_property_readonly("num_spheres", [](const PyChecker &c) { return c.impl->numSpheres(); })
+        .def_property_readonly("num_self_sphere_pairs", [](const PyChecker &c) { return c.impl->numSelfSpherePairs(); })
+        .def_property_readonly("checks", [](const PyChecker &c) { return c.impl->checks(); })
+        .def("set_limits", [](PyChecker &c, const std::vector<double> &lo, const std::vector<double> &hi) {
+            c.impl->setLimits(lo, hi);
+        })
+        .def("set_boxes", [](PyChecker &c, const Arr &poses, const Arr &half) {
+            requireShape(poses, {-1, 4, 4}, "box poses");
+            requireShape(half, {poses.shape(0), 3}, "box half extents");
+            auto p = poses.unchecked<3>();
+            auto h = half.unchecked<2>();
+            std::vector<gt::Box> b(poses.shape(0));
+            for (py::ssize_t i = 0; i < poses.shape(0); ++i) {
+                b[i].pose = isoAt(p, i);
+                b[i].half = gt::Vec3(h(i, 0), h(i, 1), h(i, 2));
+            }
+            c.impl->setBoxes(std::move(b));
+        })
+        .def("set_cylinders", [](PyChecker &c, const Arr &poses, const Arr &radius, const Arr &half_length) {
+            requireShape(poses, {-1, 4, 4}, "cylinder poses");
+            requireShape(radius, {poses.shape(0)}, "cylinder radii");
+            requireShape(half_length, {poses.shape(0)}, "cylinder half lengths");
+            auto p = poses.unchecked<3>();
+            std::vector<gt::Cylinder> cy(poses.shape(0));
+            for (py::ssize_t i = 0; i < poses.shape(0); ++i) {
+                cy[i].pose = isoAt(p, i);
+                cy[i].radius = radius.data()[i];
+                cy[i].half_length = half_length.data()[i];
+            }
+            c.impl->setCylinders(std::move(cy));
+        })
+        .def("set_spheres", [](PyChecker &c, const Arr &centers, const Arr &radii) {
+            requireShape(centers, {-1, 3}, "sphere centres");
+            requireShape(radii, {centers.shape(0)}, "sphere radii");
+            std::vector<gt::Ball> b(centers.shape(0));
+            for (py::ssize_t i = 0; i < centers.shape(0); ++i)
+                b[i] = {gt::Vec3(centers.data()[3 * i], centers.data()[3 * i + 1], centers.data()[3 * i + 2]),
+                        radii.data()[i]};
+            c.impl->setBalls(std::move(b));
+        })
+        .def("set_self_pairs", [](PyChecker &c, const std::vector<std::pair<int, int>> &p) { c.impl->setSelfPairs(p); })
+        .def("set_padding", [](PyChecker &c, double p) { c.impl->setPadding(p); })
+        .def("set_orientation_constraint",
+             [](PyChecker &c, int link, const Arr &offset, const std::vector<double> &axis,
+                const std::vector<double> &dir, double max_angle) {
+                 if (axis.size() != 3 || dir.size() != 3) throw std::invalid_argument("axis/direction: 3 values");
+                 c.impl->setOrientationConstraint(link, isoFrom(offset), gt::Vec3(axis[0], axis[1], axis[2]),
+                                                  gt::Vec3(dir[0], dir[1], dir[2]), max_angle);
+             })
+        .def("clear_orientation_constraint", [](PyChecker &c) { c.impl->clearOrientationConstraint(); })
+        .def("is_valid", [](const PyChecker &c, const Arr &q) {
+            auto v = toVec(q, c.impl->dof(), "q");
+            return c.impl->isValid(v.data());
+        })
+        .def("classify", [](const PyChecker &c, const Arr &q) {
+            auto v = toVec(q, c.impl->dof(), "q");
+            return c.impl->classify(v.data());
+        })
+        .def("check_many", &checkMany, "Validity of each row of an (N, dof) array")
+        .def("classify_many", &classifyMany, "Reason flags (0 valid, 1 limits, 2 environment, 4 self, 8 constraint)")
+        .def("forward", &forwardFrames, "World frames of every link, (L, 4, 4)")
+        .def("sphere_centers", &sphereCenters, "World centres of the collision spheres, (S, 3)")
+        .def("timed_checks", [](const PyChecker &c, const Arr &q) {
+            // Checks/s on the given states, measured in C++ (no Python overhead per call).
+            const int dof = c.impl->dof();
+            requireShape(q, {-1, dof}, "states");
+            const auto n = q.shape(0);
+            int valid = 0;
+            const auto t0 = std::chrono::steady_clock::now();
+            for (py::ssize_t i = 0; i < n; ++i) valid += c.impl->isValid(q.data() + i * dof);
+            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            return py::make_tuple(s, valid);
+        });
+
+    m.def("planner_names", &plannerNames, "The 23 planners, in the thesis's order");
+    m.def("planner_params", &defaultParams, py::arg("planner"),
+          "OMPL parameter names of a planner with their default values (as strings)");
+    m.def("plan", &plan, py::arg("checker"), py::arg("planner"), py::arg("start"), py::arg("goals"),
+          py::arg("params") = std::map<std::string, std::string>{}, py::arg("time_limit") = 5.0,
+          py::arg("seed") = -1, py::arg("longest_valid_segment_fraction") = 0.005, py::arg("simplify") = true,
+          py::arg("simplify_time") = 1.0, py::arg("dense_step") = 0.005, py::arg("goal_threshold") = 1e-6);
+    m.def("_abort", []() { std::abort(); }, "Abort the process (to test crash isolation)");
+}
