@@ -8,7 +8,7 @@ distance_filter:
 voxel_size: 0.004          # m; 0 disables down-sampling
 table:
   enabled: true
-  distance_threshold: 0.008  # m: RANSAC inlier distance
+  distance_threshold: 0.004  # m: RANSAC inlier distance (about 2 sigma of Kinect noise at 0.8 m)
   iterations: 400
   normal_hint: null        # e.g. [0, 0, 1] for world-frame clouds with z up; null = largest plane
   max_tilt_deg: 25.0       # planes tilted more than this from normal_hint are ignored

@@ -33,7 +33,7 @@ class DistanceFilter(StrictModel):
 
 class TableRemoval(StrictModel):
     enabled: bool = True
-    distance_threshold: float = Field(0.01, gt=0, description="inlier distance to the plane (m)")
+    distance_threshold: float = Field(0.004, gt=0, description="inlier distance to the plane (m)")
     iterations: int = Field(400, ge=1, le=100000)
     # Expected table normal in the cloud frame (e.g. [0,0,1] for a world frame with z up);
     # null = the largest plane. Planes tilted more than max_tilt_deg from it are ignored.
@@ -47,7 +47,7 @@ class TableRemoval(StrictModel):
 
 class Clustering(StrictModel):
     enabled: bool = True
-    tolerance: float = Field(0.02, gt=0, description="max gap between points of one cluster (m)")
+    tolerance: float = Field(0.015, gt=0, description="max gap between points of one cluster (m)")
     min_points: int = Field(30, ge=1)
     max_points: int | None = Field(None, ge=1)
 
