@@ -24,7 +24,7 @@ from pydantic import Field, model_validator
 
 from grasptool.config import CONFIG_ROOT, StrictModel, load_model
 from grasptool.corpus.objects import OBJECTS, make
-from grasptool.errors import GraspToolError
+from grasptool.errors import GraspToolError, InputError
 from grasptool.io.atomic import write_text
 from grasptool.io.meshes import load_mesh
 from grasptool.perception.scan import (
@@ -170,7 +170,7 @@ def main(argv=None) -> int:
         if names:
             bad = [n for n in names if n not in cfg.objects]
             if bad:
-                raise GraspToolError(f"objects not in {args.config}: {', '.join(bad)}")
+                raise InputError(f"objects not in {args.config}: {', '.join(bad)}")
         out = Path(args.out)
         t0 = time.perf_counter()
         rows = build(out, cfg, names)
