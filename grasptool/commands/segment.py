@@ -75,6 +75,25 @@ def _write_log(path: Path, result) -> None:
             log.cloud(f"/segment/clusters/{i}", c.points, colors=colors, frame=frame, t=4.0)
         for i, o in enumerate(result.objects):
             log.cloud(f"/segment/object/{i}", o.points, frame=frame, t=5.0)
+        if result.table is not None and "table" in result.stages:
+            log.scene("/segment/table_plane", [_plane_entity(result.table, result.stages["table"].points, frame)], t=3.0)
+        log.log("info", " ".join(f"{k}={v}" for k, v in result.counts.items()), t=5.0)
+
+
+def _plane_entity(plane, inliers: np.ndarray, frame: str):
+    """The table plane as a thin box spanning its inliers (for Foxglove's 3-D panel)."""
+    from grasptool.grasping.types import Box
+    from grasptool.io.mcaplog import box, entity
+
+    z = plane.normal
+    x = np.cross(z, [1.0, 0, 0] if abs(z[0]) < 0.9 else [0, 1.0, 0])
+    x /= np.linalg.norm(x)
+    rot = np.column_stack([x, np.cross(z, x), z])
+    local = (inliers - inliers.mean(axis=0)) @ rot
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    centre = inliers.mean(axis=0) + rot @ np.r_[(lo[:2] + hi[:2]) / 2, 0.0]
+    half = np.r_[(hi[:2] - lo[:2]) / 2, 0.001]
+    return entity("table", box(Box(centre, rot, half, "table"), rgba=(0.6, 0.5, 0.4, 0.4)), frame=frame)
 
 
 @click.command("segment")

@@ -13,6 +13,12 @@ from typing import Iterator
 from grasptool.errors import OutputError
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def ensure_parent(path: Path) -> None:
     parent = path.parent
     try:
@@ -32,6 +38,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     ensure_parent(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
     os.close(fd)
+    os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs get the usual mode
     tmp_path = Path(tmp)
     try:
         yield tmp_path
