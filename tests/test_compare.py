@@ -114,13 +114,20 @@ def test_bad_input_exits_2(tmp_path, capsys):
     assert code == 2 and "--angle-tol" in err and "Traceback" not in err
 
 
-def test_real_process_exit_codes(tmp_path, cli):
-    g = _grasps()
-    a = _file(tmp_path / "a.json", g)
-    b = _file(tmp_path / "b.json", [_moved(x, dpos=(0.05, 0, 0)) for x in g])
-    assert cli("compare", a, a).code == 0
-    res = cli("compare", a, b)
-    assert res.code == 1 and "drifts" in res.stdout and res.stderr == ""
+def test_on_a_real_algorithm_output(tmp_path, cli, capsys, repo_root):
+    """The JSON of a real run (pca on a bundled cloud) against itself and a drifted copy."""
+    import json
+
+    out = tmp_path / "mug.json"
+    res = cli("pca", repo_root / "clouds" / "mug_notable.pcd", "-o", out)
+    assert res.code == 0, res.stderr
+    assert _run(capsys, out, out)[0] == 0
+    doc = json.loads(out.read_text())
+    doc["grasps"][0]["position"][2] += 0.01
+    drifted = tmp_path / "drifted.json"
+    drifted.write_text(json.dumps(doc))
+    code, text, _ = _run(capsys, out, drifted)
+    assert code == 1 and "10.000 !" in text
 
 
 def test_parse_angle():

@@ -117,6 +117,16 @@ def test_unknown_gripper_is_a_config_error_listing_the_known_ones(corpus):
         load_gripper(corpus["unknown_gripper"].path)
 
 
+def test_unknown_gripper_on_the_command_line_exits_2(cli, corpus, tmp_path):
+    case = corpus["unknown_gripper"]
+    out = tmp_path / "g.json"
+    out.write_text("earlier")
+    res = cli("pca", _scene(tmp_path / "scene.pcd"), "--gripper", case.path, "-o", out)
+    assert res.code == 2, res
+    assert case.expect in _one_clean_line(res.stderr)
+    assert out.read_text() == "earlier"
+
+
 @pytest.mark.parametrize("name", ["not_json_json", "wrong_schema_json"])
 def test_compare_on_bad_grasp_files_exits_2(cli, corpus, name):
     case = corpus[name]
