@@ -63,19 +63,34 @@ def test_window_fit_recovers_slopes_eq_3_5():
     np.testing.assert_allclose(k[20], np.polyfit(ys[sel], xs[sel], 1)[0], atol=1e-9)
 
 
-def test_silhouette_subset_keeps_the_outline():
+def test_outline_subset_keeps_every_rows_extremes_for_each_view():
     rng = np.random.default_rng(1)
-    xy = rng.uniform([-0.03, -0.1], [0.03, 0.1], (20000, 2))
-    sub = pca_scan.silhouette_subset(xy, 0.001)
-    assert len(sub) < 2000
-    # every scan line's extremes from the subset equal those of all points (within a bin)
-    for idx in (np.arange(len(xy)), sub):
-        pass
-    rows = np.floor(xy[:, 1] / 0.001)
-    full_min = {r: xy[rows == r, 0].min() for r in np.unique(rows)[::40]}
-    srows = rows[sub]
-    for r, v in full_min.items():
-        assert xy[sub][srows == r, 0].min() == v
+    y = rng.uniform(-0.1, 0.1, 20000)
+    X = np.c_[rng.uniform(-0.03, 0.03, 20000), rng.uniform(-0.05, 0.02, 20000)]  # two views
+    pi, vi = pca_scan._outline_subsets(y, X, 0.001)
+    assert len(pi) < 2 * 2000
+    rows = np.floor(y / 0.001)
+    for v in (0, 1):
+        sub = pi[vi == v]
+        for r in np.unique(rows)[::40]:
+            in_row = rows == r
+            assert X[sub[in_row[sub]], v].min() == X[in_row, v].min()
+            assert X[sub[in_row[sub]], v].max() == X[in_row, v].max()
+
+
+def test_batched_views_equal_one_view_at_a_time(cfg, pr2):
+    from grasptool.grasping.pca import scan_params
+
+    rng = np.random.default_rng(2)
+    pts = rng.normal(size=(5000, 3)) * [0.02, 0.06, 0.015]
+    p = scan_params(cfg, pr2)
+    X = np.c_[pts[:, 0], pts[:, 0] * 0.8 + pts[:, 2] * 0.6]
+    Z = np.c_[pts[:, 2], -pts[:, 0] * 0.6 + pts[:, 2] * 0.8]
+    both = pca_scan.scan_views(pts[:, 1], X, Z, p)
+    for v in (0, 1):
+        one = pca_scan.scan_view(np.c_[X[:, v], pts[:, 1], Z[:, v]], p)
+        for name in ("left", "right", "status", "angle", "dz", "z_tip", "width"):
+            np.testing.assert_array_equal(getattr(one, name), getattr(both[v], name))
 
 
 def test_object_frame_eq_3_3_is_right_handed_with_z_away_from_the_camera():

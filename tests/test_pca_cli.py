@@ -59,9 +59,9 @@ def test_two_camera_viewpoints_option_and_bad_values(cli, clouds, tmp_path):
             "--all-candidates")
     assert r.code == 0, r.stderr
     doc = json.loads(out.read_text())
-    assert doc["extra"]["mode"] == "two_camera" and doc["extra"]["n_viewpoints"] == 19
+    assert doc["extra"]["mode"] == "two_camera" and doc["extra"]["n_viewpoints"] == 10
     dz = [g["metrics"]["xoz_dz"] for g in doc["grasps"]]
-    assert dz == sorted(dz) and len(dz) > 19
+    assert dz == sorted(dz) and len(dz) > 10
     bad = cli("pca", clouds["cyl"], "-o", tmp_path / "x.json", "--two-camera", "1,2,3")
     assert bad.code == 2 and "--two-camera" in bad.stderr
     missing = cli("pca", tmp_path / "nope.pcd", "-o", tmp_path / "y.json")

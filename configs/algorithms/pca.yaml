@@ -5,7 +5,7 @@ scan_step: 0.002
 # shapely concave-hull ratio for the outline of the XOY projection (1 = convex hull, smaller = tighter).
 hull_ratio: 0.3
 # Row/column bin used to pick the outline points (per-bin extremes) before the hull is computed.
-hull_cell: 0.001
+hull_cell: 0.002
 # Points within this distance inside the leftmost/rightmost crossing are the grasp-side points (Z1, Z2).
 side_tol: 0.004
 # Length of a grasp band along the principal axis; null = the gripper's finger width.
@@ -41,7 +41,7 @@ seed: 0
 # Two cameras (3.5): virtual viewpoints between the hand and the head camera.
 two_camera:
   # Δθ between neighbouring virtual viewpoints, degrees.
-  step_deg: 5.0
+  step_deg: 10.0
   # Upper bound on the number of virtual viewpoints.
   max_viewpoints: 73
 

@@ -36,7 +36,7 @@ ALGORITHM = "pca"
 
 
 class TwoCameraConfig(StrictModel):
-    step_deg: float = Field(5.0, gt=0, le=90, description="Δθ between virtual viewpoints (degrees)")
+    step_deg: float = Field(10.0, gt=0, le=90, description="Δθ between virtual viewpoints (degrees)")
     max_viewpoints: int = Field(73, ge=2, le=721, description="cap on the number of virtual viewpoints")
 
 
@@ -50,7 +50,7 @@ class ExceptionConfig(StrictModel):
 class PcaConfig(StrictModel):
     scan_step: float = Field(0.002, gt=0, le=0.05, description="Δy between scan lines (m)")
     hull_ratio: float = Field(0.3, gt=0, le=1, description="shapely concave-hull ratio (1 = convex)")
-    hull_cell: float = Field(0.001, gt=0, le=0.02, description="row/column bin for the outline subset (m)")
+    hull_cell: float = Field(0.002, gt=0, le=0.02, description="row/column bin for the outline subset (m)")
     side_tol: float = Field(0.004, gt=0, le=0.05, description="strip inside the outline holding the side points (m)")
     band_width: float | None = Field(None, gt=0, description="grasp band along Y; default the finger width (m)")
     min_band_fill: float = Field(0.8, gt=0, le=1, description="fraction of the band's lines on the object")
@@ -213,10 +213,10 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
     local = (pts - c) @ axes
     timer.lap("frame")
     params = scan_params(cfg, gripper)
-    try:
-        scan = pca_scan.scan_view(local, params)
-    except ValueError as exc:  # colinear projection: no hull
-        return GraspResult(ALGORITHM, [], {"total": sum(timer.t.values())}, reason=f"no outline: {exc}")
+    scan = pca_scan.scan_views(local[:, 1], local[:, [0]], local[:, [2]], params)[0]
+    if scan is None:  # colinear projection
+        return GraspResult(ALGORITHM, [], {"total": sum(timer.t.values())},
+                           reason="no outline: the projected points are colinear")
     reject_below_table(scan, axes, c, gripper, table_plane)
     timer.lap("scan")
     order = pca_scan.rank_candidates(scan, cfg.angle_tie)
@@ -334,15 +334,17 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
     timer.lap("viewpoints")
     params = scan_params(cfg, gripper)
     centred = pts - c
-    best: list[tuple[int, object, np.ndarray, int]] = []  # (viewpoint, scan, axes, candidate)
-    per_view = []
+    all_axes = [object_axes(y, c, vp, fallback=frame.axes[:, 1]) for vp in views]
+    # All VOCSs share Y, so y is common and one batched scan handles every viewpoint.
+    y_loc = centred @ (y / np.linalg.norm(y))
+    X = centred @ np.stack([a[:, 0] for a in all_axes], axis=1)
+    Z = centred @ np.stack([a[:, 2] for a in all_axes], axis=1)
+    view_scans = pca_scan.scan_views(y_loc, X, Z, params)
+    best: list[tuple[int, object, np.ndarray, np.ndarray]] = []  # (viewpoint, scan, axes, ranking)
+    per_view: list = []
     scans = []
-    for v, vp in enumerate(views):  # one concave hull per virtual viewpoint
-        axes = object_axes(y, c, vp, fallback=frame.axes[:, 1])
-        local = centred @ axes
-        try:
-            scan = pca_scan.scan_view(local, params)
-        except ValueError:
+    for v, (scan, axes) in enumerate(zip(view_scans, all_axes)):
+        if scan is None:
             per_view.append(None)
             continue
         reject_below_table(scan, axes, c, gripper, table_plane)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
-from grasptool.perception.features import concave_hull_2d
+from grasptool.perception.features import concave_hulls_2d
 
 # Reasons a scan line / candidate is not accepted (stored per candidate as a small int).
 ACCEPTED = 0
@@ -84,57 +84,19 @@ class ScanResult:
         return np.flatnonzero(self.status == ACCEPTED)
 
 
-def silhouette_subset(xy: np.ndarray, cell: float) -> np.ndarray:
-    """Indices of the points that can lie on the outline of the 2-D projection: per row of
-    height `cell` the leftmost and rightmost point, per column the lowest and highest.
-
-    Interior points never touch the outer outline the scan lines look for, so the hull is
-    computed on a few hundred points instead of tens of thousands. Bins are anchored at the
-    origin (the centroid), so mirroring the cloud mirrors the subset."""
-    keep = _row_extremes(xy[:, 1], xy[:, 0], cell) | _row_extremes(xy[:, 0], xy[:, 1], cell)
-    return np.flatnonzero(keep)
-
-
-def _row_extremes(key: np.ndarray, val: np.ndarray, cell: float) -> np.ndarray:
-    """Mask of the points holding the smallest or largest `val` of their `key` bin (O(N))."""
-    rows = np.floor(key / cell).astype(np.int64)
-    rows -= rows.min()
-    n = int(rows.max()) + 1
-    lo = np.full(n, np.inf)
-    hi = np.full(n, -np.inf)
-    np.minimum.at(lo, rows, val)
-    np.maximum.at(hi, rows, val)
-    return (val == lo[rows]) | (val == hi[rows])
-
-
 def line_crossings(hull: np.ndarray, ys: np.ndarray, with_slopes: bool = False):
     """Leftmost and rightmost x where each line y = ys[i] crosses the closed polygon `hull`
-    (all lines against all edges at once; nan where a line misses). Half-open edge rule, so a
-    vertex on a line counts once. With `with_slopes`, also |dx/dy| of the crossed edges."""
-    x0, y0 = hull[:, 0], hull[:, 1]
-    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
-    y = ys[:, None]
-    crosses = (y0 <= y) != (y1 <= y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-    xl = np.where(crosses, x_at, np.inf)
-    xr = np.where(crosses, x_at, -np.inf)
-    il, ir = xl.argmin(axis=1), xr.argmax(axis=1)
-    rows = np.arange(len(ys))
-    left, right = xl[rows, il], xr[rows, ir]
-    miss = ~crosses.any(axis=1)
-    left[miss] = np.nan
-    right[miss] = np.nan
-    if not with_slopes:
-        return left, right
-    with np.errstate(divide="ignore", invalid="ignore"):
-        slope = np.abs((x1 - x0) / (y1 - y0))
-    return left, right, slope[il], slope[ir]
+    (nan where a line misses); half-open edge rule, so a vertex on a line counts once. With
+    `with_slopes`, also |dx/dy| of the crossed edges. One view of `_crossings`."""
+    left, right, sl, sr = (a[0] for a in _crossings(_padded_edges([np.asarray(hull, float)]), np.asarray(ys, float)))
+    return (left, right, sl, sr) if with_slopes else (left, right)
 
 
 def _window_sum(a: np.ndarray, h: int) -> np.ndarray:
-    """Sum of a[i-h : i+h+1] for every i (clipped at the ends), via one cumulative sum."""
-    c = np.concatenate([[0.0], np.cumsum(a, dtype=np.float64)])
+    """Sum of a[i-h : i+h+1] along axis 0 for every i (clipped at the ends), via one
+    cumulative sum."""
+    a = np.asarray(a, dtype=np.float64)
+    c = np.concatenate([np.zeros((1,) + a.shape[1:]), np.cumsum(a, axis=0)])
     i = np.arange(len(a))
     return c[np.minimum(i + h + 1, len(a))] - c[np.maximum(i - h, 0)]
 
@@ -161,65 +123,159 @@ def _side_fit(ys, xs, valid, h):
 
 def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
     """Steps 4-7 on the cloud `local` (N,3) given in an object frame."""
-    xy = local[:, :2]
-    z = local[:, 2]
-    hull = concave_hull_2d(xy[silhouette_subset(xy, p.hull_cell)], p.hull_ratio)
+    return scan_views(local[:, 1], local[:, [0]], local[:, [2]], p)[0]
 
-    # Step 5: scan lines y = nΔy over the hull's extent (grid anchored at the centroid).
+
+def _outline_subsets(y, X, cell):
+    """Per view, the points holding a row's (height `cell`) leftmost/rightmost x or a
+    column's lowest/highest y: the only points that can be on the outer outline. Returns
+    (point index, view index) pairs, sorted by view. Bins are anchored at the centroid."""
+    n, v = X.shape
+    views = np.broadcast_to(np.arange(v), (n, v))
+    rows = np.floor(y / cell).astype(np.int64)
+    rows -= rows.min()
+    n_rows = int(rows.max()) + 1
+    flat = rows[:, None] * v + views
+    lo = np.full(n_rows * v, np.inf)
+    hi = np.full(n_rows * v, -np.inf)
+    np.minimum.at(lo, flat.ravel(), X.ravel())
+    np.maximum.at(hi, flat.ravel(), X.ravel())
+    keep = (X == lo[flat]) | (X == hi[flat])
+    cols = np.floor(X / cell).astype(np.int64)
+    cols -= cols.min(axis=0)
+    n_cols = int(cols.max()) + 1
+    flat = views * n_cols + cols
+    yy = np.broadcast_to(y[:, None], (n, v))
+    lo = np.full(n_cols * v, np.inf)
+    hi = np.full(n_cols * v, -np.inf)
+    np.minimum.at(lo, flat.ravel(), yy.ravel())
+    np.maximum.at(hi, flat.ravel(), yy.ravel())
+    keep |= (yy == lo[flat]) | (yy == hi[flat])
+    vi, pi = np.nonzero(keep.T)
+    return pi, vi
+
+
+def _padded_edges(hulls):
+    """Edges of every view's hull as (V, E) arrays x0, y0, x1, y1; padding is nan (never crosses)."""
+    e = max(len(h) for h in hulls)
+    out = np.full((4, len(hulls), e), np.nan)
+    for k, h in enumerate(hulls):  # one short copy per view
+        out[0, k, : len(h)], out[1, k, : len(h)] = h[:, 0], h[:, 1]
+        out[2, k, : len(h)], out[3, k, : len(h)] = np.roll(h[:, 0], -1), np.roll(h[:, 1], -1)
+    return out
+
+
+def _crossings(edges, ys):
+    """(V, L) leftmost/rightmost crossings of lines ys with every view's hull and the |dx/dy|
+    of the crossed edges; all views x lines x edges at once."""
+    x0, y0, x1, y1 = (a[:, None, :] for a in edges)
+    y = ys[None, :, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        crosses = (y0 <= y) != (y1 <= y)
+        crosses &= np.isfinite(y0)
+        x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+        slope = np.abs((x1 - x0) / (y1 - y0))
+    xl = np.where(crosses, x_at, np.inf)
+    xr = np.where(crosses, x_at, -np.inf)
+    il, ir = xl.argmin(axis=2), xr.argmax(axis=2)
+    left = np.take_along_axis(xl, il[..., None], 2)[..., 0]
+    right = np.take_along_axis(xr, ir[..., None], 2)[..., 0]
+    s = np.broadcast_to(slope, crosses.shape)
+    sl = np.take_along_axis(s, il[..., None], 2)[..., 0]
+    sr = np.take_along_axis(s, ir[..., None], 2)[..., 0]
+    miss = ~crosses.any(axis=2)
+    left[miss] = np.nan
+    right[miss] = np.nan
+    return left, right, sl, sr
+
+
+def _binned(li, n_lines, weights=None):
+    """Sum per (line, view) of `weights` (N,V) (count if None) for points on line li (N,V)."""
+    v = li.shape[1]
+    flat = (li * v + np.arange(v)).ravel()
+    w = None if weights is None else weights.ravel()
+    return np.bincount(flat, weights=w, minlength=n_lines * v).reshape(n_lines, v)
+
+
+def scan_views(y: np.ndarray, X: np.ndarray, Z: np.ndarray, p: ScanParams,
+               ratio: float | None = None) -> list[ScanResult | None]:
+    """Steps 4-7 for V object frames that share the principal axis (the virtual viewpoints of
+    3.5, or one view): `y` (N,) along the axis, `X`, `Z` (N,V) per view. Everything except
+    the hulls (one batched shapely call) is computed for all views at once; arrays are
+    (lines, views). Returns one ScanResult per view, None where the projection has no hull."""
+    n, n_views = X.shape
+    pi, vi = _outline_subsets(y, X, p.hull_cell)
+    hulls = concave_hulls_2d(np.c_[X[pi, vi], y[pi]], vi, n_views, p.hull_ratio if ratio is None else ratio)
+    ok_views = [k for k, h in enumerate(hulls) if h is not None]
+    if not ok_views:
+        return [None] * n_views
+    hull_list = [hulls[k] for k in ok_views]
+    X, Z = X[:, ok_views], Z[:, ok_views]
+    nv = len(ok_views)
+
+    # Step 5: scan lines y = nΔy over the object's extent (grid anchored at the centroid);
+    # every view's hull spans the same y range, since the views share the axis.
     dy = p.scan_step
-    n_lo = int(np.ceil(hull[:, 1].min() / dy))
-    n_hi = int(np.floor(hull[:, 1].max() / dy))
+    n_lo = int(np.ceil(min(h[:, 1].min() for h in hull_list) / dy))
+    n_hi = int(np.floor(max(h[:, 1].max() for h in hull_list) / dy))
     ys = np.arange(n_lo, max(n_hi, n_lo - 1) + 1) * dy
     n_lines = len(ys)
-    left, right, slope_l, slope_r = line_crossings(hull, ys, with_slopes=True)
+    if n_lines == 0:
+        empty = [_empty(h) for h in hull_list]
+        return _spread(empty, ok_views, n_views)
+    left, right, slope_l, slope_r = (a.T for a in _crossings(_padded_edges(hull_list), ys))  # (L,V)
     valid = np.isfinite(left)
     # A side contact needs an outline edge closer to Y than max_side_slope allows; crossings
     # on flatter edges are the object's ends (caps, corners), where a finger would slip.
     with np.errstate(invalid="ignore"):
         side_ok = valid & (slope_l <= p.max_side_slope) & (slope_r <= p.max_side_slope)
-    line_width = right - left
-    in_range = valid & (line_width <= p.grasp_range)
-    starts = in_range & ~np.r_[False, in_range[:-1]]
-    zone = np.where(in_range, np.cumsum(starts) - 1, -1)
+        in_range = valid & (right - left <= p.grasp_range)
+    starts = in_range & ~np.vstack([np.zeros((1, nv), bool), in_range[:-1]])
+    zone = np.where(in_range, np.cumsum(starts, axis=0) - 1, -1)
 
     # Points to their nearest line; side points lie within side_tol of that line's crossings.
-    li = np.rint(local[:, 1] / dy).astype(np.int64) - n_lo
+    li = np.rint(y / dy).astype(np.int64) - n_lo
     on = (li >= 0) & (li < n_lines)
-    li_on = li[on]
-    ok_line = valid[li_on]
-    li_on, x_on, z_on = li_on[ok_line], xy[on, 0][ok_line], z[on][ok_line]
-    is_left = x_on <= left[li_on] + p.side_tol
-    is_right = x_on >= right[li_on] - p.side_tol
-    cnt_l = np.bincount(li_on[is_left], minlength=n_lines).astype(float)
-    cnt_r = np.bincount(li_on[is_right], minlength=n_lines).astype(float)
-    sum_l = np.bincount(li_on[is_left], weights=z_on[is_left], minlength=n_lines)
-    sum_r = np.bincount(li_on[is_right], weights=z_on[is_right], minlength=n_lines)
-    z_front = np.full(n_lines, np.inf)
-    np.minimum.at(z_front, li_on, z_on)
+    li, X, Z = li[on], X[on], Z[on]
+    LI = np.broadcast_to(li[:, None], X.shape)
+    cols = np.arange(nv)[None, :]
+    rows_ = li[:, None]
+    use = valid[li]  # (N,V): the point's line crosses this view's hull
+    is_left = use & (X <= left[rows_, cols] + p.side_tol)
+    is_right = use & (X >= right[rows_, cols] - p.side_tol)
+    cnt_l = _binned(LI, n_lines, is_left.astype(float))
+    cnt_r = _binned(LI, n_lines, is_right.astype(float))
+    sum_l = _binned(LI, n_lines, np.where(is_left, Z, 0.0))
+    sum_r = _binned(LI, n_lines, np.where(is_right, Z, 0.0))
+    flat = (LI * nv + cols).ravel()
+    z_front = np.full(n_lines * nv, np.inf)
+    np.minimum.at(z_front, flat, Z.ravel())
+    z_front = z_front.reshape(n_lines, nv)
     # Depth of each line's outermost points: where the object is widest, i.e. where the
     # fingers' closing line should pass.
-    lo = np.full(n_lines, np.inf)
-    hi = np.full(n_lines, -np.inf)
-    np.minimum.at(lo, li_on, x_on)
-    np.maximum.at(hi, li_on, x_on)
-    ext = (x_on == lo[li_on]) | (x_on == hi[li_on])
-    cnt_e = np.bincount(li_on[ext], minlength=n_lines).astype(float)
-    sum_e = np.bincount(li_on[ext], weights=z_on[ext], minlength=n_lines)
+    lo = np.full(n_lines * nv, np.inf)
+    hi = np.full(n_lines * nv, -np.inf)
+    np.minimum.at(lo, flat, X.ravel())
+    np.maximum.at(hi, flat, X.ravel())
+    ext = (X == lo.reshape(n_lines, nv)[li]) | (X == hi.reshape(n_lines, nv)[li])
+    cnt_e = _binned(LI, n_lines, ext.astype(float))
+    sum_e = _binned(LI, n_lines, np.where(ext, Z, 0.0))
 
     # Bands: finger-wide windows of lines around each line.
     h = max(1, int(round(p.band_half / dy)))
     hp = max(h, int(round(p.palm_half / dy)))
     size = 2 * h + 1
     fill = _window_sum(side_ok.astype(float), h) / size
-    band_left = minimum_filter1d(np.where(valid, left, np.inf), size, mode="constant", cval=np.inf)
-    band_right = maximum_filter1d(np.where(valid, right, -np.inf), size, mode="constant", cval=-np.inf)
+    band_left = minimum_filter1d(np.where(valid, left, np.inf), size, axis=0, mode="constant", cval=np.inf)
+    band_right = maximum_filter1d(np.where(valid, right, -np.inf), size, axis=0, mode="constant", cval=-np.inf)
     with np.errstate(invalid="ignore"):
         width = band_right - band_left
-    x_center = 0.5 * (band_left + band_right)
+        x_center = 0.5 * (band_left + band_right)
 
     # Step 6: the two grasp sides as lines, their angle.
-    k_l, rms_l = _side_fit(ys, left, side_ok, h)
-    k_r, rms_r = _side_fit(ys, right, side_ok, h)
+    ycol = np.broadcast_to(ys[:, None], left.shape)
+    k_l, rms_l = _side_fit(ycol, left, side_ok, h)
+    k_r, rms_r = _side_fit(ycol, right, side_ok, h)
     angle = np.abs(np.arctan(k_l) - np.arctan(k_r))
     side_rms = np.maximum(rms_l, rms_r)
 
@@ -228,26 +284,41 @@ def scan_view(local: np.ndarray, p: ScanParams) -> ScanResult:
     with np.errstate(divide="ignore", invalid="ignore"):
         z1 = _window_sum(sum_l, h) / n_l
         z2 = _window_sum(sum_r, h) / n_r
-    dz = np.abs(z1 - z2)
+        dz = np.abs(z1 - z2)
+        z_wide = _window_sum(sum_e, h) / _window_sum(cnt_e, h)
     # Fingertips a little past the depth of the widest section, but never so deep that the
     # palm (behind the fingers) reaches the front of the object within the palm's band.
-    front = minimum_filter1d(z_front, 2 * hp + 1, mode="constant", cval=np.inf)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z_wide = _window_sum(sum_e, h) / _window_sum(cnt_e, h)
+    front = minimum_filter1d(z_front, 2 * hp + 1, axis=0, mode="constant", cval=np.inf)
     z_tip = np.minimum(z_wide + p.grasp_depth, front + p.finger_reach)
 
-    status = np.full(n_lines, ACCEPTED, dtype=np.int64)
+    status = np.full((n_lines, nv), ACCEPTED, dtype=np.int64)
     with np.errstate(invalid="ignore"):
         band_bad = (fill < p.min_band_fill) | ~(width <= p.grasp_range) | ~(width >= p.min_width)
         sides_bad = ~np.isfinite(angle) | (n_l < 1) | (n_r < 1)
         # a reason is kept only if no earlier step already rejected the candidate
-        status[(status == ACCEPTED) & ~in_range] = OUT_OF_RANGE
-        status[(status == ACCEPTED) & band_bad] = BAND_UNFIT
-        status[(status == ACCEPTED) & sides_bad] = NO_SIDES
-        status[(status == ACCEPTED) & ~(side_rms <= p.max_side_rms)] = SIDE_CURVED
-        status[(status == ACCEPTED) & (angle > p.max_xoy_angle)] = XOY_ANGLE
-        status[(status == ACCEPTED) & ~(dz < p.zdif_max)] = XOZ_DIFF
-    return ScanResult(hull, ys, left, right, zone, status, x_center, width, angle, side_rms, z1, z2, dz, z_tip)
+        for bad, code in ((~in_range, OUT_OF_RANGE), (band_bad, BAND_UNFIT), (sides_bad, NO_SIDES),
+                          (~(side_rms <= p.max_side_rms), SIDE_CURVED), (angle > p.max_xoy_angle, XOY_ANGLE),
+                          (~(dz < p.zdif_max), XOZ_DIFF)):
+            status[(status == ACCEPTED) & bad] = code
+    results = [
+        ScanResult(hull_list[k], ys, left[:, k].copy(), right[:, k].copy(), zone[:, k].copy(), status[:, k].copy(),
+                   x_center[:, k].copy(), width[:, k].copy(), angle[:, k].copy(), side_rms[:, k].copy(),
+                   z1[:, k].copy(), z2[:, k].copy(), dz[:, k].copy(), z_tip[:, k].copy())
+        for k in range(nv)
+    ]
+    return _spread(results, ok_views, n_views)
+
+
+def _empty(hull):
+    e = np.zeros(0)
+    return ScanResult(hull, e, e, e, np.zeros(0, np.int64), np.zeros(0, np.int64), e, e, e, e, e, e, e, e)
+
+
+def _spread(results, ok_views, n_views):
+    out: list = [None] * n_views
+    for k, r in zip(ok_views, results):
+        out[k] = r
+    return out
 
 
 def rank_candidates(scan: ScanResult, angle_tie: float) -> np.ndarray:

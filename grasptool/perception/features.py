@@ -125,3 +125,34 @@ def points_in_polygon(xy: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
     return (np.sum(crosses & (x < x_at), axis=1) % 2) == 1
+
+
+def concave_hulls_2d(xy: np.ndarray, groups: np.ndarray, n_groups: int, ratio: float = 0.3) -> list:
+    """Concave hulls of several 2-D point sets in one shapely call (GEOS loops in C):
+    `groups[i]` in [0, n_groups) says which set point i belongs to. Returns one (H,2) ring per
+    group (vertices, no repeat; orientation as GEOS gives it), or None where the set has no
+    2-D hull (fewer than 3 points, or colinear)."""
+    import shapely
+
+    xy = np.asarray(xy, float)
+    groups = np.asarray(groups, dtype=np.int64)
+    present = np.bincount(groups, minlength=n_groups) >= 3
+    keep = present[groups]
+    out: list = [None] * n_groups
+    if not keep.any():
+        return out
+    ids = np.flatnonzero(present)
+    remap = np.cumsum(present) - 1
+    geoms = shapely.multipoints(xy[keep], indices=remap[groups[keep]])
+    hulls = shapely.concave_hull(geoms, ratio=ratio)
+    bad = shapely.get_type_id(hulls) != 3  # not a Polygon: fall back to the convex hull
+    if bad.any():
+        hulls[bad] = shapely.convex_hull(geoms[bad])
+    ok = shapely.get_type_id(hulls) == 3
+    rings = shapely.get_exterior_ring(hulls[ok])
+    coords, idx = shapely.get_coordinates(rings, return_index=True)
+    starts = np.flatnonzero(np.r_[True, idx[1:] != idx[:-1]])
+    ends = np.r_[starts[1:], len(idx)]
+    for g, s, e in zip(ids[ok], starts, ends):
+        out[int(g)] = coords[s:e - 1]  # drop the closing repeat
+    return out
