@@ -255,3 +255,25 @@ def test_bundled_view_and_camera_configs_load():
     v = View(distance=0.5)
     obj = SceneObject("b", trimesh.creation.box((0.1, 0.1, 0.1)), np.eye(4))
     assert np.isclose(np.linalg.norm(v.pose([obj]).position), 0.5)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(-np.pi, np.pi), st.floats(-0.5, 0.5), st.floats(-0.5, 0.5), st.floats(-0.3, 0.3), st.floats(0, 2 * np.pi))
+def test_moving_camera_and_object_together_moves_the_cloud(yaw, tx, ty, tz, az):
+    from scipy.spatial.transform import Rotation
+
+    m = make("mug")
+    obj = SceneObject("mug", m, place_on_table(m))
+    pose = orbit_pose(scene_center([obj]), 0.7, np.degrees(az), 30.0)
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_euler("z", yaw).as_matrix()
+    T[:3, 3] = (tx, ty, tz)
+    cam = load_camera("kinect_qvga")
+    a = render([obj], cam, pose, table=None, noise=True, seed=9)
+    moved = SceneObject("mug", m, T @ obj.pose)
+    b = render([moved], cam, CameraPose.from_matrix(T @ pose.matrix), table=None, noise=True, seed=9)
+    # Same pixels see the same surface; float32 scene vertices may flip a silhouette pixel or two.
+    common, ia, ib = np.intersect1d(a.pixel_index, b.pixel_index, return_indices=True)
+    assert len(common) > 0.97 * max(len(a), len(b))
+    expected = a.cloud.points[ia] @ T[:3, :3].T + T[:3, 3]
+    assert np.percentile(np.linalg.norm(b.cloud.points[ib] - expected, axis=1), 95) < 1e-5

@@ -412,48 +412,42 @@ def render(objects: Sequence[SceneObject], camera: CameraModel, pose: CameraPose
         o3d.core.Tensor(camera.intrinsic_matrix), o3d.core.Tensor(pose.extrinsic), W, H)
     hit = scene.cast_rays(rays)
     # Ray directions have unit z in the camera frame, so t_hit is the depth itself.
-    depth = hit["t_hit"].numpy().astype(np.float64)
-    dirs = rays.numpy()[..., 3:].astype(np.float64).reshape(-1, 3)
-    gids = hit["geometry_ids"].numpy().ravel()
-    valid = np.isfinite(depth).ravel()
-    z = depth.ravel().copy()
+    depth = hit["t_hit"].numpy()
+    idx = np.flatnonzero(np.isfinite(depth.ravel()))  # the sensor model only touches hit pixels
+    z_meas = depth.ravel()[idx].astype(np.float64)
+    d = rays.numpy().reshape(-1, 6)[idx, 3:].astype(np.float64)
 
     rng = np.random.default_rng(seed)
-    if noise:
+    if noise and idx.size:
         drop = camera.dropout
-        u = rng.random((3, H * W))  # one draw per pixel and effect: stable under config changes
-        normals = hit["primitive_normals"].numpy().reshape(-1, 3).astype(np.float64)
-        cos_inc = np.abs(np.einsum("ij,ij->i", normals, dirs)) / np.linalg.norm(dirs, axis=1)
-        angle = np.degrees(np.arccos(np.clip(cos_inc, 0.0, 1.0)))
+        # Draws per pixel, not per hit: a pixel's noise does not depend on what other pixels see.
+        u = rng.random((3, H * W))[:, idx]
+        g = rng.standard_normal((3, H * W))[:, idx]
+        n = hit["primitive_normals"].numpy().reshape(-1, 3)[idx]
+        cos_inc = np.abs(np.einsum("ij,ij->i", n, d)) / np.sqrt(np.einsum("ij,ij->i", d, d))
+        angle = np.degrees(np.arccos(np.minimum(cos_inc, 1.0)))
         span = max(drop.grazing_max_deg - drop.grazing_start_deg, 1e-9)
         p_graze = np.clip((angle - drop.grazing_start_deg) / span, 0.0, 1.0)
         p_graze[angle > drop.grazing_max_deg] = 1.0
-        valid &= u[0] >= p_graze
-        valid &= u[1] >= drop.random
+        keep = (u[0] >= p_graze) & (u[1] >= drop.random)
         if drop.edge_jump > 0 and drop.edge_dropout > 0:
-            valid &= ~(_depth_edges(depth, drop.edge_jump).ravel() & (u[2] < drop.edge_dropout))
-        idx = np.flatnonzero(valid)
-        z_true = z[idx]
-        z_meas = z_true + rng.standard_normal(idx.size) * camera.noise.sigma(z_true)
+            keep &= ~(_depth_edges(depth, drop.edge_jump).ravel()[idx] & (u[2] < drop.edge_dropout))
+        idx, z_meas, d, g = idx[keep], z_meas[keep], d[keep], g[:, keep]
+        z_meas = z_meas + g[0] * camera.noise.sigma(z_meas)
         q = camera.quantization
         if q.enabled:
             fb = camera.fx * q.baseline
             disp = np.maximum(np.round(fb / np.maximum(z_meas, 1e-6) / q.disparity_step_px), 1.0)
             z_meas = fb / (disp * q.disparity_step_px)
-        d = dirs[idx]
         if camera.noise.lateral_px > 0:
-            duv = rng.standard_normal((idx.size, 2)) * camera.noise.lateral_px
-            d = d + np.outer(duv[:, 0] / camera.fx, pose.rotation[:, 0]) + np.outer(duv[:, 1] / camera.fy, pose.rotation[:, 1])
-    else:
-        idx = np.flatnonzero(valid)
-        z_meas = z[idx]
-        d = dirs[idx]
+            du, dv = g[1, :, None] * camera.noise.lateral_px, g[2, :, None] * camera.noise.lateral_px
+            d = d + (du / camera.fx) * pose.rotation[:, 0] + (dv / camera.fy) * pose.rotation[:, 1]
     in_range = (z_meas >= camera.min_range) & (z_meas <= camera.max_range)
     idx, z_meas, d = idx[in_range], z_meas[in_range], d[in_range]
     points = pose.position + d * z_meas[:, None]
     lookup = np.zeros(max(label_of) + 1, dtype=np.uint8)
     lookup[list(label_of)] = list(label_of.values())
-    labels = lookup[gids[idx]]
+    labels = lookup[hit["geometry_ids"].numpy().ravel()[idx]]
     cloud = Cloud(points=points, frame="world", viewpoint=pose.position,
                   viewpoint_rotation=pose.quaternion, source=f"scan:{name}")
     view = CameraView(name=name, model=camera, pose=pose, n_points=int(idx.size))

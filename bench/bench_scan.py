@@ -1,0 +1,84 @@
+"""Benchmark the virtual depth camera: median time of a 640x480 Kinect frame (object on a table,
+noise on) over the corpus meshes, rays/s, the ratio to a real sensor's frame period (30 Hz),
+and the speed-up over a row-by-row baseline (one ray batch per image row) in the same run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from grasptool.io.meshes import load_mesh
+from grasptool.perception.scan import (
+    SceneObject, Table, _raycasting_scene, load_camera, orbit_pose, place_on_table, render, scene_center,
+)
+
+SENSOR_PERIOD_S = 1 / 30  # Kinect / Xtion depth stream at 30 Hz
+
+
+def row_by_row(scene, camera, pose) -> int:
+    """Baseline: the same rays cast one image row at a time."""
+    import open3d as o3d
+
+    rays = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
+        o3d.core.Tensor(camera.intrinsic_matrix), o3d.core.Tensor(pose.extrinsic), camera.width, camera.height).numpy()
+    hits = 0
+    for row in rays:
+        t = scene.cast_rays(o3d.core.Tensor(np.ascontiguousarray(row)))["t_hit"].numpy()
+        hits += int(np.isfinite(t).sum())
+    return hits
+
+
+def median_time(fn, repeat: int) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", default="results/bench")
+    ap.add_argument("--corpus", default="clouds")
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args()
+    meshes = sorted(Path(args.corpus, "meshes").glob("*.obj"))
+    if not meshes:
+        raise SystemExit(f"no meshes under {args.corpus}/meshes (run make clouds)")
+    cam = load_camera("kinect")
+    table = Table()
+    rows = []
+    for path in meshes:
+        m = load_mesh(path)
+        obj = [SceneObject(path.stem, m, place_on_table(m))]
+        pose = orbit_pose(scene_center(obj), 0.8, 180, 35)
+        ours = median_time(lambda: render(obj, cam, pose, table=table, noise=True, seed=0), args.repeat)
+        built = _raycasting_scene(obj, table)[0]
+        base = median_time(lambda: row_by_row(built, cam, pose), max(1, args.repeat // 2))
+        rows.append({"mesh": path.stem, "faces": int(len(m.faces)), "render_s": ours, "row_by_row_s": base})
+    med = statistics.median(r["render_s"] for r in rows)
+    med_base = statistics.median(r["row_by_row_s"] for r in rows)
+    summary = {
+        "camera": "kinect 640x480", "meshes": len(rows),
+        "median_frame_s": med, "rays_per_s": cam.width * cam.height / med,
+        "ratio_to_sensor_period": med / SENSOR_PERIOD_S,
+        "speedup_over_row_by_row": med_base / med,
+        "rows": rows,
+    }
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "scan.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(f"scan: median {med * 1000:.1f} ms per 640x480 frame ({summary['rays_per_s'] / 1e6:.1f} M rays/s), "
+          f"{summary['ratio_to_sensor_period']:.2f}x a 30 Hz frame period, "
+          f"{summary['speedup_over_row_by_row']:.1f}x faster than row-by-row casting -> {out / 'scan.json'}")
+
+
+if __name__ == "__main__":
+    main()
