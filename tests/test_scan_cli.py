@@ -102,6 +102,10 @@ def test_bad_output_suffix_and_conflicting_options(capsys, tmp_path, repo_root):
     code, _, err = run_main(capsys, "scan", repo_root / BOX, "-o", tmp_path / "x.txt")
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert run_main(capsys, "scan", repo_root / BOX, "-o", tmp_path / "x.pcd", "--pose", "1,1,1", "--look-from", "1,1,1")[0] == 2
+    code, _, err = run_main(capsys, "scan", repo_root / BOX, "-o", tmp_path / "x.pcd", "--two-camera", "--camera", "xtion")
+    assert code == 2 and "--camera" in err
+    assert run_main(capsys, "scan", repo_root / BOX, "-o", tmp_path / "x.pcd", "--pose", "1,1,1", "--distance", "2")[0] == 2
+    assert not (tmp_path / "x.pcd").exists()
     code, _, err = run_main(capsys, "scan", repo_root / BOX, "-o", tmp_path / "x.pcd", "--pose", "0,0,-1",
                             "--look-at", "0,0,-2", "--no-table")
     assert code == 3 and "sees nothing" in err

@@ -43,18 +43,18 @@ def _object_pose(text: str) -> np.ndarray:
 @click.argument("mesh", type=click.Path(dir_okay=True, path_type=Path))
 @click.option("-o", "--output", required=True, type=click.Path(path_type=Path),
               help="Output cloud (.pcd, .ply or .npy); the sidecar <stem>.gt.json goes beside it.")
-@click.option("--camera", default="kinect", show_default=True,
-              help="Camera config: kinect, kinect_qvga, xtion, xtion_qvga or a YAML path.")
+@click.option("--camera", default=None,
+              help="Camera config: kinect (default), kinect_qvga, xtion, xtion_qvga or a YAML path.")
 @click.option("--pose", "pose", default=None, metavar="X,Y,Z | 16 NUMBERS",
               help="Camera position (looking at the object), or a row-major 4x4 camera->world matrix.")
 @click.option("--look-from", default=None, metavar="X,Y,Z", help="Camera position (world frame, table top z = 0).")
 @click.option("--look-at", default=None, metavar="X,Y,Z", help="Point the camera looks at (default: the object's centre).")
 @click.option("--up", default="0,0,1", show_default=True, metavar="X,Y,Z", help="World direction shown as image up.")
-@click.option("--distance", type=click.FloatRange(min=0, min_open=True), default=0.8, show_default=True,
-              help="Without a pose: camera distance from the object's centre (m).")
-@click.option("--azimuth", type=float, default=180.0, show_default=True, help="Without a pose: azimuth (deg, about +z from +x).")
-@click.option("--elevation", type=click.FloatRange(-89, 89), default=35.0, show_default=True,
-              help="Without a pose: elevation above the table (deg).")
+@click.option("--distance", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Without a pose: camera distance from the object's centre (m, default 0.8).")
+@click.option("--azimuth", type=float, default=None, help="Without a pose: azimuth (deg about +z from +x, default 180).")
+@click.option("--elevation", type=click.FloatRange(-89, 89), default=None,
+              help="Without a pose: elevation above the table (deg, default 35).")
 @click.option("--table/--no-table", default=True, show_default=True, help="Stand the object on a table.")
 @click.option("--table-size", default="0.6,0.5", show_default=True, metavar="X,Y", help="Table top size (m).")
 @click.option("--two-camera", is_flag=True, help="Head + hand cameras (thesis Fig 3.17); writes the merged cloud.")
@@ -90,8 +90,14 @@ def scan(mesh, output, camera, pose, look_from, look_at, up, distance, azimuth, 
         raise InputError(f"{output}: output format must be one of {', '.join(CLOUD_OUT)}")
     if pose is not None and look_from is not None:
         raise click.UsageError("give either --pose or --look-from, not both")
-    if two_camera and (pose is not None or look_from is not None):
-        raise click.UsageError("--two-camera places its cameras from the rig; drop --pose/--look-from")
+    single_view = {"--camera": camera, "--pose": pose, "--look-from": look_from, "--look-at": look_at,
+                   "--distance": distance, "--azimuth": azimuth, "--elevation": elevation}
+    given = [k for k, v in single_view.items() if v is not None]
+    if two_camera and given:
+        raise click.UsageError(f"--two-camera takes its cameras and poses from the rig (--rig); drop {', '.join(given)}")
+    orbit = [k for k in ("--distance", "--azimuth", "--elevation") if single_view[k] is not None]
+    if orbit and (pose is not None or look_from is not None):
+        raise click.UsageError(f"{', '.join(orbit)} place the camera only when no --pose/--look-from is given")
     if (each or rig_path) and not two_camera:
         raise click.UsageError("--each and --rig go with --two-camera")
 
@@ -113,7 +119,7 @@ def scan(mesh, output, camera, pose, look_from, look_at, up, distance, azimuth, 
             stem = output.with_suffix("")
             outputs += [(Path(f"{stem}_head{output.suffix}"), result.head), (Path(f"{stem}_hand{output.suffix}"), result.hand)]
     else:
-        cam = sc.load_camera(camera)
+        cam = sc.load_camera(camera or "kinect")
         target = parse_vector(look_at, 3, "--look-at") if look_at else sc.scene_center(obj)
         if pose is not None:
             vals = _numbers(pose, "--pose", (3, 16))
@@ -122,7 +128,8 @@ def scan(mesh, output, camera, pose, look_from, look_at, up, distance, azimuth, 
         elif look_from is not None:
             cam_pose = sc.look_at(parse_vector(look_from, 3, "--look-from"), target, parse_vector(up, 3, "--up"))
         else:
-            cam_pose = sc.orbit_pose(target, distance, azimuth, elevation)
+            cam_pose = sc.orbit_pose(target, distance or 0.8, 180.0 if azimuth is None else azimuth,
+                                     35.0 if elevation is None else elevation)
         outputs = [(output, sc.render(obj, cam, cam_pose, table=tbl, noise=noise, seed=seed))]
 
     for path, s in outputs:
