@@ -143,6 +143,8 @@ def readme(rows: list[dict], cfg: CorpusConfig, out: Path) -> str:
         "  (Kinect) and hand (Xtion) clouds merged, head points first (the PCD viewpoint is the head",
         "  camera; both cameras' poses are in the sidecar, `camera_index` says which saw each point).",
         f"- {len(rows)} clouds, {len(list((out / 'meshes').glob('*.obj')))} meshes, {total / 1e6:.2f} MB in all.",
+        "- Full 640x480 frames (about 4x the points, like the thesis's clouds; not committed):",
+        "  `python -m grasptool.corpus.build --resolution vga --out DIR`.",
         "",
         "| file | object | group | points | object / table | viewpoint(s) (x, y, z m) | kB |",
         "| --- | --- | --- | ---: | ---: | --- | ---: |",
