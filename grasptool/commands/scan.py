@@ -59,7 +59,7 @@ def _object_pose(text: str) -> np.ndarray:
 @click.option("--table-size", default="0.6,0.5", show_default=True, metavar="X,Y", help="Table top size (m).")
 @click.option("--two-camera", is_flag=True, help="Head + hand cameras (thesis Fig 3.17); writes the merged cloud.")
 @click.option("--rig", "rig_path", default=None, type=click.Path(path_type=Path),
-              help="YAML with head/hand views for --two-camera (keys of grasptool.perception.scan.Rig).")
+              help="YAML with head/hand views for --two-camera (as the rig: section of configs/corpus.yaml).")
 @click.option("--each", is_flag=True, help="With --two-camera also write <stem>_head and <stem>_hand clouds.")
 @click.option("--noise/--no-noise", default=True, show_default=True,
               help="Sensor noise and dropout; --no-noise is an ideal depth camera.")
