@@ -57,7 +57,9 @@ def test_plate_grasped_across_short_side_centred(gripper, yaw, cfg):
     centre = mesh.bounds.mean(axis=0)
     assert np.linalg.norm(g.position[:2] - centre[:2]) < cfg.step_radius  # centred
     assert 0.0 < g.position[2] < 0.02  # fingertips within the plate's thickness
-    assert 0.080 < g.width < 0.092  # the 8 cm side plus the clearance
+    assert 0.074 < g.metrics["contact_width"] < 0.086  # the 8 cm side
+    gr = load_gripper(gripper)
+    assert g.metrics["contact_width"] + 0.006 <= g.width <= gr.max_opening
     for gr in res.grasps:
         assert gr.width <= load_gripper(gripper).max_opening
         _check_frame(gr, cloud.viewpoint)
@@ -74,7 +76,7 @@ def test_cylinder_lying_grasped_across_its_axis(gripper, cfg):
     assert abs(np.dot(g.closing, axis)) < 0.1
     assert g.approach[2] < -0.9
     assert np.linalg.norm(g.position[:2] - mesh.bounds.mean(axis=0)[:2]) < cfg.step_radius
-    assert 0.060 < g.width < 0.072  # the diameter plus the clearance
+    assert 0.054 < g.metrics["contact_width"] < 0.066  # the diameter
 
 
 @pytest.mark.parametrize("gripper", GRIPPERS)
@@ -89,7 +91,7 @@ def test_cylinder_standing_grasped_from_the_side(gripper, cfg):
     view = (target - eye)[:2] / np.linalg.norm((target - eye)[:2])
     assert np.dot(g.approach[:2], view) > 0.9  # towards the object, along the view
     assert abs(g.position[2] - 0.08) < cfg.step_radius  # mid-height
-    assert 0.060 < g.width < 0.072
+    assert 0.054 < g.metrics["contact_width"] < 0.066
 
 
 @pytest.mark.parametrize("gripper", GRIPPERS)

@@ -36,15 +36,20 @@ max_force_angle: 0.35
 max_torque: 0.01
 
 # Variance threshold on ν = Σ d_i (both grasp sides), d_i = distance of a boundary point under
-# the finger to the finger's line. With boundary points every 2 mm and 3 cm fingers, 0.03 is a
-# mean deviation of about 1 mm.
-max_variance: 0.03
+# the finger to the finger's line. With boundary points every 2 mm and 3 cm fingers (about 30
+# points on the two sides), 0.05 is a mean deviation of about 1.7 mm: straight and gently curved
+# sides pass (a 3 cm finger on a 9 cm head), corners do not.
+max_variance: 0.05
 
 # Grasp range: the opening a grasp needs is the distance d between its two grasp sides plus
 # width_clearance (the hull of grid-averaged points sits up to half a cell inside the true
 # outline, and the fingers must not touch down on the edge); grasps needing more than the
-# gripper's max_opening are removed. The JSON width is this opening; metrics.contact_width is d.
+# gripper's max_opening are removed. metrics.contact_width is d.
 width_clearance: 0.006
+# The JSON width (the opening on approach) is d + opening_extra, capped at max_opening: a single
+# view misses the outline where the surface turns away from the sensor, so the true object is
+# usually a little wider than d.
+opening_extra: 0.02
 
 # Operability (Eq 4.2): boundary points more than contact_margin beyond a grasp side, inside the
 # finger's sweep (|x| <= w_h/2, up to the finger's outer face at full opening), are collisions.
@@ -54,12 +59,17 @@ contact_margin: 0.003
 # (uniform flat object, independent of the point density); "points" = mean of the projected points.
 gravity_center: polygon
 
-# Fingertip depth below the nearest face, as a fraction of the object's (visible) thickness
-# along the normal: deep enough to reach the widest part of rounded objects, kept tip_clearance
-# above the far face (the table under a flat object) and shallow enough that the palm stays
-# palm_clearance above the nearest face.
-grasp_depth_fraction: 0.75
+# Fingertip depth. top = nearest point between the fingers; far = deepest point in the bands
+# where the fingers touch (contact_band inside each grasp side, width_clearance past it): a
+# rounded part's visible surface ends at its outline, a box's seen side wall reaches its foot.
+# The tips go grasp_depth_fraction of the way from top to far and stay tip_clearance above far
+# (the table under a flat object); when the bands span less than min_visible_depth (sides seen
+# straight on), the deepest visible point of the whole object is used as far. The palm stays
+# palm_clearance above every point under it.
+grasp_depth_fraction: 1.0
+contact_band: 0.005
 tip_clearance: 0.003
+min_visible_depth: 0.005
 palm_clearance: 0.005
 
 # Output: at most max_grasps, dropping near-copies (centres closer than dedupe_distance with

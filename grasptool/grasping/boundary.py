@@ -49,12 +49,15 @@ class BoundaryConfig(StrictModel):
     direction_max_steps: int = Field(25, ge=1)
     max_force_angle: float = Field(0.35, ge=0, le=np.pi)
     max_torque: float = Field(0.01, ge=0)
-    max_variance: float = Field(0.03, ge=0)
+    max_variance: float = Field(0.05, ge=0)
     width_clearance: float = Field(0.006, ge=0)
+    opening_extra: float = Field(0.02, ge=0)
     contact_margin: float = Field(0.003, ge=0)
     gravity_center: Literal["polygon", "points"] = "polygon"
-    grasp_depth_fraction: float = Field(0.75, ge=0, le=1)
+    grasp_depth_fraction: float = Field(1.0, ge=0, le=1)
     tip_clearance: float = Field(0.003, ge=0)
+    min_visible_depth: float = Field(0.005, ge=0)
+    contact_band: float = Field(0.005, ge=0)
     palm_clearance: float = Field(0.005, ge=0)
     max_grasps: int = Field(10, ge=1)
     dedupe_distance: float = Field(0.01, ge=0)
@@ -141,6 +144,45 @@ def _dedupe(order: np.ndarray, table: PairTable, distance: float, limit: int) ->
     return kept
 
 
+def tip_depths(contour: Contour, centres: np.ndarray, closing: np.ndarray, widths: np.ndarray,
+               gripper: Gripper, cfg: BoundaryConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Fingertip height along the approach axis for each grasp, from the points around it.
+
+    `top` is the nearest point between the fingers; `far` the deepest point in the two bands
+    where the fingers touch (within contact_band inside each grasp side and width_clearance past
+    it): a rounded part's visible surface ends at its outline, a box's seen side wall reaches
+    down to its foot. The tips go grasp_depth_fraction of the way from top to far, stay
+    tip_clearance above far, and no deeper than lets the palm stay palm_clearance above every
+    point under it. When the bands show less than min_visible_depth (sides seen straight on),
+    the deepest visible point of the whole object stands in for far (a flat object's table side).
+    Returns (z_tip, depth below top) in plane coordinates."""
+    xy, z = contour.local[:, :2], contour.local[:, 2]
+    plane = contour.plane
+    palm_w = max(gripper.outer_width, gripper.max_opening + 2 * gripper.finger_thickness) / 2
+    palm_h = (gripper.palm_height or gripper.finger_width) / 2
+    z_tip = np.empty(len(centres))
+    depth = np.empty(len(centres))
+    for k in range(len(centres)):  # per output grasp, each vectorised over the points
+        rel = xy - centres[k]
+        a = np.abs(rel @ closing[k])
+        b = np.abs(rel[:, 0] * -closing[k, 1] + rel[:, 1] * closing[k, 0])
+        strip = b <= gripper.finger_width / 2
+        half = widths[k] / 2
+        between = strip & (a <= half + cfg.width_clearance)
+        sides = between & (a >= half - cfg.contact_band)
+        top = z[between].min() if between.any() else plane.z_top
+        far = z[sides].max() if sides.any() else top
+        if far - top < cfg.min_visible_depth:
+            far = plane.z_bottom
+        under_palm = (a <= palm_w) & (b <= palm_h)
+        palm_top = z[under_palm].min() if under_palm.any() else top
+        tip = min(top + cfg.grasp_depth_fraction * (far - top), far - cfg.tip_clearance,
+                  palm_top + gripper.finger_depth - cfg.palm_clearance)
+        z_tip[k] = max(tip, top)
+        depth[k] = z_tip[k] - top
+    return z_tip, depth
+
+
 def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripper, cfg: BoundaryConfig,
             extent_scale: float) -> list[Grasp]:
     """Grasp poses in the DESIGN frame: x = closing (finger i -> j, in the main plane), z = the
@@ -148,11 +190,8 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
     if not picks:
         return []
     plane = contour.plane
-    thickness = plane.z_bottom - plane.z_top
-    depth = min(cfg.grasp_depth_fraction * thickness, thickness - cfg.tip_clearance,
-                gripper.finger_depth - cfg.palm_clearance)
-    z_tip = plane.z_top + max(depth, 0.0)
     p = np.asarray(picks, dtype=np.int64)
+    z_tip, depth = tip_depths(contour, table.centre[p], table.closing[p], table.width[p], gripper, cfg)
     pos = plane.to_3d(table.centre[p], z_tip)
     x = table.closing[p] @ plane.axes[:, :2].T  # in-plane, so exactly orthogonal to the normal
     z = np.broadcast_to(plane.axes[:, 2], x.shape)
@@ -164,7 +203,9 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
     if cfg.all_candidates:
         rejected = table.rejected_by()
         score = np.where(feasible, score, 0.0)
-    opening = table.width[p] + cfg.width_clearance  # the opening needed, with clearance
+    # Opening on approach: d + opening_extra, capped at the gripper's (the range check keeps at
+    # least d + width_clearance).
+    opening = np.minimum(table.width[p] + max(cfg.opening_extra, cfg.width_clearance), gripper.max_opening)
     out = []
     for n, q in enumerate(p):  # one Grasp object per output grasp
         metrics = {
@@ -177,6 +218,7 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
             "gravity_distance": float(table.gravity_distance[q]),
             "fingers": [int(table.i[q]), int(table.j[q])],
             "feasible": bool(feasible[n]),
+            "tip_depth": float(depth[n]),
         }
         if cfg.all_candidates:
             metrics["rejected_by"] = rejected[q]

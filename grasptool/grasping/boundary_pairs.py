@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grasptool.perception.features import points_in_polygon
+
 CRITERIA = ("facing", "force", "torque", "range", "variance", "operability")
 
 
@@ -42,7 +44,8 @@ class PairTable:
     centre: np.ndarray  # (P,2) grasp centre in the plane
     closing: np.ndarray  # (P,2) unit closing direction, finger i -> finger j
     variance: np.ndarray  # ν_i + ν_j
-    collisions: np.ndarray  # boundary points in the finger sweep (Eq 4.2); -1 = not evaluated
+    collisions: np.ndarray  # boundary points in the finger sweeps (Eq 4.2) + fingers landing
+    # inside the contour; -1 = not evaluated
     gravity_distance: np.ndarray  # gravity centre to the grasp line through the two contacts
     passed: dict  # criterion -> bool array (True where that criterion holds)
 
@@ -119,6 +122,14 @@ def evaluate_pairs(start, end, mid, inward, variance, boundary, gravity, lim: Pa
         y = np.abs(np.einsum("pnk,pk->pn", rel, u[b]))  # Eq 4.2 y: along the closing direction
         hit = (x <= lim.hand_width / 2) & (y > width[b, None] / 2 + lim.contact_margin) & (y <= outer)
         collisions[b] = hit.sum(axis=1)
+    # No boundary point in a finger's sweep leaves two cases: the sweep is wholly outside the
+    # contour (free) or wholly inside it (the finger would land on the object): one probe per
+    # finger, just beyond its grasp side, tells them apart.
+    if len(idx):
+        reach = (width[idx] / 2 + lim.contact_margin + lim.finger_thickness / 2)[:, None]
+        probes = np.vstack([centre[idx] - u[idx] * reach, centre[idx] + u[idx] * reach])
+        inside = points_in_polygon(probes, boundary).reshape(2, -1).sum(axis=0)
+        collisions[idx] += inside
     passed["operability"] = collisions == 0
     return PairTable(i, j, gamma, passed["facing"], torque, width, centre, u, var, collisions, grav, passed)
 
@@ -169,6 +180,10 @@ def evaluate_pairs_naive(start, end, mid, inward, variance, boundary, gravity, l
                     y = abs(rx * ux + ry * uy)
                     if x <= lim.hand_width / 2 and width / 2 + lim.contact_margin < y <= outer:
                         coll += 1
+                reach = width / 2 + lim.contact_margin + lim.finger_thickness / 2
+                for sgn in (-1.0, 1.0):
+                    probe = np.array([[gx + sgn * ux * reach, gy + sgn * uy * reach]])
+                    coll += int(points_in_polygon(probe, boundary)[0])
             ok["operability"] = coll == 0
             rows.append((a, b, gamma, facing, torque, width, (gx, gy), (ux, uy), var, coll, grav, ok))
     if not rows:
