@@ -379,11 +379,17 @@ def concavity_field(mesh_vertices: np.ndarray, mesh_faces: np.ndarray, *, hull_m
                           free, sweeps, dij)
 
 
-def values_at(points: np.ndarray, vertices: np.ndarray, values: np.ndarray, k: int = 4) -> np.ndarray:
-    """Concavity of arbitrary (surface) points: inverse-distance mean of the k nearest vertices."""
-    k = int(min(k, len(vertices)))
-    d, i = cKDTree(vertices).query(points, k=k)
-    if k == 1:
-        return values[i]
-    w = 1.0 / np.maximum(d, 1e-12)
-    return (values[i] * w).sum(axis=1) / w.sum(axis=1)
+def values_at(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Concavity of surface points: the value at the closest point of the mesh, interpolated
+    over its triangle. (Nearest vertices would mix the two faces of a wall thinner than the
+    mesh's edges, e.g. a mug's floor into its underside.)"""
+    import open3d as o3d
+
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(vertices.astype(np.float32)), o3d.core.Tensor(faces.astype(np.uint32)))
+    ans = scene.compute_closest_points(o3d.core.Tensor(np.asarray(points, np.float32)))
+    tri = ans["primitive_ids"].numpy().astype(np.int64)
+    uv = ans["primitive_uvs"].numpy().astype(float)
+    f = faces[tri]
+    w0 = 1.0 - uv[:, 0] - uv[:, 1]
+    return w0 * values[f[:, 0]] + uv[:, 0] * values[f[:, 1]] + uv[:, 1] * values[f[:, 2]]

@@ -1,0 +1,419 @@
+"""Grasping at the concave regions of a whole object (thesis chapter 5).
+
+`plan(cloud, gripper, cfg) -> GraspResult`:
+
+1. mesh the full cloud (Poisson or ball pivoting), its convex hull, the free space between
+   them as a constrained Delaunay tetrahedralisation, and the concavity of every point as the
+   shortest distance from the hull through that space (concavity_field, 5.2.1);
+2. the salient concave points, split into single concavities by Euclidean clusters (5.2.2);
+3. per concavity: OBB and its frame (5.2.3), projection on its XOY plane, the boundary from the
+   concave hulls of the concavity and of the enlarged cloud with the distance rule of Eq 5.1,
+   ordered; step points (Eq 5.2 / 5.3) and chords of the hand's width (5.2.4 - 5.2.5);
+4. per chord: local frame, approach poses checked for collision against the cloud, Eq 5.4 line
+   fits of the two grasp sides, force balance angle β (5.2.6);
+5. the best grasp of each concavity, then overall (smallest β, then deepest enclosure).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+from scipy.spatial import cKDTree
+
+from grasptool.cloud import Cloud
+from grasptool.config import CONFIG_ROOT, StrictModel, load_model
+from grasptool.grasping import concavity_field as cfield
+from grasptool.grasping import concavity_grasps as cg
+from grasptool.grasping import concavity_regions as cr
+from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.perception.features import OrientedBox, concave_hull_2d, pca_frame, project
+
+ALGORITHM = "concavity"
+
+
+class MeshConfig(StrictModel):
+    method: Literal["poisson", "ball_pivoting"] = "poisson"
+    voxel: float = Field(0.003, ge=0, description="downsample the cloud before meshing (m); 0 = off")
+    poisson_depth: int = Field(6, ge=4, le=10)
+    density_quantile: float = Field(0.0, ge=0, lt=1)
+    bpa_radii: tuple[float, ...] = Field((1.5, 3.0), description="ball radii as multiples of the point spacing")
+    normal_k: int = Field(20, ge=5, le=100)
+    target_vertices: int = Field(3000, ge=200, le=200_000)
+
+
+class FreeSpaceConfig(StrictModel):
+    method: Literal["tetgen", "delaunay"] = "tetgen"
+    tetgen_switches: str = "pYAQ"
+    hull_margin: float = Field(0.003, gt=0, description="outer hull offset (m)")
+    hull_max_edge: float = Field(0.03, gt=0, description="hull triangles subdivided to this edge (m)")
+    sample_spacing: float = Field(0.008, ge=0, description="extra free-space nodes on a grid (m); 0 = none")
+    max_sweeps: int = Field(300, ge=1)
+
+
+class RegionConfig(StrictModel):
+    min_concavity: float = Field(0.008, gt=0, description="salient points are at least this concave (m)")
+    salient_fraction: float = Field(0.5, gt=0, le=1, description="... and at least this fraction of the maximum")
+    cluster_tolerance: float = Field(0.008, gt=0, description="Euclidean cluster distance (m)")
+    cluster_voxel: float = Field(0.0025, ge=0, description="clusters link one point per voxel this size (m); 0 = all")
+    min_normal_dot: float = Field(0.3, ge=-1, le=1, description="neighbours link only if their normals agree this much")
+    min_points: int = Field(30, ge=3)
+    max_regions: int = Field(8, ge=1)
+    enlarged_fraction: float = Field(0.5, gt=0, le=1, description="enlarged cloud: concavity >= this x threshold")
+    enlarged_radius: float | None = Field(None, gt=0, description="... within this of the concavity (m); default = max opening")
+    enlarged_voxel: float = Field(0.004, ge=0)
+    hull_ratio: float = Field(0.3, gt=0, le=1, description="shapely concave_hull ratio for both hulls")
+    d_threshold: float = Field(0.006, gt=0, description="Eq 5.1 boundary distance threshold (m)")
+
+
+class CandidateConfig(StrictModel):
+    step: float = Field(0.01, gt=0, description="step length r along the boundary (m)")
+    hand_width_fraction: float = Field(0.8, gt=0, le=1, description="chord length = this x max opening")
+    approaches: tuple[Literal["in_plane", "front", "back"], ...] = ("in_plane", "front", "back")
+    depth_step: float = Field(0.005, gt=0, description="fingertip depths tried every this along the approach (m)")
+    advance: float = Field(0.02, ge=0, description="... from this beyond the chord / concavity plane (m)")
+    max_retreat: float = Field(0.15, ge=0, description="... back to the object's near side, at most this far (m)")
+    max_step_points: int = Field(60, ge=1)
+
+
+class QualityConfig(StrictModel):
+    collision_margin: float = Field(0.002, ge=0, description="clearance kept around the open gripper (m)")
+    min_points_between: int = Field(15, ge=1)
+    check_voxel: float = Field(0.0025, ge=0, description="cloud voxelised to this for the collision checks (m)")
+    screen_voxel: float = Field(0.006, ge=0, description="first, coarser screening of all poses (m); 0 = off")
+    line_band: float = Field(0.003, gt=0, description="contacts: points within this of the closing line (m)")
+    side_strip: float = Field(0.002, gt=0, description="grasp sides: outline sampled in strips this wide (m)")
+    max_beta_deg: float = Field(25.0, gt=0, le=90, description="force balance: reject sides less parallel")
+    friction_mu: float = Field(0.4, gt=0, description="contact normals within atan(mu) of the closing line")
+    contact_radius: float = Field(0.004, gt=0, description="normals averaged within this of a contact (m)")
+    clearance: float = Field(0.01, ge=0, description="width = contact distance + this (m)")
+    support_z: float | None = Field(None, description="table height: grippers may not reach below it")
+
+
+class ConcavityConfig(StrictModel):
+    seed: int = 0
+    max_grasps: int = Field(10, ge=1)
+    mesh: MeshConfig = MeshConfig()
+    free_space: FreeSpaceConfig = FreeSpaceConfig()
+    regions: RegionConfig = RegionConfig()
+    candidates: CandidateConfig = CandidateConfig()
+    quality: QualityConfig = QualityConfig()
+
+
+DEFAULT_CONFIG = CONFIG_ROOT / "algorithms" / "concavity.yaml"
+
+
+def load_config(path: str | Path | None = None, overrides: dict | None = None) -> ConcavityConfig:
+    if path is None and DEFAULT_CONFIG.exists():
+        path = DEFAULT_CONFIG
+    return load_model(ConcavityConfig, path, overrides)
+
+
+# ------------------------------------------------------------------------------- pipeline
+
+
+def compute_concavity(cloud: Cloud, cfg: ConcavityConfig, timing: dict, mesh=None):
+    """Concavity per cloud point (m) and the field (mesh, hull, free space)."""
+    pts = cloud.points
+    t0 = time.perf_counter()
+    if mesh is None:
+        src, nrm = pts, cloud.normals
+        if cfg.mesh.voxel > 0:
+            keys = np.floor(pts / cfg.mesh.voxel).astype(np.int64)
+            _, first = np.unique(keys, axis=0, return_index=True)
+            first = np.sort(first)
+            src = pts[first]
+            nrm = None if nrm is None else nrm[first]
+        mv, mf = cfield.reconstruct_mesh(src, nrm, cfg.mesh.method, poisson_depth=cfg.mesh.poisson_depth,
+                                         density_quantile=cfg.mesh.density_quantile,
+                                         bpa_radii_factors=cfg.mesh.bpa_radii, normal_k=cfg.mesh.normal_k,
+                                         target_vertices=cfg.mesh.target_vertices)
+    else:
+        mv, mf = cfield.clean_mesh(np.asarray(mesh[0], float), np.asarray(mesh[1]))
+    timing["mesh"] = time.perf_counter() - t0
+    fs = cfg.free_space
+    field = cfield.concavity_field(mv, mf, hull_margin=fs.hull_margin, hull_max_edge=fs.hull_max_edge,
+                                   free_space=fs.method, tetgen_switches=fs.tetgen_switches,
+                                   max_sweeps=fs.max_sweeps, sample_spacing=fs.sample_spacing,
+                                   seed=cfg.seed, timing=timing)
+    return cfield.values_at(pts, mv, mf, field.vertex_values), field
+
+
+def _stats(v: np.ndarray) -> dict:
+    return {"n": int(v.size), "min": float(v.min()), "max": float(v.max()), "mean": float(v.mean()),
+            "median": float(np.median(v))}
+
+
+def plan(cloud: Cloud, gripper: Gripper, cfg: ConcavityConfig | None = None, *, mesh=None) -> GraspResult:
+    """Grasps at the salient concavities of a full cloud. `mesh` = (vertices, faces) skips the
+    reconstruction (the `--mesh` option)."""
+    cfg = cfg or load_config()
+    t_all = time.perf_counter()
+    timing: dict[str, float] = {}
+    if len(cloud) < 50:
+        return GraspResult(ALGORITHM, [], {"total": 0.0}, reason=f"too few points for a full cloud ({len(cloud)})")
+    values, field = compute_concavity(cloud, cfg, timing, mesh)
+
+    t0 = time.perf_counter()
+    result = analyse(cloud, values, gripper, cfg)
+    timing["analysis"] = time.perf_counter() - t0
+    timing["total"] = time.perf_counter() - t_all
+    result.timing_s = timing
+    result.features.update({
+        "concavity": values,
+        "mesh_vertices": field.mesh_vertices, "mesh_faces": field.mesh_faces,
+        "mesh_concavity": field.vertex_values, "hull_vertices": field.hull_vertices,
+    })
+    result.extra.update({
+        "concavity": {**_stats(values), "free_space": field.free.method, "n_tetrahedra": int(len(field.free.tets)),
+                      "n_nodes": int(len(field.free.nodes)), "mesh_vertices": int(len(field.mesh_vertices)),
+                      "sweeps": int(field.sweeps)},
+    })
+    return result
+
+
+def analyse(cloud: Cloud, values: np.ndarray, gripper: Gripper, cfg: ConcavityConfig) -> GraspResult:
+    """Steps 5.2.2 - 5.2.6 on a cloud whose concavity is known."""
+    rc, qc = cfg.regions, cfg.quality
+    pts = cloud.points
+    regions = cr.salient_regions(pts, values, rc.min_concavity, rc.salient_fraction, rc.cluster_tolerance,
+                                 rc.min_points, cloud.normals, rc.min_normal_dot, rc.cluster_voxel)[: rc.max_regions]
+    feats: dict = {"regions": [], "labels": np.full(len(pts), -1)}
+    extra: dict = {"regions": []}
+    if not regions:
+        vmax = values.max(initial=0)
+        if vmax < rc.min_concavity:
+            reason = (f"no salient concavity (largest concavity {vmax * 1000:.1f} mm "
+                      f"< min_concavity {rc.min_concavity * 1000:.1f} mm)")
+        else:
+            reason = f"no salient concavity of at least {rc.min_points} points"
+        return GraspResult(ALGORITHM, [], reason=reason, features=feats, extra=extra)
+    tree = cKDTree(pts)
+    normals = cloud.normals
+    check_pts = voxel_points(pts, qc.check_voxel)
+    best: list[Grasp] = []
+    for rid, (idx, thr) in enumerate(regions):
+        feats["labels"][idx] = rid
+        g, info, rf = _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper, cfg, check_pts)
+        feats["regions"].append(rf)
+        extra["regions"].append(info)
+        best.extend(g)
+    best.sort(key=lambda g: (g.metrics["beta_deg"], -g.metrics["depth"]))
+    # one grasp per concavity first (the best of each), then the others by score
+    firsts, rest, seen = [], [], set()
+    for g in best:
+        (rest if g.metrics["region"] in seen else firsts).append(g)
+        seen.add(g.metrics["region"])
+    grasps = (firsts + rest)[: cfg.max_grasps]
+    reason = None
+    if not grasps:
+        reason = f"{len(regions)} salient concavities but no collision-free, force-balanced grasp"
+    return GraspResult(ALGORITHM, grasps, reason=reason, features=feats, extra=extra)
+
+
+def _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper: Gripper, cfg: ConcavityConfig,
+                    check_pts):
+    rc, cc, qc = cfg.regions, cfg.candidates, cfg.quality
+    P = pts[idx]
+    v = values[idx]
+    info = {"id": rid, "n_points": int(len(idx)), "threshold": float(thr), "concavity": _stats(v), "centroid": P.mean(axis=0).tolist(),
+            "n_boundary": 0, "n_step_points": 0, "n_candidates": 0, "n_feasible": 0}
+    rf: dict = {"id": rid, "indices": idx}
+    obb = pca_box(P)
+    axes = obb.rotation
+    info["obb"] = {"center": obb.center.tolist(), "extents": obb.extents.tolist(), "rotation": axes.tolist()}
+    rf["obb"] = obb
+    local = project(P, obb.center, axes)
+    xy = local[:, :2]
+    z0 = float(np.median(local[:, 2]))
+    # enlarged cloud: the concavity grown into the less concave surface connected to it
+    # (normal-aware clusters of the points >= enlarged_fraction x threshold that contain it),
+    # within the hand's reach, downsampled
+    radius = rc.enlarged_radius or gripper.max_opening
+    d_near, _ = cKDTree(P).query(pts, k=1, distance_upper_bound=radius)
+    cand = np.flatnonzero(np.isfinite(d_near) & (values >= rc.enlarged_fraction * thr))
+    member = np.zeros(len(pts), bool)
+    member[idx] = True
+    nc = None if normals is None else normals[cand]
+    parts = cr.euclidean_clusters(pts[cand], rc.cluster_tolerance, 1, nc, rc.min_normal_dot, rc.cluster_voxel)
+    enl = np.concatenate([cand[c] for c in parts if member[cand[c]].any()] or [idx])
+    E = voxel_points(pts[enl], rc.enlarged_voxel)
+    exy = project(E, obb.center, axes)[:, :2]
+    try:
+        hull_c = concave_hull_2d(xy, rc.hull_ratio)
+        hull_e = concave_hull_2d(np.vstack([exy, xy]), rc.hull_ratio)
+    except ValueError:
+        info["reason"] = "degenerate projection"
+        return [], info, rf
+    on_b = cr.boundary_points(hull_c, hull_e, rc.d_threshold)
+    bxy = hull_c[on_b]
+    info["n_boundary"] = int(len(bxy))
+    rf.update(hull_c=_lift(hull_c, z0, obb), hull_e=_lift(hull_e, z0, obb))
+    if len(bxy) < 2:
+        info["reason"] = "no boundary points"
+        rf["boundary"] = _lift(bxy, z0, obb)
+        return [], info, rf
+    chain = bxy[cr.order_boundary(bxy)]
+    rf["boundary"] = _lift(chain, z0, obb)
+    w = cc.hand_width_fraction * gripper.max_opening
+    steps = cr.step_points(chain, cc.step, None, cc.max_step_points)
+    info["n_step_points"] = int(len(steps))
+    rf["step_points"] = _lift(steps, z0, obb)
+    # thesis chords: from a step point to where the circle of the hand's width cuts the
+    # boundary further on (none once the rest of the boundary is within the hand's width)
+    P2, Q2, kind = [], [], []
+    for p in steps:
+        start = int(np.argmin(np.linalg.norm(chain - p, axis=1)))
+        q, _ = cr.circle_hit(p, np.vstack([p, chain[start + 1:]]), w)
+        if q is not None:
+            P2.append(p)
+            Q2.append(q)
+            kind.append("chord")
+    # across the boundary at every step point: closing along the boundary's normal, so one
+    # finger goes into the concavity and one stays outside (rims, handles, a ring's tube)
+    nrm2 = cr.chain_normals(chain, steps)
+    P2.extend(steps - nrm2 * w / 2)
+    Q2.extend(steps + nrm2 * w / 2)
+    kind.extend(["across"] * len(steps))
+    info["n_candidates"] = len(P2)
+    Pc = _lift(np.array(P2), z0, obb)
+    Qc = _lift(np.array(Q2), z0, obb)
+    rf["chords"] = np.stack([Pc, Qc], axis=1)
+    centre = _lift(xy.mean(axis=0)[None], z0, obb)[0]
+    x, zin = cg.chord_frames(Pc, Qc, centre, axes[:, 2])
+    mid = (Pc + Qc) / 2
+    grasps = _evaluate(rid, mid, x, zin, axes[:, 2], np.array(kind), pts, normals, tree, gripper, cfg,
+                       check_pts)
+    info["n_feasible"] = len(grasps)
+    if not grasps:
+        info["reason"] = "no candidate passed the collision and force-balance checks"
+    else:
+        b = min(grasps, key=lambda g: (g.metrics["beta_deg"], -g.metrics["depth"]))
+        info["best"] = {"beta_deg": b.metrics["beta_deg"], "sigma_deg": b.metrics["sigma_deg"],
+                        "width": b.width, "position": b.position.tolist()}
+    return grasps, info, rf
+
+
+def pca_box(points: np.ndarray) -> OrientedBox:
+    """OBB from the moment of inertia (thesis 5.2.3, PCL's MomentOfInertiaEstimation): PCA
+    axes, largest extent first, centred on the extents' middle."""
+    f = pca_frame(points)
+    local = project(points, f.centroid, f.axes)
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    ext = hi - lo
+    order = np.argsort(-ext, kind="stable")
+    axes = f.axes[:, order]
+    if np.linalg.det(axes) < 0:
+        axes[:, 2] = -axes[:, 2]
+    return OrientedBox(f.centroid + f.axes @ ((lo + hi) / 2), axes, ext[order])
+
+
+def voxel_points(points: np.ndarray, voxel: float) -> np.ndarray:
+    """One point per voxel (the first in order): keeps surface points, deterministic."""
+    if voxel <= 0:
+        return points
+    keys = np.floor(points / voxel).astype(np.int64)
+    return points[np.sort(np.unique(keys, axis=0, return_index=True)[1])]
+
+
+def _lift(xy: np.ndarray, z0: float, obb) -> np.ndarray:
+    xy = np.asarray(xy, float).reshape(-1, 2)
+    local = np.column_stack([xy, np.full(len(xy), z0)])
+    return obb.center + local @ obb.rotation.T
+
+
+def _evaluate(rid, mid, x, zin, normal, chord_kind, pts, normals, tree, gripper: Gripper,
+              cfg: ConcavityConfig, check_pts: np.ndarray) -> list[Grasp]:
+    """All approach poses of all chords, checked on `check_pts` (the voxelised cloud); the
+    feasible ones become grasps."""
+    cc, qc = cfg.candidates, cfg.quality
+    K = len(mid)
+    origins, xs, zs, kinds, depth = [], [], [], [], []
+    n_off = 0
+    for kind in cc.approaches:
+        if kind == "in_plane":
+            a = zin
+        else:
+            a = np.tile(normal if kind == "front" else -normal, (K, 1))
+        # fingertip line at s along the approach from the chord (in-plane) / concavity plane,
+        # back as far as the object reaches towards the gripper (a rim above a deep inside)
+        back = float(np.clip(-((check_pts - mid.mean(axis=0)) @ a.mean(axis=0)).min(initial=0.0), 0.0, cc.max_retreat))
+        offsets = np.arange(-back, cc.advance + 1e-9, cc.depth_step)
+        n_off = len(offsets)
+        for s in offsets:
+            origins.append(mid + a * s)
+            xs.append(x)
+            zs.append(a)
+            kinds.extend([kind] * K)
+            depth.append(np.full(K, s))
+    pose = cg.Pose(np.vstack(origins), np.vstack(xs), np.vstack(zs))
+    chord_id = np.tile(np.arange(K), len(depth))
+    depth = np.concatenate(depth)
+    del n_off
+    band = qc.line_band
+    # screen every pose on a coarse cloud (a point per coarse voxel stands for its neighbours,
+    # so the margin grows by the voxel's half diagonal), then re-check the survivors finely
+    coarse = voxel_points(check_pts, qc.screen_voxel) if qc.screen_voxel > 0 else check_pts
+    grow = 0.87 * qc.screen_voxel if qc.screen_voxel > 0 else 0.0
+    chk = cg.check_poses(coarse, pose, gripper, max(qc.collision_margin, 0.0) + grow, band + grow)
+    ok = (chk.collisions == 0) & np.isfinite(chk.left) & (chk.n_between >= 1)
+    cand = np.flatnonzero(ok)
+    if cand.size == 0:
+        return []
+    # centre the fingers on the contacts and check the shifted pose again
+    shift = (chk.left[cand] + chk.right[cand]) / 2
+    pose2 = cg.Pose(pose.origin[cand] + pose.x[cand] * shift[:, None], pose.x[cand], pose.z[cand])
+    chk2 = cg.check_poses(check_pts, pose2, gripper, qc.collision_margin, band)
+    good = (chk2.collisions == 0) & np.isfinite(chk2.left) & (chk2.n_between >= qc.min_points_between)
+    width = chk2.right - chk2.left + qc.clearance
+    good &= (width >= gripper.min_opening) & (width <= gripper.max_opening)
+    out: list[Grasp] = []
+    max_beta = np.radians(qc.max_beta_deg)
+    cone = np.arctan(qc.friction_mu)
+    for j in np.flatnonzero(good):
+        k = cand[j]
+        o, X, Z = pose2.origin[j], pose2.x[j], pose2.z[j]
+        if qc.support_z is not None and not _above_support(o, X, Z, gripper, qc.support_z):
+            continue
+        bp = cg.between_points(check_pts, pose2, j, gripper, qc.collision_margin)
+        fit = cg.force_balance_sides(bp[:, :2], qc.side_strip)
+        if fit is None or fit.beta > max_beta:
+            continue
+        contacts = np.array([o + X * chk2.left[j], o + X * chk2.right[j]])
+        ang = cg.contact_normal_angles(pts, normals, tree, contacts, X, qc.contact_radius)
+        if np.isfinite(ang).all() and np.any(ang > cone):
+            continue
+        metrics = {
+            "region": int(rid), "approach": kinds[k], "candidate": str(chord_kind[chord_id[k]]),
+            "chord": int(chord_id[k]), "depth": float(depth[k]),
+            "beta_deg": float(np.degrees(fit.beta)), "sigma_deg": float(np.degrees(fit.sigma)),
+            "k_left": fit.k_left, "k_right": fit.k_right, "n_between": int(len(bp)),
+            "contact_angles_deg": [float(a) for a in np.degrees(ang)],
+            "contact_width": float(chk2.right[j] - chk2.left[j]),
+        }
+        score = float(1.0 - fit.beta / (np.pi / 2))
+        out.append(Grasp.from_axes(o, X, Z, float(width[j]), score, metrics))
+    return _dedupe(out)
+
+
+def _above_support(o, X, Z, gripper: Gripper, z_table: float) -> bool:
+    g = Grasp.from_axes(o, X, Z, gripper.max_opening, 0.0)
+    return all(b.corners()[:, 2].min() >= z_table for b in g.gripper_boxes(gripper))
+
+
+def _dedupe(grasps: list[Grasp], pos_tol: float = 0.004, cos_tol: float = 0.98, keep: int = 30) -> list[Grasp]:
+    """Keep the best of near-identical grasps (same chord from a neighbouring depth/step),
+    at most `keep` per concavity."""
+    grasps = sorted(grasps, key=lambda g: (g.metrics["beta_deg"], -g.metrics["depth"]))
+    kept: list[Grasp] = []
+    for g in grasps:
+        if len(kept) >= keep:
+            break
+        if any(np.linalg.norm(g.position - h.position) < pos_tol and abs(g.closing @ h.closing) > cos_tol
+               and g.approach @ h.approach > cos_tol for h in kept):
+            continue
+        kept.append(g)
+    return kept

@@ -1,0 +1,151 @@
+"""Grasp candidates on one concavity and their evaluation (thesis 5.2.5 - 5.2.6).
+
+A candidate is a chord of the hand's width between a step point P and the boundary point Q the
+circle of that radius cuts next. Its local frame: X along the chord, Z the chord's middle
+perpendicular in the concavity plane (pointing into the concavity), Y = Z × X (the plane's
+normal). The gripper approaches along Z as in Fig 5.21, or through the front / back faces of the
+concavity's OBB (±Y, the "pair of parallel planes" of 5.2.3); for each approach a few depths are
+tried. Each pose is checked against the whole cloud (manipulability: no point inside the open
+fingers or the palm, points between the fingers), then the points between the fingers are
+projected onto the local XOY plane, the two grasp sides of their outline are fitted with
+lines (Eq 5.4) and the angle β between the lines is the force balance (0 = parallel sides).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from grasptool.grasping.quality import line_slope
+from grasptool.grasping.types import Gripper
+
+
+@dataclass
+class Pose:
+    origin: np.ndarray  # (K,3) fingertips' midpoint
+    x: np.ndarray  # (K,3) closing
+    z: np.ndarray  # (K,3) approach
+
+
+@dataclass
+class PoseCheck:
+    collisions: np.ndarray  # (K,) cloud points inside the open gripper's boxes
+    n_between: np.ndarray  # (K,) points between the fingers
+    left: np.ndarray  # (K,) local x of each finger's first contact on the closing line, nan if none
+    right: np.ndarray
+
+
+def chord_frames(P: np.ndarray, Q: np.ndarray, inward: np.ndarray, plane_normal: np.ndarray):
+    """Local X (closing) and in-plane Z (middle perpendicular, towards `inward`) per chord."""
+    x = Q - P
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    z = np.cross(plane_normal, x)
+    flip = np.einsum("ij,ij->i", z, inward - (P + Q) / 2) < 0
+    z[flip] = -z[flip]
+    return x, z
+
+
+def _local(points: np.ndarray, pose: Pose, k: slice) -> np.ndarray:
+    """(K, N, 3) coordinates of the points in the grasp frames of poses k."""
+    R = np.stack([pose.x[k], np.cross(pose.z[k], pose.x[k]), pose.z[k]], axis=-1)  # columns x, y, z
+    # batched matmul (BLAS) is ~20x faster than the equivalent einsum here
+    return np.matmul(points[None], R) - np.matmul(pose.origin[k][:, None, :], R)
+
+
+def _masks(L: np.ndarray, gripper: Gripper, margin: float, line_band: float):
+    w, t = gripper.max_opening, gripper.finger_thickness
+    fd, pd = gripper.finger_depth, gripper.palm_depth
+    fy = gripper.finger_width / 2
+    palm_x = max(gripper.outer_width, w + 2 * t) / 2
+    palm_y = (gripper.palm_height or gripper.finger_width) / 2
+    lx, ly, lz = L[..., 0], L[..., 1], L[..., 2]
+    ax = np.abs(lx)
+    in_y = np.abs(ly) <= fy + margin
+    finger = in_y & (ax >= w / 2 - margin) & (ax <= w / 2 + t + margin) & (lz <= margin) & (lz >= -fd - margin)
+    palm = (ax <= palm_x + margin) & (np.abs(ly) <= palm_y + margin) & (lz <= -fd + margin) & (lz >= -fd - pd - margin)
+    between = in_y & (ax < w / 2 - margin) & (lz <= 0) & (lz >= -fd)
+    # the closing line through the fingertips' midpoint, where the contacts are
+    line = between & (np.abs(ly) <= line_band) & (lz >= -line_band)
+    return finger | palm, between, line
+
+
+def check_poses(points: np.ndarray, pose: Pose, gripper: Gripper, margin: float, line_band: float,
+                chunk: int = 48) -> PoseCheck:
+    """Cloud points in the open gripper (fingers at max opening, palm), between the fingers,
+    and the first contacts on the fingertips' closing line, for all poses (chunked einsums)."""
+    K = len(pose.origin)
+    coll = np.zeros(K, int)
+    nb = np.zeros(K, int)
+    left = np.full(K, np.nan)
+    right = np.full(K, np.nan)
+    for s in range(0, K, chunk):
+        k = slice(s, min(K, s + chunk))
+        L = _local(points, pose, k)
+        c, b, line = _masks(L, gripper, margin, line_band)
+        coll[k] = c.sum(axis=1)
+        nb[k] = b.sum(axis=1)
+        lo = np.where(line, L[..., 0], np.inf).min(axis=1)
+        hi = np.where(line, L[..., 0], -np.inf).max(axis=1)
+        has = np.isfinite(lo)
+        left[k] = np.where(has, lo, np.nan)
+        right[k] = np.where(has, hi, np.nan)
+    return PoseCheck(coll, nb, left, right)
+
+
+def between_points(points: np.ndarray, pose: Pose, j: int, gripper: Gripper, margin: float) -> np.ndarray:
+    """Local coordinates of the points between the fingers of pose j."""
+    L = _local(points, pose, slice(j, j + 1))
+    _, b, _ = _masks(L, gripper, margin, 0.0)
+    return L[0][b[0]]
+
+
+@dataclass
+class SideFit:
+    beta: float  # angle between the two side lines (rad); 0 = parallel
+    sigma: float  # |atan k_left| + |atan k_right|: how far each side leans from the fingers
+    k_left: float
+    k_right: float
+    n_left: int
+    n_right: int
+
+
+def force_balance_sides(xy: np.ndarray, strip: float, min_strips: int = 3) -> SideFit | None:
+    """Eq 5.4 line fits of the two grasp sides of the projected candidate cloud (local XOY:
+    x = closing, y = along the finger pads). A side is the outline a finger pad meets: in every
+    `strip`-wide band of y, the leftmost (rightmost) point, i.e. the left (right) side of the
+    projection's hull under the pad. Sides run along y, so each is fitted as x = k y + b (Eq 5.4
+    with the axes swapped: a side parallel to the fingers has k = 0, not an infinite slope)."""
+    if len(xy) < 6 or np.ptp(xy[:, 1]) < strip:
+        return None
+    b = np.floor((xy[:, 1] - xy[:, 1].min()) / strip).astype(int)
+    nb = int(b.max()) + 1
+    lo = np.full(nb, np.inf)
+    hi = np.full(nb, -np.inf)
+    np.minimum.at(lo, b, xy[:, 0])
+    np.maximum.at(hi, b, xy[:, 0])
+    yc = xy[:, 1].min() + (np.arange(nb) + 0.5) * strip
+    used = np.isfinite(lo)
+    if used.sum() < min_strips:
+        return None
+    kl = line_slope(np.column_stack([yc[used], lo[used]]))
+    kr = line_slope(np.column_stack([yc[used], hi[used]]))
+    al, ar = np.arctan(kl), np.arctan(kr)
+    return SideFit(float(abs(al - ar)), float(abs(al) + abs(ar)), kl, kr, int(used.sum()), int(used.sum()))
+
+
+def contact_normal_angles(points: np.ndarray, normals: np.ndarray | None, tree: cKDTree,
+                          contacts: np.ndarray, closing: np.ndarray, radius: float) -> np.ndarray:
+    """Angle between each finger's push (+x at the left contact, -x at the right) and the
+    surface's inward normal: the normal of the cloud point nearest each contact, or nan without
+    normals or without a point within `radius`."""
+    if normals is None:
+        return np.full(2, np.nan)
+    d, i = tree.query(contacts, k=1, distance_upper_bound=radius)
+    out = np.full(2, np.nan)
+    for r, push in enumerate((closing, -closing)):
+        if np.isfinite(d[r]):
+            n = normals[i[r]]
+            out[r] = float(np.arccos(np.clip(-(n / np.linalg.norm(n)) @ push, -1, 1)))
+    return out
