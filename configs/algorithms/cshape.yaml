@@ -36,10 +36,10 @@ variance_threshold: 0.004
 # final grasps stay within 0.326 rad (section 7.1); 0.35 rejects clearly unbalanced sides.
 max_sigma: 0.35
 # The grasp depth is at the contacts: the points within this distance of each side's extreme
-# (at least three per side).
+# (at least three per side); see docs/cshape.md for sides that run back out of sight.
 contact_band: 0.0005
-# ... and at least this far below the first contact, so the fingers overlap the object.
-min_grasp_depth: 0.01
+# ... and at least this far behind the object's front (inside the sensor noise).
+min_grasp_depth: 0.003
 # Also require the gripper's palm/finger boxes at the emitted pose to hold no cloud or manmade
 # point and to stay above the table (the C models the fingers, not the palm).
 check_gripper_boxes: true

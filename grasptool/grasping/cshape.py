@@ -29,10 +29,9 @@ from grasptool.errors import InputError
 from grasptool.grasping.cshape_config import CShapeConfig
 from grasptool.grasping.cshape_geometry import CShape, centre_height, fit_lines, inside_cshape, outline
 from grasptool.grasping.cshape_table import Table, find_table
-from grasptool.grasping.cshape_unseen import manmade_unseen
+from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import local_pca
-from grasptool.perception.segment import voxel_downsample
 
 ALGORITHM = "cshape"
 
@@ -41,8 +40,8 @@ REASONS = ("ok", "overhang", "collision", "collision_unseen", "table", "empty", 
            "few_side_points", "variance", "unbalanced", "gripper_collision")
 R = {name: i for i, name in enumerate(REASONS)}
 
-__all__ = ["plan", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "Scene", "prepare",
-           "evaluate_normal"]
+__all__ = ["plan", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "voxel_representatives",
+           "Scene", "prepare", "evaluate_normal"]
 
 
 @dataclass
@@ -65,14 +64,37 @@ class Scene:
     outline: np.ndarray  # (P, 2) C outline (y, z) about its centre
 
 
+def voxel_representatives(points: np.ndarray, voxel: float) -> np.ndarray:
+    """Sorted indices of one point per voxel: the point nearest its voxel's centroid (step 3:
+    the nearest cloud point to each down-sampled point). Distances are compared after rounding
+    to 1e-9 voxel² so that exact ties (two points about their midpoint) go to the lower index
+    whatever the rounding, which keeps the choice invariant under rigid motions."""
+    if voxel <= 0 or len(points) == 0:
+        return np.arange(len(points))
+    keys = np.floor(points / voxel).astype(np.int64)
+    keys -= keys.min(axis=0)
+    span = keys.max(axis=0) + 1
+    flat = (keys[:, 0] * span[1] + keys[:, 1]) * span[2] + keys[:, 2]
+    _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    sums = np.zeros((len(counts), 3))
+    np.add.at(sums, inverse, points)
+    d2 = np.sum((points - (sums / counts[:, None])[inverse]) ** 2, axis=1)
+    d2 = np.round(d2 / (voxel * voxel) * 1e9)
+    order = np.lexsort((np.arange(len(points)), d2, inverse))
+    first = np.ones(len(order), bool)
+    first[1:] = inverse[order][1:] != inverse[order][:-1]
+    return np.sort(order[first])
+
+
 def downsampled_normals(points: np.ndarray, viewpoint: np.ndarray, voxel: float, k: int,
-                        tree: cKDTree | None = None, axis_k: int = 64):
+                        tree: cKDTree | None = None, axis_k: int = 64, grid_points: np.ndarray | None = None,
+                        sign_ref: np.ndarray | None = None):
     """Steps 2-3: indices of the down-sampled points, their normals (towards the viewpoint) and
     local main axes. The thesis computes every normal and then looks up the one of the nearest
     cloud point to each down-sampled point; computing the normal only at those points gives the
     same normals for a fraction of the work."""
     tree = tree or cKDTree(points)
-    sel = voxel_downsample(points, voxel)
+    sel = voxel_representatives(points if grid_points is None else grid_points, voxel)
     k = int(min(k, len(points)))
     _, nb = tree.query(points[sel], k=k)
     _, vecs = local_pca(points, nb.reshape(len(sel), k))
@@ -84,7 +106,10 @@ def downsampled_normals(points: np.ndarray, viewpoint: np.ndarray, voxel: float,
     ka = int(min(axis_k, len(points)))
     _, nb = tree.query(points[sel], k=ka)
     _, avecs = local_pca(points, nb.reshape(len(sel), ka))
-    return sel, normals, avecs[:, :, 2]
+    axes = avecs[:, :, 2]
+    if sign_ref is not None:  # eigenvector signs are arbitrary: fix them by a frame that moves
+        axes[axes @ sign_ref < 0] *= -1  # with the cloud
+    return sel, normals, axes
 
 
 def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, features: dict):
@@ -102,8 +127,11 @@ def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, fea
 
     t = time.perf_counter()
     tree = cKDTree(points)
+    # voxel grids are laid out in a frame that moves with the cloud and the viewpoint
+    basis = view_basis(points, cloud.viewpoint)
+    local = (points - points.mean(axis=0)) @ basis.T
     sel, normals, axes = downsampled_normals(points, cloud.viewpoint, cfg.normal_voxel, cfg.normal_k, tree,
-                                              cfg.axis_k)
+                                              cfg.axis_k, local, basis[0] + 0.5 * basis[1])
     timing["normals"] = time.perf_counter() - t
     features["normals"] = {"points": points[sel], "normals": normals}
 
@@ -122,7 +150,7 @@ def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, fea
     timing["unseen"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    visible = points[voxel_downsample(points, cfg.collision_voxel)]
+    visible = points[voxel_representatives(local, cfg.collision_voxel)]
     obstacles = np.vstack([visible, manmade])
     c = CShape.from_gripper(gripper)
     zlim = c.r1 + c.r2
@@ -242,9 +270,13 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
     variance = (v_l * n_l + v_r * n_r) / np.maximum(n_l + n_r, 1)
     sigma = np.abs(np.arctan(k_l)) + np.abs(np.arctan(k_r))
 
-    # Grasp depth: the depth of the two contacts (the outermost points on each side: those
-    # within contact_band of the extreme, at least 3), at least min_grasp_depth below the first
-    # contact so the fingers overlap the object.
+    # Grasp depth. The contacts are the outermost points of each side (those within
+    # contact_band of the extreme, at least three). Where a side runs back steeply (its band
+    # spans more depth than width), the sensor has lost the grazing part and the back is unseen:
+    # the true contacts lie deeper, and the grasp goes half the object's width behind its front
+    # (the centre of a round cross-section) when that is deeper. Always at least min_grasp_depth
+    # behind the front (inside the surface noise), never below the C's tips.
+    y_mid = (ymin + ymax) / 2
     d_l = np.where(enc, Y - ymin[:, None], inf)
     d_r = np.where(enc, ymax[:, None] - Y, inf)
     z_side = []
@@ -252,14 +284,31 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
         third = np.partition(d, min(2, d.shape[1] - 1), axis=1)[:, min(2, d.shape[1] - 1)]
         m = d <= np.maximum(cfg.contact_band, third)[:, None]
         z_side.append((m * Zr).sum(axis=1) / np.maximum(m.sum(axis=1), 1))
-    z_best = (z_side[0] + z_side[1]) / 2
-    z_top = np.where(enc, Zr, -inf).max(axis=1)
-    z_grasp = zc + np.minimum(z_best, z_top - cfg.min_grasp_depth)
-    y_mid = (ymin + ymax) / 2
+    z_contacts = (z_side[0] + z_side[1]) / 2
+    span = []
+    for side in (left, right):
+        span.append(np.where(side, Zr, -inf).max(axis=1) - np.where(side, Zr, inf).min(axis=1))
+    steep = np.minimum(span[0], span[1]) > cfg.side_band
+    # the front: enclosed points about the middle, without those of a top face or rim seen
+    # edge-on that run far back (kept within 2 side bands of the frontmost)
+    front = enc & (np.abs(Y - y_mid[:, None]) <= cfg.side_band)
+    front_max = np.where(front.any(axis=1), np.where(front, Zr, -inf).max(axis=1), np.where(enc, Zr, -inf).max(axis=1))
+    front &= Zr >= (front_max - 2 * cfg.side_band)[:, None]
+    z_front = np.where(front.any(axis=1), (front * Zr).sum(axis=1) / np.maximum(front.sum(axis=1), 1), front_max)
+    z_grasp = np.where(steep, np.minimum(z_contacts, z_front - extent / 2), z_contacts)
+    z_grasp = np.minimum(z_grasp, z_front - cfg.min_grasp_depth)
+    z_grasp = np.maximum(z_grasp, -h)
+    # The object's extent along the closing line at the grasp depth: what the fingers close on
+    # (must be >= min_opening); the whole enclosed extent is what the open gripper must clear.
+    band = enc & (np.abs(Zr - z_grasp[:, None]) <= cfg.side_band)
+    nb = band.sum(axis=1)
+    b_ext = np.where(band, Y, -inf).max(axis=1) - np.where(band, Y, inf).min(axis=1)
+    contact_width = np.where(nb >= 2, b_ext, extent)
+    z_grasp = zc + z_grasp
 
     reason = np.zeros(len(alive), int)
     reason = np.where(count < cfg.min_enclosed, R["empty"], reason)
-    reason = np.where((reason == 0) & (extent < g.min_opening), R["too_narrow"], reason)
+    reason = np.where((reason == 0) & (contact_width < g.min_opening), R["too_narrow"], reason)
     reason = np.where((reason == 0) & ~(ok_l & ok_r), R["few_side_points"], reason)
     reason = np.where((reason == 0) & (variance > cfg.variance_threshold), R["variance"], reason)
     reason = np.where((reason == 0) & (sigma > cfg.max_sigma), R["unbalanced"], reason)
@@ -276,7 +325,8 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
 
     for key, val in (("width", width), ("sigma", sigma), ("variance", variance),
                      ("variance_sum", v_l * n_l + v_r * n_r), ("k_theta", k_l), ("k_xi", k_r),
-                     ("enclosed", count), ("side_points", n_l + n_r), ("position", pos)):
+                     ("enclosed", count), ("side_points", n_l + n_r), ("position", pos),
+                     ("contact_width", contact_width), ("extent", extent)):
         full = np.full((len(scene.angles),) + np.shape(val)[1:], np.nan)
         full[alive] = val
         out[key] = full
@@ -335,6 +385,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
                 "normal_rank": int(rank), "point_index": int(sel[i]), "zc": float(res["zc"][k]),
                 "k_theta": float(res["k_theta"][k]), "k_xi": float(res["k_xi"][k]),
                 "enclosed_points": int(res["enclosed"][k]), "side_points": int(res["side_points"][k]),
+                "extent": float(res["extent"][k]), "contact_width": float(res["contact_width"][k]),
                 "collisions_visible": int(res["coll_visible"][k]),
                 "collisions_unseen": int(res["coll_unseen"][k]),
             }
@@ -343,7 +394,9 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
             break
     timing["search"] = time.perf_counter() - t
 
-    found.sort(key=lambda f: f[:4])
+    # rank by σ, then variance (rounded so float noise cannot reorder equal candidates), then
+    # search order
+    found.sort(key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
     grasps = [f[4] for f in found[: cfg.top_k]]
     features["cshapes"] = _candidate_table(log_rows, scene)
     counts = {name: int((features["cshapes"]["reason"] == i).sum()) for i, name in enumerate(REASONS)}

@@ -46,7 +46,7 @@ class CShapeConfig(StrictModel):
     variance_threshold: float = Field(0.004, gt=0)
     max_sigma: float = Field(0.35, gt=0, le=3.1416)
     contact_band: float = Field(0.0005, ge=0)
-    min_grasp_depth: float = Field(0.01, ge=0)
+    min_grasp_depth: float = Field(0.003, ge=0)
     check_gripper_boxes: bool = True
     all_candidates: bool = False
     unseen: UnseenConfig = UnseenConfig()

@@ -109,9 +109,11 @@ def fit_lines(x, y, mask, min_points: int):
 def outline(c: CShape, n_arc: int = 24) -> np.ndarray:
     """(n_arc + 2, 2) points (y, z) of the C's outer boundary about its centre: the outer arc
     from one horn tip over the back to the other, and the two inner tip corners. Every point of
-    C_c is a convex combination of these at |x| <= w/2 (used for the table test and drawing)."""
+    C_c lies in the convex hull of these at |x| <= w/2 (used for the table test and drawing)."""
     h = c.tip_depth
     phi_max = np.arccos(-h / c.r2)
     phi = np.linspace(-phi_max, phi_max, n_arc)
-    arc = np.column_stack([c.r2 * np.sin(phi), c.r2 * np.cos(phi)])
+    # vertices pushed out so the polygon's edges circumscribe the arc (a conservative bound)
+    r = c.r2 / np.cos((phi[1] - phi[0]) / 2)
+    arc = np.column_stack([r * np.sin(phi), r * np.cos(phi)])
     return np.vstack([[-c.r1, -h], arc, [c.r1, -h]])

@@ -23,12 +23,22 @@ class Unseen:
 
 
 def view_basis(points: np.ndarray, viewpoint: np.ndarray) -> np.ndarray:
-    """Rows e1, e2, d: d from the viewpoint to the centroid, e1/e2 spanning the image plane."""
-    d = points.mean(axis=0) - viewpoint
+    """Rows e1, e2, d: d from the viewpoint to the centroid, e1 the cloud's main axis across the
+    view (signed by its third moment), e2 = d × e1. The frame moves with the cloud and the
+    viewpoint, so pixel and voxel grids laid out in it make the search invariant under rigid
+    motions."""
+    c = points.mean(axis=0)
+    d = c - viewpoint
     d = d / np.linalg.norm(d)
-    helper = np.eye(3)[int(np.argmin(np.abs(d)))]
-    e1 = np.cross(d, helper)
+    q = points - c
+    q = q - np.outer(q @ d, d)
+    w, v = np.linalg.eigh(q.T @ q)
+    e1 = v[:, 2] - d * (v[:, 2] @ d)
+    if np.linalg.norm(e1) < 1e-9:  # a cloud collapsed to a line along the view: any axis
+        e1 = np.cross(d, np.eye(3)[int(np.argmin(np.abs(d)))])
     e1 /= np.linalg.norm(e1)
+    if np.sum((q @ e1) ** 3) < 0:
+        e1 = -e1
     return np.stack([e1, np.cross(d, e1), d])
 
 
