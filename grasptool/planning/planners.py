@@ -113,10 +113,13 @@ def plan_motion(robot: Robot, scene: Scene, *, planner: str = "RRTConnect", para
              resolve_states(robot, goal_spec, chk, base=base, seed=ik_seed + 1, reference=q0,
                             max_solutions=ik_solutions, what="goal"))
     ik_time = time.perf_counter() - t0
-    raw = extension().plan(chk, planner, q0, np.ascontiguousarray(goals, float), param_strings(params),
-                           float(time_limit), -1 if seed is None else int(seed),
-                           float(longest_valid_segment_fraction), bool(simplify), float(simplify_time),
-                           float(dense_step), 1e-6)
+    try:
+        raw = extension().plan(chk, planner, q0, np.ascontiguousarray(goals, float), param_strings(params),
+                               float(time_limit), -1 if seed is None else int(seed),
+                               float(longest_valid_segment_fraction), bool(simplify), float(simplify_time),
+                               float(dense_step), 1e-6)
+    except ValueError as exc:  # unknown parameter, bad value, wrong number of joints
+        raise InputError(str(exc)) from None
     stats = {k: v for k, v in raw.items() if k not in ("path", "raw_path")}
     stats["ik_time"] = ik_time
     stats["time_limit"] = float(time_limit)

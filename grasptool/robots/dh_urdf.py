@@ -66,7 +66,7 @@ def rz(theta: float) -> np.ndarray:
 
 
 def _fmt(v) -> str:
-    return " ".join(f"{x:.9g}" if abs(x) > 1e-12 else "0" for x in v)
+    return " ".join(f"{x:.15g}" if abs(x) > 1e-12 else "0" for x in v)
 
 
 def _origin(t: np.ndarray) -> str:
@@ -120,7 +120,7 @@ def build_urdf(arm: DHArm) -> str:
         parts.append(
             f'  <joint name="joint{i + 1}" type="revolute">\n    <parent link="{parent}"/>\n    <child link="link{i + 1}"/>\n'
             f"    {_origin(prev @ rz(off))}\n    <axis xyz=\"0 0 1\"/>\n"
-            f'    <limit lower="{arm.lower[i]:.9g}" upper="{arm.upper[i]:.9g}" effort="100" velocity="{arm.velocity[i]:.6g}"/>\n  </joint>'
+            f'    <limit lower="{arm.lower[i]:.15g}" upper="{arm.upper[i]:.15g}" effort="100" velocity="{arm.velocity[i]:.6g}"/>\n  </joint>'
         )
         prev = dh_offset(a, alpha, d)
     parts.append(_link("tool0", []))

@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 from grasptool.config import StrictModel, load_model, resolve_named
 from grasptool.errors import InputError
 from grasptool.robots.spheres import primitive_spheres
-from grasptool.robots.urdf_model import URDFModel, load_urdf, rotation_log
+from grasptool.robots.urdf_model import URDFModel, load_urdf, rotation_logs
 
 URDF_DIR = Path(__file__).resolve().parent / "urdf"
 
@@ -166,52 +166,73 @@ class Robot:
             b = self.model.parents[b]
         return False
 
-    def ik(self, target: np.ndarray, *, seed: int = 0, restarts: int = 40, max_iter: int = 150,
+    def jacobian_batch(self, q: np.ndarray, base: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Jacobians (B, 6, dof) and tool poses (B, 4, 4) for joint vectors (B, dof)."""
+        frames = self.model.forward_batch(q, base)
+        tool = frames[:, self.tool_index]
+        idx, qk, prism = self._chain
+        axes = np.einsum("bnij,nj->bni", frames[:, idx, :3, :3], self.model.axes[idx])
+        lin = np.cross(axes, tool[:, None, :3, 3] - frames[:, idx][:, :, :3, 3])
+        lin[:, prism] = axes[:, prism]
+        ang = np.where(prism[None, :, None], 0.0, axes)
+        jac = np.zeros((len(q), 6, self.dof))
+        jac[:, :3, qk] = lin.transpose(0, 2, 1)
+        jac[:, 3:, qk] = ang.transpose(0, 2, 1)
+        return jac, tool
+
+    def ik(self, target: np.ndarray, *, seed: int = 0, restarts: int = 48, max_iter: int = 150,
            base: np.ndarray | None = None, reference=None, valid=None, max_solutions: int = 8,
            position_tol: float = 1e-4, rotation_tol: float = 1e-3, damping: float = 0.05) -> IKResult:
-        """Joint vectors whose tool frame reaches `target` (4x4, world). Restarts from the
-        reference (default: home) first, then from seeded random states within the limits.
-        `valid(q) -> bool` filters solutions (e.g. the collision checker)."""
+        """Joint vectors whose tool frame reaches `target` (4x4, world): damped least squares run
+        from the reference (default: home) and from seeded random states within the limits, all
+        at once (vectorised over the restarts). `valid(q) -> bool` filters solutions (e.g. the
+        collision checker). Solutions are sorted by distance to the reference."""
         rng = np.random.default_rng(seed)
-        ref = self.home if reference is None else np.asarray(reference, float)
-        found, perr, rerr = [], [], []
-        attempts = 0
-        for attempt in range(restarts):
-            attempts += 1
-            q = ref.copy() if attempt == 0 else rng.uniform(self.lower, self.upper)
-            for it in range(max_iter):
-                jac, tool = self.jacobian(q, base)
-                dp = target[:3, 3] - tool[:3, 3]
-                dr = rotation_log(target[:3, :3] @ tool[:3, :3].T)
-                if np.linalg.norm(dp) < position_tol and np.linalg.norm(dr) < rotation_tol:
-                    break
-                if it == max_iter // 3 and np.linalg.norm(dp) > 0.05:
-                    break  # stuck against a limit or a singularity: restart
-                err = np.concatenate([dp, dr])
-                jjt = jac @ jac.T + (damping**2) * np.eye(6)
-                dq = jac.T @ np.linalg.solve(jjt, err)
-                step = np.abs(dq).max()
-                if step > 0.5:  # keep the linearisation honest far from the target
-                    dq *= 0.5 / step
-                q = np.clip(q + dq, self.lower, self.upper)
-            else:
+        ref = self.home if reference is None else np.clip(np.asarray(reference, float), self.lower, self.upper)
+        q = np.vstack([ref[None], rng.uniform(self.lower, self.upper, size=(max(restarts, 1) - 1, self.dof))])
+        active = np.ones(len(q), bool)
+        converged = np.zeros(len(q), bool)
+        perr = np.full(len(q), np.inf)
+        rerr = np.full(len(q), np.inf)
+        eye = (damping ** 2) * np.eye(6)
+        for it in range(max_iter):
+            ids = np.flatnonzero(active)
+            if len(ids) == 0:
+                break
+            jac, tool = self.jacobian_batch(q[ids], base)
+            dp = target[None, :3, 3] - tool[:, :3, 3]
+            dr = rotation_logs(target[None, :3, :3] @ tool[:, :3, :3].transpose(0, 2, 1))
+            perr[ids] = np.linalg.norm(dp, axis=1)
+            rerr[ids] = np.linalg.norm(dr, axis=1)
+            done = (perr[ids] < position_tol) & (rerr[ids] < rotation_tol)
+            converged[ids[done]] = True
+            stuck = perr[ids] > 0.05 if it == max_iter // 3 else np.zeros(len(ids), bool)  # limit or singularity
+            active[ids[done | stuck]] = False
+            keep = ~(done | stuck)
+            ids, jac, err = ids[keep], jac[keep], np.concatenate([dp, dr], axis=1)[keep]
+            if len(ids) == 0:
+                break
+            jjt = jac @ jac.transpose(0, 2, 1) + eye
+            dq = np.einsum("bji,bj->bi", jac, np.linalg.solve(jjt, err[..., None])[..., 0])
+            step = np.abs(dq).max(axis=1, keepdims=True)
+            dq *= np.minimum(1.0, 0.5 / np.maximum(step, 1e-12))  # keep the linearisation honest
+            q[ids] = np.clip(q[ids] + dq, self.lower, self.upper)
+        found, pe, re = [], [], []
+        for k in np.flatnonzero(converged):  # in restart order: the reference first
+            if valid is not None and not valid(q[k]):
                 continue
-            if np.linalg.norm(dp) >= position_tol or np.linalg.norm(dr) >= rotation_tol:
+            if any(np.abs(q[k] - f).max() < 1e-3 for f in found):
                 continue
-            if valid is not None and not valid(q):
-                continue
-            if any(np.abs(q - f).max() < 1e-3 for f in found):
-                continue
-            found.append(q.copy())
-            perr.append(float(np.linalg.norm(dp)))
-            rerr.append(float(np.linalg.norm(dr)))
+            found.append(q[k].copy())
+            pe.append(perr[k])
+            re.append(rerr[k])
             if len(found) >= max_solutions:
                 break
         if not found:
-            return IKResult(np.zeros((0, self.dof)), np.zeros(0), np.zeros(0), attempts)
+            return IKResult(np.zeros((0, self.dof)), np.zeros(0), np.zeros(0), len(q))
         sols = np.array(found)
         order = np.argsort(np.linalg.norm(sols - ref, axis=1), kind="stable")
-        return IKResult(sols[order], np.array(perr)[order], np.array(rerr)[order], attempts)
+        return IKResult(sols[order], np.array(pe)[order], np.array(re)[order], len(q))
 
 
 def load_robot(name_or_path: str | Path) -> Robot:

@@ -65,6 +65,37 @@ class URDFModel:
             frames[i] = t
         return frames
 
+    def forward_batch(self, q: np.ndarray, base: np.ndarray | None = None) -> np.ndarray:
+        """World frames (B, L, 4, 4) for joint vectors q (B, dof)."""
+        q = np.asarray(q, dtype=float)
+        b = len(q)
+        frames = np.empty((b, len(self.links), 4, 4))
+        base = np.eye(4) if base is None else base
+        for i, parent in enumerate(self.parents):
+            t = (base @ self.origins[i])[None].repeat(b, 0) if parent < 0 else frames[:, parent] @ self.origins[i]
+            k = self.q_index[i]
+            if k >= 0:
+                m = np.tile(np.eye(4), (b, 1, 1))
+                if self.prismatic[i]:
+                    m[:, :3, 3] = self.axes[i][None] * q[:, k:k + 1]
+                else:
+                    m[:, :3, :3] = axis_rotations(self.axes[i], q[:, k])
+                t = t @ m
+            frames[:, i] = t
+        return frames
+
+
+def axis_rotations(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rodrigues' formula for one unit axis and many angles: (B, 3, 3)."""
+    x, y, z = axis
+    c, s = np.cos(angles), np.sin(angles)
+    v = 1.0 - c
+    out = np.empty((len(angles), 3, 3))
+    out[:, 0, 0], out[:, 0, 1], out[:, 0, 2] = c + x * x * v, x * y * v - z * s, x * z * v + y * s
+    out[:, 1, 0], out[:, 1, 1], out[:, 1, 2] = y * x * v + z * s, c + y * y * v, y * z * v - x * s
+    out[:, 2, 0], out[:, 2, 1], out[:, 2, 2] = z * x * v - y * s, z * y * v + x * s, c + z * z * v
+    return out
+
 
 def axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rodrigues' formula for a unit axis (cheaper than building a scipy Rotation per link)."""
@@ -86,6 +117,20 @@ def rotation_log(r: np.ndarray) -> np.ndarray:
     if np.pi - angle < 1e-4:  # near a half turn the skew part vanishes: use the symmetric part
         return Rotation.from_matrix(r).as_rotvec()
     return w * (angle / (2.0 * np.sin(angle)))
+
+
+def rotation_logs(r: np.ndarray) -> np.ndarray:
+    """Rotation vectors of (B, 3, 3) rotation matrices."""
+    cos = np.clip((np.trace(r, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos)
+    w = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], axis=1)
+    sin = np.sin(angle)
+    scale = np.where(angle < 1e-6, 0.5, angle / (2.0 * np.where(sin == 0, 1.0, sin)))
+    out = w * scale[:, None]
+    near_pi = np.pi - angle < 1e-4  # the skew part vanishes near a half turn
+    if near_pi.any():
+        out[near_pi] = Rotation.from_matrix(r[near_pi]).as_rotvec()
+    return out
 
 
 def _floats(text: str | None, n: int, default: float = 0.0) -> np.ndarray:

@@ -260,7 +260,13 @@ static void applyParams(const std::string &name, const ob::PlannerPtr &planner,
         if (std::find(known.begin(), known.end(), kv.first) == known.end())
             throw std::invalid_argument("planner " + name + " has no parameter '" + kv.first +
                                         "' (valid: " + (known.empty() ? std::string("none") : join(known)) + ")");
-        if (!planner->params().setParam(kv.first, kv.second))
+        bool ok = false;
+        try {
+            ok = planner->params().setParam(kv.first, kv.second);
+        } catch (const std::exception &) {
+            ok = false;  // OMPL throws when the string does not parse as the parameter's type
+        }
+        if (!ok)
             throw std::invalid_argument("planner " + name + ": invalid value '" + kv.second + "' for parameter '" +
                                         kv.first + "'");
     }

@@ -28,7 +28,7 @@
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="0.6"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="0.6"/>
   </joint>
   <link name="link2">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -41,20 +41,20 @@
       <geometry><cylinder radius="0.05" length="0.1"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0.205 0 0" rpy="0 1.57079633 0"/>
+      <origin xyz="0.205 0 0" rpy="0 1.5707963267949 0"/>
       <geometry><cylinder radius="0.04" length="0.31"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.205 0 0" rpy="0 1.57079633 0"/>
+      <origin xyz="0.205 0 0" rpy="0 1.5707963267949 0"/>
       <geometry><cylinder radius="0.04" length="0.31"/></geometry>
     </visual>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
-    <origin xyz="0 0 0.2755" rpy="1.57079633 0 0"/>
+    <origin xyz="0 0 0.2755" rpy="1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.750491578" upper="3.89208423" effort="100" velocity="0.6"/>
+    <limit lower="-0.750491578357562" upper="3.89208423194735" effort="100" velocity="0.6"/>
   </joint>
   <link name="link3">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -67,82 +67,82 @@
       <geometry><cylinder radius="0.045" length="0.09"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0.085 -0.0098" rpy="-1.57079633 0 0"/>
+      <origin xyz="0 0.085 -0.0098" rpy="-1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.035" length="0.07"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0.085 -0.0098" rpy="-1.57079633 0 0"/>
+      <origin xyz="0 0.085 -0.0098" rpy="-1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.035" length="0.07"/></geometry>
     </visual>
   </link>
   <joint name="joint3" type="revolute">
     <parent link="link2"/>
     <child link="link3"/>
-    <origin xyz="0.41 0 0" rpy="3.14159265 0 0"/>
+    <origin xyz="0.41 0 0" rpy="3.14159265358979 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-4.38077642" upper="1.23918377" effort="100" velocity="0.6"/>
+    <limit lower="-4.38077642250577" upper="1.23918376891597" effort="100" velocity="0.6"/>
   </joint>
   <link name="link4">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
     <collision>
-      <origin xyz="0 0 -0.175040827" rpy="3.14159265 0 3.14159265"/>
+      <origin xyz="0 0 -0.175040827473476" rpy="3.14159265358979 0 3.14159265358979"/>
       <geometry><cylinder radius="0.035" length="0.110082"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 -0.175040827" rpy="3.14159265 0 3.14159265"/>
+      <origin xyz="0 0 -0.175040827473476" rpy="3.14159265358979 0 3.14159265358979"/>
       <geometry><cylinder radius="0.035" length="0.110082"/></geometry>
     </visual>
   </link>
   <joint name="joint4" type="revolute">
     <parent link="link3"/>
     <child link="link4"/>
-    <origin xyz="0 0 -0.0098" rpy="1.57079633 0 0"/>
+    <origin xyz="0 0 -0.0098" rpy="1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="0.6"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="0.6"/>
   </joint>
   <link name="link5">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
     <collision>
-      <origin xyz="0 0 -0.0427816549" rpy="3.14159265 0 3.14159265"/>
+      <origin xyz="0 0 -0.0427816549469513" rpy="3.14159265358979 0 3.14159265358979"/>
       <geometry><cylinder radius="0.035" length="0.0455633"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 -0.0427816549" rpy="3.14159265 0 3.14159265"/>
+      <origin xyz="0 0 -0.0427816549469513" rpy="3.14159265358979 0 3.14159265358979"/>
       <geometry><cylinder radius="0.035" length="0.0455633"/></geometry>
     </visual>
   </link>
   <joint name="joint5" type="revolute">
     <parent link="link4"/>
     <child link="link5"/>
-    <origin xyz="0 0 -0.250081655" rpy="1.04719755 0 0"/>
+    <origin xyz="0 0 -0.250081654946951" rpy="1.0471975511966 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="0.6"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="0.6"/>
   </joint>
   <link name="link6">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
     <collision>
-      <origin xyz="0 0 -0.055" rpy="3.14159265 0 3.14159265"/>
+      <origin xyz="0 0 -0.055" rpy="3.14159265358979 0 3.14159265358979"/>
       <geometry><cylinder radius="0.035" length="0.07"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 -0.055" rpy="3.14159265 0 3.14159265"/>
+      <origin xyz="0 0 -0.055" rpy="3.14159265358979 0 3.14159265358979"/>
       <geometry><cylinder radius="0.035" length="0.07"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.131390827" rpy="3.14159265 0 3.14159265"/>
+      <origin xyz="0 0 -0.131390827473476" rpy="3.14159265358979 0 3.14159265358979"/>
       <geometry><cylinder radius="0.05" length="0.0827817"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 -0.131390827" rpy="3.14159265 0 3.14159265"/>
+      <origin xyz="0 0 -0.131390827473476" rpy="3.14159265358979 0 3.14159265358979"/>
       <geometry><cylinder radius="0.05" length="0.0827817"/></geometry>
     </visual>
   </link>
   <joint name="joint6" type="revolute">
     <parent link="link5"/>
     <child link="link6"/>
-    <origin xyz="0 0 -0.0855633099" rpy="1.04719755 0 0"/>
+    <origin xyz="0 0 -0.0855633098939025" rpy="1.0471975511966 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="0.6"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="0.6"/>
   </joint>
   <link name="tool0">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -150,7 +150,7 @@
   <joint name="flange" type="fixed">
     <parent link="link6"/>
     <child link="tool0"/>
-    <origin xyz="0 0 -0.202781655" rpy="3.14159265 0 0"/>
+    <origin xyz="0 0 -0.202781654946951" rpy="3.14159265358979 0 0"/>
   </joint>
   <link name="gripper">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>

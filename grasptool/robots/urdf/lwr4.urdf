@@ -28,25 +28,25 @@
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705973" upper="2.96705973" effort="100" velocity="1.9"/>
+    <limit lower="-2.96705972839036" upper="2.96705972839036" effort="100" velocity="1.9"/>
   </joint>
   <link name="link2">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
     <collision>
-      <origin xyz="0 0.1 0" rpy="-1.57079633 0 0"/>
+      <origin xyz="0 0.1 0" rpy="-1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.07" length="0.2"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0.1 0" rpy="-1.57079633 0 0"/>
+      <origin xyz="0 0.1 0" rpy="-1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.07" length="0.2"/></geometry>
     </visual>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
-    <origin xyz="0 0 0.3105" rpy="1.57079633 0 0"/>
+    <origin xyz="0 0 0.3105" rpy="1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.0943951" upper="2.0943951" effort="100" velocity="1.9"/>
+    <limit lower="-2.0943951023932" upper="2.0943951023932" effort="100" velocity="1.9"/>
   </joint>
   <link name="link3">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -62,27 +62,27 @@
   <joint name="joint3" type="revolute">
     <parent link="link2"/>
     <child link="link3"/>
-    <origin xyz="0 0 0" rpy="-1.57079633 0 0"/>
+    <origin xyz="0 0 0" rpy="-1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705973" upper="2.96705973" effort="100" velocity="2.2"/>
+    <limit lower="-2.96705972839036" upper="2.96705972839036" effort="100" velocity="2.2"/>
   </joint>
   <link name="link4">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
     <collision>
-      <origin xyz="0 -0.1 0" rpy="1.57079633 0 0"/>
+      <origin xyz="0 -0.1 0" rpy="1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.07" length="0.2"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 -0.1 0" rpy="1.57079633 0 0"/>
+      <origin xyz="0 -0.1 0" rpy="1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.07" length="0.2"/></geometry>
     </visual>
   </link>
   <joint name="joint4" type="revolute">
     <parent link="link3"/>
     <child link="link4"/>
-    <origin xyz="0 0 0.4" rpy="-1.57079633 0 0"/>
+    <origin xyz="0 0 0.4" rpy="-1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.0943951" upper="2.0943951" effort="100" velocity="2.2"/>
+    <limit lower="-2.0943951023932" upper="2.0943951023932" effort="100" velocity="2.2"/>
   </joint>
   <link name="link5">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -98,27 +98,27 @@
   <joint name="joint5" type="revolute">
     <parent link="link4"/>
     <child link="link5"/>
-    <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
+    <origin xyz="0 0 0" rpy="1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705973" upper="2.96705973" effort="100" velocity="2.2"/>
+    <limit lower="-2.96705972839036" upper="2.96705972839036" effort="100" velocity="2.2"/>
   </joint>
   <link name="link6">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
     <collision>
-      <origin xyz="0 0 0" rpy="-1.57079633 0 0"/>
+      <origin xyz="0 0 0" rpy="-1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.06" length="0.12"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 0" rpy="-1.57079633 0 0"/>
+      <origin xyz="0 0 0" rpy="-1.5707963267949 0 0"/>
       <geometry><cylinder radius="0.06" length="0.12"/></geometry>
     </visual>
   </link>
   <joint name="joint6" type="revolute">
     <parent link="link5"/>
     <child link="link6"/>
-    <origin xyz="0 0 0.39" rpy="1.57079633 0 0"/>
+    <origin xyz="0 0 0.39" rpy="1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.0943951" upper="2.0943951" effort="100" velocity="3.1"/>
+    <limit lower="-2.0943951023932" upper="2.0943951023932" effort="100" velocity="3.1"/>
   </joint>
   <link name="link7">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -134,9 +134,9 @@
   <joint name="joint7" type="revolute">
     <parent link="link6"/>
     <child link="link7"/>
-    <origin xyz="0 0 0" rpy="-1.57079633 0 0"/>
+    <origin xyz="0 0 0" rpy="-1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96705973" upper="2.96705973" effort="100" velocity="3.1"/>
+    <limit lower="-2.96705972839036" upper="2.96705972839036" effort="100" velocity="3.1"/>
   </joint>
   <link name="tool0">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>

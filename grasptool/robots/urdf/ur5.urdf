@@ -28,7 +28,7 @@
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="3.15"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="3.15"/>
   </joint>
   <link name="link2">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -41,20 +41,20 @@
       <geometry><cylinder radius="0.06" length="0.25"/></geometry>
     </visual>
     <collision>
-      <origin xyz="-0.22 0 0.13585" rpy="0 -1.57079633 0"/>
+      <origin xyz="-0.22 0 0.13585" rpy="0 -1.5707963267949 0"/>
       <geometry><cylinder radius="0.054" length="0.32"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.22 0 0.13585" rpy="0 -1.57079633 0"/>
+      <origin xyz="-0.22 0 0.13585" rpy="0 -1.5707963267949 0"/>
       <geometry><cylinder radius="0.054" length="0.32"/></geometry>
     </visual>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
-    <origin xyz="0 0 0.089159" rpy="1.57079633 0 0"/>
+    <origin xyz="0 0 0.089159" rpy="1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="3.15"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="3.15"/>
   </joint>
   <link name="link3">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -67,11 +67,11 @@
       <geometry><cylinder radius="0.055" length="0.22"/></geometry>
     </visual>
     <collision>
-      <origin xyz="-0.195 0 0.01615" rpy="0 -1.57079633 0"/>
+      <origin xyz="-0.195 0 0.01615" rpy="0 -1.5707963267949 0"/>
       <geometry><cylinder radius="0.045" length="0.27"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.195 0 0.01615" rpy="0 -1.57079633 0"/>
+      <origin xyz="-0.195 0 0.01615" rpy="0 -1.5707963267949 0"/>
       <geometry><cylinder radius="0.045" length="0.27"/></geometry>
     </visual>
   </link>
@@ -80,7 +80,7 @@
     <child link="link3"/>
     <origin xyz="-0.425 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="3.15"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="3.15"/>
   </joint>
   <link name="link4">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -98,7 +98,7 @@
     <child link="link4"/>
     <origin xyz="-0.39225 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="3.15"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="3.15"/>
   </joint>
   <link name="link5">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -114,9 +114,9 @@
   <joint name="joint5" type="revolute">
     <parent link="link4"/>
     <child link="link5"/>
-    <origin xyz="0 0 0.10915" rpy="1.57079633 0 0"/>
+    <origin xyz="0 0 0.10915" rpy="1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="3.15"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="3.15"/>
   </joint>
   <link name="link6">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
@@ -132,9 +132,9 @@
   <joint name="joint6" type="revolute">
     <parent link="link5"/>
     <child link="link6"/>
-    <origin xyz="0 0 0.09465" rpy="-1.57079633 0 0"/>
+    <origin xyz="0 0 0.09465" rpy="-1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="3.15"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="3.15"/>
   </joint>
   <link name="tool0">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
