@@ -89,12 +89,25 @@ def test_underactuated_gripper_holds_a_cylinder(shapes):
     grip = load_gripper("lacquey_fetch")
     model = gripper_model(grip)
     assert model.kind == "underactuated" and len(model.left) == len(model.right) == 2
-    g = Grasp.from_axes([0, 0, 0.12], [1, 0, 0], DOWN, 0.07, 1.0)
-    with GraspSimulator(shapes["cylinder"], grip, PROTOCOL, PHYSICS) as sim:
-        t = sim.run(g)
+    side = Grasp.from_axes([0.02, 0, 0.075], [0, 1, 0], [1, 0, 0], 0.07, 1.0)  # from the side
+    top = Grasp.from_axes([0, 0, 0.12], [1, 0, 0], DOWN, 0.07, 1.0)  # from above, tips 3 cm down
+    for t in execute_grasps([side, top], shapes["cylinder"], grip, PROTOCOL, PHYSICS).trials:
+        assert t.success, t
+
+
+def test_underactuated_distal_phalanges_curl_after_the_proximal_touch(tmp_path):
+    # an upside-down cup: its rim meets the proximal phalanges first, then the distal ones wrap
+    m = trimesh.creation.cylinder(radius=0.054, height=0.08, sections=48)
+    v = m.vertices.copy()
+    v[v[:, 2] < 0, :2] *= 0.5
+    cup = _mesh(tmp_path, "cup", trimesh.Trimesh(v, m.faces))
+    grip = load_gripper("lacquey_fetch")
+    model = gripper_model(grip)
+    with GraspSimulator(cup, grip, PROTOCOL, PHYSICS) as sim:
+        t = sim.run(Grasp.from_axes([0, 0, 0.01], [1, 0, 0], DOWN, 0.1, 1.0))
         distal = [sim.p.getJointState(sim.grip, j)[0] for j in model.distal]
     assert t.success, t
-    assert max(distal) > 0.05  # the distal phalanges curled after the proximal ones stopped
+    assert max(distal) > 0.3
 
 
 def test_failure_reasons_are_the_documented_ones(shapes):

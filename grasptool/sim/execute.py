@@ -103,6 +103,7 @@ class GraspSimulator:
         self.visuals = gui or frame_callback is not None
         self.t = 0.0
         self.steps = 0
+        self._torques = {}
         self.table_height = self._table_height()
 
     def close(self) -> None:
@@ -135,6 +136,7 @@ class GraspSimulator:
         p.setPhysicsEngineParameter(fixedTimeStep=pr.time_step, numSolverIterations=pr.solver_iterations,
                                     deterministicOverlappingPairs=1)
         self.t, self.steps, self._next_frame = 0.0, 0, 0.0
+        self._torques: dict[int, float] = {}
         size = np.asarray(ph.table_size, float)
         tpos = [self.obj.position[0], self.obj.position[1], self.table_height - size[2] / 2]
         tcol = p.createCollisionShape(p.GEOM_BOX, halfExtents=(size / 2).tolist())
@@ -173,6 +175,9 @@ class GraspSimulator:
     # ---- stepping ----------------------------------------------------------------------------
     def _step(self, n: int = 1) -> None:
         for _ in range(n):
+            if self._torques:  # explicit torques last one step: re-apply them
+                self.p.setJointMotorControlArray(self.grip, list(self._torques), self.p.TORQUE_CONTROL,
+                                                 forces=list(self._torques.values()))
             self.p.stepSimulation()
             self.steps += 1
             self.t += self.protocol.time_step
@@ -346,45 +351,64 @@ class GraspSimulator:
         return self._table_force() > pr.table_contact_force
 
     def _close(self) -> None:
-        """Close with force-limited velocity motors until the fingers stall or time runs out.
+        """Close the fingers; a finger that touches the object switches to its grip force.
+
+        Free fingers move under force-limited velocity motors. Once a finger touches, its joints
+        get the gripper's force (torque for revolute joints) as an explicit joint torque re-applied
+        every step: bullet's iterative solver lets a velocity motor fall well short of its force
+        limit against contacts (measured: 50 N of 235 N at 30 iterations), an explicit torque is
+        exact at any iteration count.
 
         Under-actuated fingers: the distal phalanx is held straight (as a tendon-and-spring
-        finger does in free motion) until its proximal phalanx touches the object or stalls;
-        then it curls on, wrapping the object."""
+        finger does in free motion) until its proximal phalanx touches the object; then it
+        curls on with half the proximal torque, wrapping the object. A finger that meets the
+        object with its tip only stays straight and pinches (curling then would push the
+        proximal phalanx back open and eject the object)."""
         p, pr, m = self.p, self.protocol, self.model
         n = max(self._steps_for(pr.close_time), 1)
-        if m.kind == "parallel":
-            v = pr.close_speed
-            p.setJointMotorControlArray(self.grip, list(m.joints), p.VELOCITY_CONTROL, targetVelocities=[v, v],
-                                        forces=[self.gripper.max_force] * 2)
-        else:
-            w = pr.close_speed / self.gripper.finger_depth
-            p.setJointMotorControlArray(self.grip, list(m.proximal), p.VELOCITY_CONTROL, targetVelocities=[w, w],
-                                        forces=[self._joint_force(j) for j in m.proximal])
-            curling = set()
+        under = m.kind != "parallel"
+        speed = pr.close_speed / self.gripper.finger_depth if under else pr.close_speed
+        fingers = (m.left, m.right)
+        drive = list(m.proximal) if under else list(m.joints)
+        p.setJointMotorControlArray(self.grip, drive, p.VELOCITY_CONTROL, targetVelocities=[speed] * len(drive),
+                                    forces=[self._joint_force(j) for j in drive])
+        curling: set[int] = set()
+        if under:
             self._hold_distal(curling)
+        gripping: set[int] = set()
         stall_needed = self._steps_for(0.1)
         stalled = 0
         for i in range(n):
             self._step()
-            if m.kind != "parallel" and i % 2 == 0:
-                for finger in (m.left, m.right):
-                    prox = finger[0]
-                    if prox in curling:
-                        continue
-                    vel = p.getJointState(self.grip, prox)[1]
-                    if self._contacts({prox}) or (i > stall_needed and abs(vel) < 0.05 * w):
-                        curling.add(prox)
+            if i % 2:
+                continue
+            for finger in fingers:
+                prox = finger[0]
+                touching = bool(self._contacts(set(finger)))
+                if under and prox not in curling and self._contacts({prox}):
+                    curling.add(prox)
+                    if prox in gripping:  # already pressing: the distal joints get their torque too
+                        self._grip(finger, distal=True)
+                    else:
                         dist = list(finger[1:])
                         p.setJointMotorControlArray(self.grip, dist, p.VELOCITY_CONTROL,
-                                                    targetVelocities=[w] * len(dist),
+                                                    targetVelocities=[speed] * len(dist),
                                                     forces=[self._joint_force(j) * 0.5 for j in dist])
+                if touching and prox not in gripping:
+                    gripping.add(prox)
+                    self._grip(finger, distal=under and prox in curling)
             vels = [abs(p.getJointState(self.grip, j)[1]) for j in m.joints]
-            speed = pr.close_speed if m.kind == "parallel" else pr.close_speed / self.gripper.finger_depth
-            stalled = stalled + 1 if max(vels) < 0.05 * speed else 0
+            stalled = stalled + 2 if max(vels) < 0.05 * speed else 0
             if i > stall_needed and stalled >= stall_needed:
                 break
         self._step(self._steps_for(0.05))
+
+    def _grip(self, finger: tuple[int, ...], distal: bool) -> None:
+        """Replace the finger's motors by explicit grip torques (applied in every `_step`)."""
+        joints = [finger[0]] + (list(finger[1:]) if distal else [])
+        self.p.setJointMotorControlArray(self.grip, joints, self.p.VELOCITY_CONTROL, forces=[0.0] * len(joints))
+        for k, j in enumerate(joints):
+            self._torques[j] = self._joint_force(j) * (1.0 if k == 0 else 0.5)
 
     def _hold_distal(self, curling: set) -> None:
         p, m = self.p, self.model

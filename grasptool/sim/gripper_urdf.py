@@ -17,6 +17,10 @@ from dataclasses import dataclass
 from grasptool.grasping.types import Gripper
 
 FINGER_MASS = 0.1  # kg per finger link; lighter links make bullet's solver converge slowly on the grip force
+# kg m^2 added to every phalanx: the drive's inertia reflected through gear and tendon. Without
+# it a 0.1 kg phalanx under the explicit grip torque is unstable in contact (measured: flung
+# objects); with it the under-actuated grasps of tests/test_sim.py hold.
+DRIVE_INERTIA = 0.002
 
 
 @dataclass(frozen=True)
@@ -43,11 +47,11 @@ class GripperModel:
         return tuple(self.left) + tuple(self.right)
 
 
-def _box_inertia(mass: float, size) -> str:
+def _box_inertia(mass: float, size, extra: float = 0.0) -> str:
     x, y, z = size
-    ixx = mass * (y * y + z * z) / 12
-    iyy = mass * (x * x + z * z) / 12
-    izz = mass * (x * x + y * y) / 12
+    ixx = mass * (y * y + z * z) / 12 + extra
+    iyy = mass * (x * x + z * z) / 12 + extra
+    izz = mass * (x * x + y * y) / 12 + extra
     return f'<inertia ixx="{ixx:.8g}" ixy="0" ixz="0" iyy="{iyy:.8g}" iyz="0" izz="{izz:.8g}"/>'
 
 
@@ -55,10 +59,11 @@ def _fmt(v) -> str:
     return " ".join(f"{float(a):.6g}" for a in v)
 
 
-def _link(name: str, mass: float, size, center, inertial_at_origin: bool = False, rgba="0.3 0.3 0.35 1") -> str:
+def _link(name: str, mass: float, size, center, inertial_at_origin: bool = False, rgba="0.3 0.3 0.35 1",
+          extra_inertia: float = 0.0) -> str:
     com = (0, 0, 0) if inertial_at_origin else center
     return f"""  <link name="{name}">
-    <inertial><origin xyz="{_fmt(com)}"/><mass value="{mass:.6g}"/>{_box_inertia(mass, size)}</inertial>
+    <inertial><origin xyz="{_fmt(com)}"/><mass value="{mass:.6g}"/>{_box_inertia(mass, size, extra_inertia)}</inertial>
     <visual><origin xyz="{_fmt(center)}"/><geometry><box size="{_fmt(size)}"/></geometry><material name="{name}_m"><color rgba="{rgba}"/></material></visual>
     <collision><origin xyz="{_fmt(center)}"/><geometry><box size="{_fmt(size)}"/></geometry></collision>
   </link>
@@ -107,7 +112,8 @@ def gripper_model(g: Gripper) -> GripperModel:
         parent = "palm"
         for k in range(n):
             name = f"{side}_phalanx{k + 1}"
-            parts.append(_link(name, FINGER_MASS, (t, fw, length), (0, 0, length / 2), rgba="0.8 0.5 0.2 1"))
+            parts.append(_link(name, FINGER_MASS, (t, fw, length), (0, 0, length / 2), rgba="0.8 0.5 0.2 1",
+                               extra_inertia=DRIVE_INERTIA))
             boxes.append((idx, (0.0, 0.0, length / 2), (t, fw, length)))
             origin = (sign * x0, 0, -fd) if k == 0 else (0, 0, length)
             upper = 1.3 if k == 0 else 1.6
