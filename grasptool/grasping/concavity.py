@@ -116,7 +116,8 @@ def load_config(path: str | Path | None = None, overrides: dict | None = None) -
 
 
 def compute_concavity(cloud: Cloud, cfg: ConcavityConfig, timing: dict, mesh=None):
-    """Concavity per cloud point (m) and the field (mesh, hull, free space)."""
+    """Concavity per cloud point (m), the field (mesh, hull, free space) and the normal of the
+    mesh at each point."""
     pts = cloud.points
     t0 = time.perf_counter()
     if mesh is None:
@@ -139,7 +140,8 @@ def compute_concavity(cloud: Cloud, cfg: ConcavityConfig, timing: dict, mesh=Non
                                    free_space=fs.method, tetgen_switches=fs.tetgen_switches,
                                    max_sweeps=fs.max_sweeps, sample_spacing=fs.sample_spacing,
                                    seed=cfg.seed, timing=timing)
-    return cfield.values_at(pts, mv, mf, field.vertex_values), field
+    vals, nrm = cfield.values_at(pts, mv, mf, field.vertex_values, with_normals=True)
+    return vals, field, nrm
 
 
 def _stats(v: np.ndarray) -> dict:
@@ -151,11 +153,16 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: ConcavityConfig | None = None, *, 
     """Grasps at the salient concavities of a full cloud. `mesh` = (vertices, faces) skips the
     reconstruction (the `--mesh` option)."""
     cfg = cfg or load_config()
+    import open3d  # noqa: F401  - loaded before the clock starts: import time is not a stage
+    import tetgen  # noqa: F401
+
     t_all = time.perf_counter()
     timing: dict[str, float] = {}
     if len(cloud) < 50:
         return GraspResult(ALGORITHM, [], {"total": 0.0}, reason=f"too few points for a full cloud ({len(cloud)})")
-    values, field = compute_concavity(cloud, cfg, timing, mesh)
+    values, field, mesh_normals = compute_concavity(cloud, cfg, timing, mesh)
+    if cloud.normals is None:  # the mesh's (outward) normals stand in for the cloud's
+        cloud = cloud.with_points(cloud.points, normals=mesh_normals, colors=cloud.colors)
 
     t0 = time.perf_counter()
     result = analyse(cloud, values, gripper, cfg)

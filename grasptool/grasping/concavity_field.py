@@ -379,10 +379,12 @@ def concavity_field(mesh_vertices: np.ndarray, mesh_faces: np.ndarray, *, hull_m
                           free, sweeps, dij)
 
 
-def values_at(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray, values: np.ndarray) -> np.ndarray:
+def values_at(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray, values: np.ndarray,
+              with_normals: bool = False):
     """Concavity of surface points: the value at the closest point of the mesh, interpolated
     over its triangle. (Nearest vertices would mix the two faces of a wall thinner than the
-    mesh's edges, e.g. a mug's floor into its underside.)"""
+    mesh's edges, e.g. a mug's floor into its underside.) With `with_normals`, also that
+    triangle's normal (outward for a consistently wound mesh)."""
     import open3d as o3d
 
     scene = o3d.t.geometry.RaycastingScene()
@@ -392,4 +394,8 @@ def values_at(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray, value
     uv = ans["primitive_uvs"].numpy().astype(float)
     f = faces[tri]
     w0 = 1.0 - uv[:, 0] - uv[:, 1]
-    return w0 * values[f[:, 0]] + uv[:, 0] * values[f[:, 1]] + uv[:, 1] * values[f[:, 2]]
+    vals = w0 * values[f[:, 0]] + uv[:, 0] * values[f[:, 1]] + uv[:, 1] * values[f[:, 2]]
+    if not with_normals:
+        return vals
+    n = np.cross(vertices[f[:, 1]] - vertices[f[:, 0]], vertices[f[:, 2]] - vertices[f[:, 0]])
+    return vals, n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)

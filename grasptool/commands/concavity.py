@@ -1,0 +1,153 @@
+"""`grasptool concavity`: grasps at the concave regions of a full cloud (thesis ch. 5)."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import click
+import numpy as np
+
+from grasptool.batch import CLOUD_SUFFIXES, Job, expand_inputs, plan_outputs, run_batch
+from grasptool.commands.common import batch_options, input_options, parse_vector
+from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
+
+MESH_INPUT_SUFFIXES = (".obj", ".stl", ".off", ".glb", ".gltf")
+
+
+def _read_input(path: Path, read_opts: dict, mesh_path: str | None, sample_points: int, seed: int):
+    """(cloud, mesh or None). A mesh file as INPUT is sampled into a full cloud (with its
+    normals) and used as the meshed model; --mesh gives the model for a cloud input."""
+    from grasptool.cloud import Cloud
+    from grasptool.io.meshes import load_mesh
+
+    mesh = None
+    if path.suffix.lower() in MESH_INPUT_SUFFIXES:
+        import trimesh
+
+        m = load_mesh(path)
+        pts, face = trimesh.sample.sample_surface(m, sample_points, seed=seed)
+        cloud = Cloud(points=pts, normals=m.face_normals[face], frame="world", source=str(path))
+        mesh = (np.asarray(m.vertices), np.asarray(m.faces))
+    else:
+        from grasptool.io.clouds import read_cloud
+
+        cloud = read_cloud(path, **read_opts)
+    if mesh_path is not None:
+        m = load_mesh(mesh_path)
+        mesh = (np.asarray(m.vertices), np.asarray(m.faces))
+    return cloud, mesh
+
+
+def _concavity_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts: dict,
+                   mesh_path: str | None, sample_points: int) -> int:
+    from grasptool.grasping.concavity import load_config, plan
+    from grasptool.grasping.types import load_gripper
+    from grasptool.io.grasps import write_grasps
+
+    if job.output.suffix.lower() != ".json":
+        raise InputError(f"{job.output}: the grasp output must be a .json file")
+    gripper = load_gripper(gripper_ref)
+    cfg = load_config(config_path, overrides)
+    cloud, mesh = _read_input(job.input, read_opts, mesh_path, sample_points, cfg.seed)
+    result = plan(cloud, gripper, cfg, mesh=mesh)
+    write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
+    if job.log is not None:
+        write_log(job.log, cloud, result, gripper)
+    return EXIT_OK if result.status == "ok" else EXIT_NO_RESULT
+
+
+def concavity_colors(values: np.ndarray) -> np.ndarray:
+    """Blue (least concave) to red (most), as Fig 5.3 (f)."""
+    v = np.asarray(values, float)
+    span = float(v.max() - v.min()) if v.size else 0.0
+    t = (v - v.min()) / span if span > 0 else np.zeros_like(v)
+    import matplotlib
+
+    return matplotlib.colormaps["jet"](t)[:, :3]
+
+
+def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None:
+    """Input cloud, mesh, hull, concavity per point (colour), salient concavities, per concavity
+    its OBB, hulls, boundary, step points and chords, and the best grasps."""
+    from grasptool.grasping.types import Box
+    from grasptool.io.mcaplog import BLUE, GREEN, GREY, RED, YELLOW, McapLog, box, entity, line_list, line_strip
+    from grasptool.io.mcaplog import mesh as mesh_prim
+    from grasptool.io.mcaplog import sphere
+
+    frame = cloud.frame
+    f = result.features
+    palette = [(0.9, 0.2, 0.2, 1), (0.2, 0.7, 0.3, 1), (0.2, 0.4, 0.9, 1), (0.9, 0.6, 0.1, 1),
+               (0.6, 0.2, 0.8, 1), (0.1, 0.7, 0.8, 1), (0.8, 0.8, 0.2, 1), (0.5, 0.5, 0.5, 1)]
+    with McapLog(path) as log:
+        log.cloud("/concavity/input", cloud.points, frame=frame, t=0.0)
+        if "mesh_vertices" in f:
+            log.scene("/concavity/mesh", [entity("mesh", mesh_prim(f["mesh_vertices"], f["mesh_faces"], (0.7, 0.7, 0.7, 0.5)),
+                                                 frame=frame)], t=0.1)
+        if "concavity" in f:
+            log.cloud("/concavity/values", cloud.points, colors=concavity_colors(f["concavity"]), frame=frame, t=0.2)
+        labels = f.get("labels")
+        if labels is not None and (labels >= 0).any():
+            sel = labels >= 0
+            cols = np.array([palette[k % len(palette)][:3] for k in labels[sel]])
+            log.cloud("/concavity/salient", cloud.points[sel], colors=cols, frame=frame, t=0.3)
+        ents = []
+        for rf in f.get("regions", []):
+            rid = rf["id"]
+            col = palette[rid % len(palette)]
+            o = rf["obb"]
+            prims = [box(Box(o.center, o.rotation, o.extents / 2), (col[0], col[1], col[2], 0.2))]
+            if "hull_c" in rf:
+                prims.append(line_strip(rf["hull_c"], GREEN, closed=True))
+                prims.append(line_strip(rf["hull_e"], GREY, closed=True))
+            for p in rf.get("step_points", np.zeros((0, 3))):
+                prims.append(sphere(p, 0.002, RED))
+            if len(rf.get("boundary", [])):
+                prims.append(line_strip(rf["boundary"], YELLOW, thickness=0.001))
+            if "chords" in rf and len(rf["chords"]):
+                prims.append(line_list(rf["chords"], (0.6, 0.2, 0.8, 1.0), 0.001))
+            ents.append(entity(f"concavity{rid}", *prims, frame=frame))
+        if ents:
+            log.scene("/concavity/regions", ents, t=0.4)
+        for k, g in enumerate(result.grasps[:max_grippers]):
+            log.gripper(f"/concavity/grasps/{k}", g, gripper, color=BLUE if k else RED, frame=frame, t=1.0,
+                        id=f"grasp{k}")
+        log.log("info" if result.grasps else "warning",
+                f"concavity: {len(result.grasps)} grasps" + (f" ({result.reason})" if result.reason else ""), t=1.0)
+
+
+@click.command("concavity")
+@click.argument("inputs", nargs=-1, required=True)
+@batch_options
+@input_options
+@click.option("--gripper", "gripper_ref", default="lacquey_fetch", show_default=True,
+              help="Gripper config: a bundled name (lacquey_fetch, pr2, ...) or a YAML path.")
+@click.option("--config", "config_path", type=click.Path(), default=None,
+              help="YAML config (default configs/algorithms/concavity.yaml).")
+@click.option("--mesh", "mesh_path", type=click.Path(), default=None,
+              help="Use this mesh (OBJ/STL/PLY) as the object's model instead of reconstructing one.")
+@click.option("--sample-points", type=click.IntRange(min=100, max=2_000_000), default=20000, show_default=True,
+              help="Points sampled from a mesh given as INPUT.")
+@click.option("--max-grasps", type=click.IntRange(min=1), default=None, help="Grasps written.")
+def concavity(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, config_path, mesh_path,
+              sample_points, max_grasps):
+    """Grasps at the salient concavities of a FULL cloud (several views fused, or a mesh given
+    as INPUT) (thesis chapter 5): mesh, convex hull, free space between them tetrahedralised,
+    concavity as the shortest distance from the hull through that space, salient concavities,
+    their boundary, chords of the hand's width, collision and force-balance checks.
+    Writes one grasp JSON per input; exit 3 when no grasp is found (e.g. a box: no concavity)."""
+    from grasptool.config import resolve_named
+    from grasptool.grasping.concavity import load_config
+    from grasptool.grasping.types import load_gripper
+
+    overrides = {"max_grasps": max_grasps}
+    load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    load_config(config_path, overrides)
+    if mesh_path is not None and not Path(mesh_path).exists():
+        raise InputError(f"{mesh_path}: mesh file not found")
+    gripper_path = str(resolve_named("grippers", gripper_ref))
+    read_opts = {"topic": topic, "index": index, "viewpoint": parse_vector(viewpoint, 3, "--viewpoint")}
+    planned = plan_outputs(expand_inputs(inputs, CLOUD_SUFFIXES + MESH_INPUT_SUFFIXES), output, ".json", log)
+    fn = functools.partial(_concavity_job, gripper_ref=gripper_path, config_path=config_path, overrides=overrides,
+                           read_opts=read_opts, mesh_path=mesh_path, sample_points=sample_points)
+    return run_batch(planned, fn, jobs, label="concavity")
