@@ -20,6 +20,7 @@ from typing import Sequence
 import numpy as np
 from pydantic import Field, model_validator
 from scipy.spatial.transform import Rotation
+from scipy.special import ndtri
 
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel, load_model, resolve_named
@@ -420,19 +421,22 @@ def render(objects: Sequence[SceneObject], camera: CameraModel, pose: CameraPose
     rng = np.random.default_rng(seed)
     if noise and idx.size:
         drop = camera.dropout
-        # Draws per pixel, not per hit: a pixel's noise does not depend on what other pixels see.
-        u = rng.random((3, H * W))[:, idx]
-        g = rng.standard_normal((3, H * W))[:, idx]
+        # Four uniform draws per pixel (not per hit), so a pixel's noise does not depend on what
+        # the other pixels see; Gaussians come from them by the inverse normal CDF on hits only.
+        u = rng.random((4, H * W))[:, idx]
         n = hit["primitive_normals"].numpy().reshape(-1, 3)[idx]
         cos_inc = np.abs(np.einsum("ij,ij->i", n, d)) / np.sqrt(np.einsum("ij,ij->i", d, d))
         angle = np.degrees(np.arccos(np.minimum(cos_inc, 1.0)))
         span = max(drop.grazing_max_deg - drop.grazing_start_deg, 1e-9)
         p_graze = np.clip((angle - drop.grazing_start_deg) / span, 0.0, 1.0)
         p_graze[angle > drop.grazing_max_deg] = 1.0
-        keep = (u[0] >= p_graze) & (u[1] >= drop.random)
+        # Independent losses multiply: one draw decides against the product of the survivals.
+        survive = (1.0 - p_graze) * (1.0 - drop.random)
         if drop.edge_jump > 0 and drop.edge_dropout > 0:
-            keep &= ~(_depth_edges(depth, drop.edge_jump).ravel()[idx] & (u[2] < drop.edge_dropout))
-        idx, z_meas, d, g = idx[keep], z_meas[keep], d[keep], g[:, keep]
+            survive = survive * np.where(_depth_edges(depth, drop.edge_jump).ravel()[idx], 1.0 - drop.edge_dropout, 1.0)
+        keep = u[0] < survive
+        idx, z_meas, d = idx[keep], z_meas[keep], d[keep]
+        g = ndtri(np.clip(u[1:, keep], 1e-12, 1.0 - 1e-12))
         z_meas = z_meas + g[0] * camera.noise.sigma(z_meas)
         q = camera.quantization
         if q.enabled:
