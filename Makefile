@@ -58,6 +58,12 @@ clean:
 	rm -rf results/demo results/bench .pytest_cache
 
 # ---- reproductions: each adds its target to REPRODUCE_TARGETS above this line ----
+# Thesis chapter 4 (boundary grasping): examples of Fig 4.3-4.20 -> results/tables/ch4_examples.md
+REPRODUCE_TARGETS += reproduce-ch4
+.PHONY: reproduce-ch4
+reproduce-ch4: install
+	$(PY) -m grasptool.reports.ch4_examples --corpus clouds --out results
+
 REPRODUCE_TARGETS ?=
 
 # `make reproduce` runs every reproduction, then writes one browsable report.

@@ -67,11 +67,20 @@ def test_all_candidates_and_batch(cli, inputs, tmp_path):
     assert (out / "l_plate.json").exists()
 
 
-def test_deterministic_json(cli, inputs, tmp_path):
+def _in_process(*args) -> int:
+    """The same command without a new interpreter (click's runner), for the cheaper checks."""
+    from click.testing import CliRunner
+
+    from grasptool.cli import cli as group
+
+    return CliRunner().invoke(group, [str(a) for a in args]).exit_code
+
+
+def test_deterministic_json(inputs, tmp_path):
     docs = []
     for k in range(2):
         out = tmp_path / f"d{k}.json"
-        assert cli("boundary", inputs / "plate.ply", "-o", out).code == 0
+        assert _in_process("boundary", inputs / "plate.ply", "-o", out) == 0
         d = json.loads(out.read_text())
         d.pop("timing_s")
         docs.append(d)
@@ -97,10 +106,10 @@ def test_bad_config_and_missing_input_exit_2(cli, inputs, tmp_path):
     assert not (tmp_path / "y.json").exists()
 
 
-def test_viewpoint_option_sets_the_approach(cli, inputs, tmp_path):
+def test_viewpoint_option_sets_the_approach(inputs, tmp_path):
     out = tmp_path / "v.json"
     # A sensor below the table: the approach must now point up, towards the object from it.
-    assert cli("boundary", inputs / "plate.ply", "-o", out, "--viewpoint", "0,0,-0.6").code == 0
+    assert _in_process("boundary", inputs / "plate.ply", "-o", out, "--viewpoint", "0,0,-0.6") == 0
     _, grasps = read_grasps(out)
     assert grasps[0].approach[2] > 0.95
     assert np.all([g.width <= 0.115 for g in grasps])
