@@ -117,3 +117,15 @@ def outline(c: CShape, n_arc: int = 24) -> np.ndarray:
     r = c.r2 / np.cos((phi[1] - phi[0]) / 2)
     arc = np.column_stack([r * np.sin(phi), r * np.cos(phi)])
     return np.vstack([[-c.r1, -h], arc, [c.r1, -h]])
+
+
+def c_polygon(c: CShape, n_arc: int = 16) -> np.ndarray:
+    """Closed (y, z) outline of C_c for drawing: the outer arc from one horn tip to the other,
+    up the slot edge, the inner arc back over the top, and down the other slot edge."""
+    h = c.tip_depth
+    phi_max = np.arccos(-h / c.r2)
+    phi = np.linspace(-phi_max, phi_max, n_arc)  # the horn tips are at (±r1, -h) on the outer circle
+    outer = np.column_stack([c.r2 * np.sin(phi), c.r2 * np.cos(phi)])  # left tip -> back -> right tip
+    inner_t = np.linspace(np.pi / 2, -np.pi / 2, n_arc)  # from (r1, 0) over the top to (-r1, 0)
+    inner = np.column_stack([c.r1 * np.sin(inner_t), c.r1 * np.cos(inner_t)])
+    return np.vstack([outer, inner, [[-c.r1, -h]]])

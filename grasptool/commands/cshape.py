@@ -1,0 +1,140 @@
+"""`grasptool cshape`: C-shape configuration-space grasping (thesis chapter 6.2)."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import click
+import numpy as np
+
+from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
+from grasptool.commands.common import batch_options, input_options, parse_vector
+from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
+
+DEFAULT_CONFIG = "configs/algorithms/cshape.yaml"
+
+# colour of each rejection reason in the log (grasptool.grasping.cshape.REASONS)
+REASON_COLORS = {
+    "ok": (0.2, 0.8, 0.3, 1.0), "overhang": (0.6, 0.3, 0.8, 1.0), "collision": (0.9, 0.2, 0.2, 1.0),
+    "collision_unseen": (1.0, 0.55, 0.1, 1.0), "table": (0.5, 0.35, 0.2, 1.0), "empty": (0.6, 0.6, 0.6, 1.0),
+    "too_narrow": (0.3, 0.9, 0.9, 1.0), "few_side_points": (0.8, 0.8, 0.8, 1.0), "variance": (0.95, 0.8, 0.1, 1.0),
+    "unbalanced": (0.9, 0.3, 0.7, 1.0), "gripper_collision": (0.2, 0.3, 0.9, 1.0),
+}
+
+
+def load_config(path: str | None, overrides: dict):
+    from grasptool.config import CONFIG_ROOT, load_model
+    from grasptool.grasping.cshape_config import CShapeConfig
+
+    return load_model(CShapeConfig, path or (CONFIG_ROOT / "algorithms" / "cshape.yaml"), overrides)
+
+
+def _cshape_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts: dict) -> int:
+    from grasptool.grasping.cshape import plan
+    from grasptool.grasping.types import load_gripper
+    from grasptool.io.clouds import read_cloud
+    from grasptool.io.grasps import write_grasps
+
+    if job.output.suffix.lower() != ".json":
+        raise InputError(f"{job.output}: the grasp output must be a .json file")
+    gripper = load_gripper(gripper_ref)
+    cfg = load_config(config_path, overrides)
+    cloud = read_cloud(job.input, **read_opts)
+    result = plan(cloud, gripper, cfg)
+    write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
+    if job.log is not None:
+        write_log(job.log, cloud, result, gripper)
+    return EXIT_OK if result.status == "ok" else EXIT_NO_RESULT
+
+
+def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_grippers: int = 5) -> None:
+    """The input cloud, the normals, the boundary and the manmade unseen part, the table, every
+    tested C-shape coloured by the reason it was rejected (one entity per reason), and the
+    chosen grasps as gripper boxes."""
+    from grasptool.grasping.cshape_geometry import CShape, c_polygon
+    from grasptool.io.mcaplog import BLUE, GREY, RED, McapLog, entity, line_list, line_strip, text
+
+    frame = cloud.frame
+    f = result.features
+    with McapLog(path) as log:
+        log.cloud("/cshape/input", cloud.points, frame=frame, t=0.0)
+        if "cloud" in f:
+            log.cloud("/cshape/object", f["cloud"], colors=(0.3, 0.8, 0.4), frame=frame, t=0.1)
+        if "normals" in f:
+            p, n = f["normals"]["points"], f["normals"]["normals"]
+            log.scene("/cshape/normals", [entity("normals", line_list(np.stack([p, p + 0.02 * n], axis=1), RED, 0.001),
+                                                 frame=frame)], t=0.2)
+        if "boundary" in f:
+            log.cloud("/cshape/boundary", f["boundary"], colors=(0.9, 0.2, 0.2), frame=frame, t=0.3)
+        if "unseen" in f:
+            log.cloud("/cshape/unseen", f["unseen"], colors=(1.0, 0.55, 0.1), frame=frame, t=0.3)
+        if "table" in f:
+            n, d = np.asarray(f["table"][:3]), f["table"][3]
+            centre = f["cloud"].mean(axis=0)
+            centre = centre - n * (centre @ n + d)
+            u = np.cross(n, np.eye(3)[int(np.argmin(np.abs(n)))])
+            u /= np.linalg.norm(u)
+            v = np.cross(n, u)
+            sq = [centre + 0.2 * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+            log.scene("/cshape/table", [entity("table", line_strip(sq, GREY, closed=True), frame=frame)], t=0.3)
+        cs = f.get("cshapes")
+        if cs is not None and len(cs["reason"]):
+            c = CShape(cs["w"], cs["r1"], cs["r2"])
+            poly = c_polygon(c)
+            ents = []
+            for code, name in enumerate(cs["reasons"]):
+                idx = np.flatnonzero(cs["reason"] == code)[:max_cshapes]
+                if len(idx) == 0:
+                    continue
+                # (candidates, polygon vertices, 3): the C in its YOZ plane at x = 0
+                pts = (cs["centre"][idx, None, :] + poly[None, :, 0:1] * cs["y"][idx, None, :]
+                       + poly[None, :, 1:2] * cs["z"][idx, None, :])
+                seg = np.stack([pts, np.roll(pts, -1, axis=1)], axis=2).reshape(-1, 2, 3)
+                ents.append(entity(f"cshape_{name}", line_list(seg, REASON_COLORS.get(name, GREY), 0.0007), frame=frame))
+            log.scene("/cshape/candidates", ents, t=0.5)
+        for k, g in enumerate(result.grasps[:max_grippers]):
+            log.gripper(f"/cshape/grasps/{k}", g, gripper, color=RED if k == 0 else BLUE, frame=frame, t=1.0,
+                        id=f"grasp{k}")
+        if result.grasps:
+            g = result.grasps[0]
+            log.scene("/cshape/label", [entity("label", text(g.position + 0.03 * -g.approach,
+                                                             f"σ={g.metrics.get('sigma', 0):.3f} w={g.width:.3f}"),
+                                               frame=frame)], t=1.0)
+        log.log("info" if result.grasps else "warning",
+                f"cshape: {len(result.grasps)} grasps" + (f" ({result.reason})" if result.reason else "")
+                + f"; rejected {result.extra.get('rejected', {})}", t=1.0)
+
+
+@click.command("cshape")
+@click.argument("inputs", nargs=-1, required=True)
+@batch_options
+@input_options
+@click.option("--gripper", "gripper_ref", default="lacquey_fetch", show_default=True,
+              help="Gripper config: a bundled name (lacquey_fetch, pr2, ...) or a YAML path.")
+@click.option("--config", "config_path", type=click.Path(), default=None,
+              help=f"YAML config (default {DEFAULT_CONFIG}).")
+@click.option("--mode", type=click.Choice(["first", "best"]), default=None,
+              help="first: the thesis's random search until a normal yields a grasp; best: rank every candidate.")
+@click.option("--top-k", type=click.IntRange(min=1), default=None, help="Grasps written (best first).")
+@click.option("--seed", type=int, default=None, help="Seed of the random normal order.")
+@click.option("--all-candidates", is_flag=True, default=False,
+              help="Also list every passing candidate in the JSON's extra.all_candidates.")
+def cshape(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, config_path, mode, top_k, seed,
+           all_candidates):
+    """C-shape grasping (thesis chapter 6.2): the gripper as a C-shape, configured along the
+    object's normals at angles δ about each, centred by the YOZ projection, rejected when cloud
+    or manmade unseen points fall inside it, then by local variance and force balance.
+    Writes one grasp JSON per input; exit 3 when no C-shape passes."""
+    from grasptool.config import resolve_named
+    from grasptool.grasping.types import load_gripper
+
+    overrides = {"mode": mode, "top_k": top_k, "seed": seed, "all_candidates": True if all_candidates else None}
+    load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    load_config(config_path, overrides)
+    gripper_path = str(resolve_named("grippers", gripper_ref))
+    read_opts = {"topic": topic, "index": index, "viewpoint": parse_vector(viewpoint, 3, "--viewpoint")}
+    planned = plan_outputs(expand_inputs(inputs), output, ".json", log)
+    fn = functools.partial(_cshape_job, gripper_ref=gripper_path, config_path=config_path,
+                           overrides=overrides, read_opts=read_opts)
+    return run_batch(planned, fn, jobs, label="cshape")
