@@ -64,6 +64,14 @@ REPRODUCE_TARGETS += reproduce-ch4
 reproduce-ch4: install
 	$(PY) -m grasptool.reports.ch4_examples --corpus clouds --out results
 
+# Thesis chapter 3 (PCA grasping): Table 3.1 (single view) and Table 3.4 (two cameras)
+REPRODUCE_TARGETS += reproduce-table-3.1 reproduce-table-3.4
+.PHONY: reproduce-table-3.1 reproduce-table-3.4
+reproduce-table-3.1: install
+	$(PY) -m grasptool.reports.table_3_1 --corpus clouds --out results/tables
+reproduce-table-3.4: install
+	$(PY) -m grasptool.reports.table_3_4 --corpus clouds --out results/tables
+
 REPRODUCE_TARGETS ?=
 
 # `make reproduce` runs every reproduction, then writes one browsable report.

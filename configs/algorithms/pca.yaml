@@ -54,4 +54,4 @@ exception:
   # Inlier distance of the main-plane RANSAC fit.
   plane_tol: 0.004
   # RANSAC hypotheses for the main plane.
-  ransac_iterations: 200
+  ransac_iterations: 100

@@ -44,7 +44,7 @@ class ExceptionConfig(StrictModel):
     enabled: bool = True
     max_moves: int = Field(1, ge=0, le=5, description="camera moves tried when a re-scan is available")
     plane_tol: float = Field(0.004, gt=0, description="RANSAC inlier distance for the main plane (m)")
-    ransac_iterations: int = Field(200, ge=10, le=5000)
+    ransac_iterations: int = Field(100, ge=10, le=5000)
 
 
 class PcaConfig(StrictModel):

@@ -25,7 +25,7 @@ class Plane:
 
 
 def main_plane(points: np.ndarray, viewpoint: np.ndarray, tol: float, iterations: int,
-               seed: int, max_score_points: int = 4000) -> Plane | None:
+               seed: int, max_score_points: int = 1000) -> Plane | None:
     """Largest plane by RANSAC (seeded: the same cloud gives the same plane), refined by PCA of
     its inliers. Hypotheses are scored all at once on a fixed subsample of the points."""
     n = len(points)

@@ -1,0 +1,108 @@
+"""Thesis Table 3.4 reproduced: computing time of `pca` on two-camera "big" clouds.
+
+For each object of the table (spray bottle, table-tennis racket, vase, shampoo bottle, oatmeal
+box) the corpus's merged head + hand cloud (`clouds/<object>_twocam.pcd`) is planned with the
+chapter-3 two-camera search (virtual viewpoints between the two cameras, Eq 3.8-3.10), the
+camera positions taken from the sidecar. Reported beside the thesis's points and seconds: our
+points, median time, the ratio, points per second, and the final grasp's XOY/XOZ balance (the
+thesis's Table 3.3 quantities). Writes results/tables/table_3_4.md (+ .json).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from grasptool.io.atomic import write_json, write_text
+from grasptool.reports.table_3_1 import THESIS_FILE, fmt, median_time, object_cloud
+
+# Thesis Table 3.4 (thesis text lines 825-826): points of the big cloud and computing time (s).
+THESIS = {
+    "spray_bottle": ("Spray bottle", 9801, 1.068),
+    "table_tennis_racket": ("Table tennis racket", 1358, 0.515),
+    "vase": ("Vase", 19583, 1.653),
+    "shampoo_bottle": ("Shampoo bottle", 7059, 0.994),
+    "oatmeal_box": ("Oatmeal box", 11214, 1.198),
+}
+
+
+def run(corpus: Path, gripper_name: str, repeat: int) -> list[dict]:
+    from grasptool.commands.pca import sidecar_viewpoints
+    from grasptool.grasping.pca import load_config, plan
+    from grasptool.grasping.types import load_gripper
+
+    cfg = load_config()
+    gripper = load_gripper(gripper_name)
+    rows = []
+    for name, (label, t_points, t_time) in THESIS.items():
+        path = corpus / f"{name}_twocam.pcd"
+        row = {"object": label, "corpus": name, "cloud": str(path), "thesis_points": t_points, "thesis_time_s": t_time}
+        if not path.exists():
+            rows.append(row | {"status": "missing", "reason": f"{path} not found (run `make clouds`)"})
+            continue
+        cloud, plane, _ = object_cloud(path)
+        vps = sidecar_viewpoints(path)
+        res = plan(cloud, gripper, cfg, viewpoints=vps, table_plane=plane)
+        t = median_time(lambda: plan(cloud, gripper, cfg, viewpoints=vps, table_plane=plane), repeat)
+        row |= {"points": len(cloud), "time_s": t, "status": res.status, "reason": res.reason,
+                "thesis_over_ours": t_time / t, "points_per_s": len(cloud) / t,
+                "thesis_points_per_s": t_points / t_time, "n_viewpoints": res.extra["n_viewpoints"]}
+        if res.grasps:
+            g = res.grasps[0]
+            row |= {"xoy_rad": g.metrics["xoy_angle"], "xoz_mm": 1e3 * g.metrics["xoz_dz"],
+                    "viewpoint": g.metrics["viewpoint"], "width_mm": 1e3 * g.width}
+        rows.append(row)
+    return rows
+
+
+def markdown(rows: list[dict], gripper: str, step_deg: float) -> str:
+    lines = [
+        "## Table 3.4 — computing time on two-camera \"big\" clouds",
+        "",
+        f"Ours: `grasptool.grasping.pca` two-camera mode (Δθ = {step_deg:g}°), gripper `{gripper}`, corpus "
+        f"head + hand clouds (`*_twocam.pcd`); median wall time on this machine. Thesis: Table 3.4 "
+        f"({THESIS_FILE}, lines 825-826).",
+        "",
+        "| object | ours points | thesis points | ours time (ms) | thesis time (s) | thesis / ours | "
+        "ours k points/s | thesis k points/s | viewpoints | XOY (rad) | XOZ (mm) | status |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
+    for r in rows:
+        status = r["status"] if r["status"] == "ok" else f"{r['status']}: {r.get('reason') or ''}"
+        lines.append(
+            f"| {r['object']} ({r['corpus']}) | {r.get('points', '—')} | {r['thesis_points']} | "
+            f"{fmt(1e3 * r['time_s'], '.1f') if 'time_s' in r else '—'} | {r['thesis_time_s']:g} | "
+            f"{fmt(r.get('thesis_over_ours'), '.0f')} | {fmt(r.get('points_per_s', float('nan')) / 1e3, '.0f')} | "
+            f"{fmt(r['thesis_points'] / r['thesis_time_s'] / 1e3, '.1f')} | {r.get('n_viewpoints', '—')} | "
+            f"{fmt(r.get('xoy_rad'))} | {fmt(r.get('xoz_mm'), '.3f')} | {status} |")
+    lines += [
+        "",
+        "Our corpus clouds are rendered at QVGA and have fewer points than the thesis's; points per "
+        "second compares the two at different sizes (see bench/bench_pca.py for 20k-point clouds). "
+        "The thesis's time includes its ROS pipeline on a 2018 PC; ours is the grasp search only.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> None:
+    from grasptool.grasping.pca import load_config
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--corpus", default="clouds")
+    ap.add_argument("--out", default="results/tables")
+    ap.add_argument("--gripper", default="lacquey_fetch")
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args(argv)
+    rows = run(Path(args.corpus), args.gripper, args.repeat)
+    out = Path(args.out)
+    write_text(out / "table_3_4.md", markdown(rows, args.gripper, load_config().two_camera.step_deg))
+    write_json(out / "table_3_4.json", json.loads(json.dumps(rows, default=float)))
+    print((out / "table_3_4.md").read_text())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,92 @@
+"""pca grasps checked independently against the true mesh (grasping/quality.py): within the
+opening, no collision of palm and fingers with the object or the table, antipodal per μ."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from grasptool.cloud import Cloud
+from grasptool.grasping.pca import load_config, merge_clouds, plan
+from grasptool.grasping.quality import MeshChecker
+from grasptool.grasping.types import load_gripper
+
+
+def _on_table(mesh):
+    """Stand the mesh on a table at z = 0; returns (mesh, table plane)."""
+    mesh = mesh.copy()
+    mesh.apply_translation([0, 0, -mesh.bounds[0, 2]])
+    return mesh, np.array([0, 0, 1.0, 0.0])
+
+
+def _view(mesh, vp, n=30000, seed=0):
+    vp = np.asarray(vp, float)
+    pts, face = trimesh.sample.sample_surface(mesh, n, seed=seed)
+    keep = np.einsum("ij,ij->i", mesh.face_normals[face], vp - pts) > 0
+    keep &= pts[:, 2] > 0.003  # what a table-removal step leaves
+    return Cloud(points=pts[keep], viewpoint=vp, frame="world")
+
+
+def _frustum():
+    cyl = trimesh.creation.cylinder(radius=1.0, height=0.2, sections=128)
+    v = cyl.vertices.copy()
+    v[:, :2] *= (0.03 - 0.06 * v[:, 2])[:, None]
+    return trimesh.Trimesh(v, cyl.faces)
+
+
+def _lying_cylinder():
+    cyl = trimesh.creation.cylinder(radius=0.035, height=0.22, sections=96)
+    cyl.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
+    return cyl
+
+
+CASES = {
+    # name: (mesh, viewpoint, gripper, smallest μ expected to hold)
+    "box_lying": (trimesh.creation.box([0.20, 0.05, 0.04]), [0.0, 0.0, 0.6], "pr2", 0.2),
+    "cylinder_standing": (trimesh.creation.cylinder(radius=0.03, height=0.20, sections=96),
+                          [0.5, 0.1, 0.35], "lacquey_fetch", 0.2),
+    "cylinder_lying": (_lying_cylinder(), [0.1, -0.3, 0.5], "pr2", 0.2),
+    "frustum": (_frustum(), [0.55, 0.0, 0.25], "robotiq_2f85", 0.4),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_best_grasps_are_collision_free_and_antipodal(name):
+    mesh, vp, grip_name, mu = CASES[name]
+    mesh, table = _on_table(mesh)
+    gripper = load_gripper(grip_name)
+    res = plan(_view(mesh, vp), gripper, load_config(), table_plane=table)
+    assert res.status == "ok", res.reason
+    checker = MeshChecker(mesh, table_plane=table)
+    for g in res.grasps[:3]:
+        assert gripper.min_opening <= g.width <= gripper.max_opening
+        col = checker.collision(g, gripper)
+        assert col.free, (name, col)
+        anti = checker.antipodal(g)
+        assert anti.ok[mu], (name, anti)
+
+
+def test_two_camera_grasp_is_collision_free_and_antipodal():
+    mesh, table = _on_table(trimesh.creation.cylinder(radius=0.03, height=0.2, sections=96))
+    gripper = load_gripper("pr2")
+    hand, head = np.array([0.5, 0.0, 0.25]), np.array([0.0, 0.6, 0.7])
+    big, vps = merge_clouds([_view(mesh, hand, 15000, 1), _view(mesh, head, 15000, 2)])
+    res = plan(big, gripper, load_config(), viewpoints=vps, table_plane=table)
+    assert res.status == "ok", res.reason
+    checker = MeshChecker(mesh, table_plane=table)
+    g = res.grasps[0]
+    assert checker.collision(g, gripper).free
+    assert checker.antipodal(g).ok[0.2]
+
+
+def test_without_the_table_plane_the_low_grasps_would_hit_it():
+    mesh, table = _on_table(_frustum())
+    gripper = load_gripper("robotiq_2f85")
+    cloud = _view(mesh, [0.55, 0.0, 0.25])
+    blind = plan(cloud, gripper, load_config(), all_candidates=True)
+    aware = plan(cloud, gripper, load_config(), all_candidates=True, table_plane=table)
+    checker = MeshChecker(mesh, table_plane=table)
+    assert any(checker.collision(g, gripper).below_table > 0 for g in blind.grasps)
+    assert all(checker.collision(g, gripper).below_table == 0 for g in aware.grasps)
+    assert aware.extra["rejected"].get("gripper_below_table", 0) > 0
