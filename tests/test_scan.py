@@ -277,3 +277,22 @@ def test_moving_camera_and_object_together_moves_the_cloud(yaw, tx, ty, tz, az):
     assert len(common) > 0.97 * max(len(a), len(b))
     expected = a.cloud.points[ia] @ T[:3, :3].T + T[:3, 3]
     assert np.percentile(np.linalg.norm(b.cloud.points[ib] - expected, axis=1), 95) < 1e-5
+
+
+def test_scene_from_sidecar_renders_the_same_cloud_again(tmp_path, box_obj):
+    from grasptool.perception.scan import scene_from_sidecar
+
+    mesh_path = tmp_path / "box.obj"
+    box_obj.mesh.export(mesh_path)
+    # A camera that exists in no bundled YAML: the sidecar alone must carry it.
+    cam = load_camera("xtion_qvga").model_copy(update={"name": "custom", "fx": 300.0, "noise": DepthNoise(a=0.002)})
+    obj = SceneObject("golden_box", box_obj.mesh, box_obj.pose, mesh_path=mesh_path)
+    scan = render([obj], cam, orbit_pose((0, 0, 0.06), 0.7, 150, 30), table=Table(thickness=0.02), seed=11)
+    write_scan(tmp_path / "s.pcd", scan)
+    scene = scene_from_sidecar(tmp_path / "s.pcd")
+    (name, model, pose), = scene.cameras
+    assert model.model_dump(exclude={"description"}) == cam.model_dump(exclude={"description"})
+    assert scene.table == Table(thickness=0.02) and scene.seed == 11
+    again = render(scene.objects, model, pose, table=scene.table, noise=scene.noise, seed=scene.seed)
+    assert np.allclose(again.cloud.points, scan.cloud.points, atol=1e-6)
+    assert np.array_equal(again.labels, scan.labels)

@@ -30,7 +30,8 @@ from grasptool.io.meshes import SIDECAR_SCHEMA, load_sidecar, mesh_info, rle_enc
 __all__ = [
     "CameraModel", "CameraPose", "SceneObject", "Table", "View", "Rig", "Scan", "TwoCameraScan",
     "load_camera", "look_at", "orbit_pose", "place_on_table", "render", "render_view",
-    "render_two_camera", "merge_scans", "write_scan", "load_sidecar", "sidecar_path",
+    "render_two_camera", "merge_scans", "write_scan", "load_sidecar", "sidecar_path", "scene_center",
+    "scene_from_sidecar",
 ]
 
 
@@ -331,6 +332,7 @@ class Scan:
             "table": table,
             "cameras": [
                 {"name": c.name, "model": c.model.name, "intrinsics": c.model.intrinsics_dict(),
+                 "sensor": c.model.model_dump(mode="json", include={"noise", "dropout", "quantization"}),
                  "position": _r(c.pose.position), "quaternion": _r(c.pose.quaternion),
                  "matrix": [_r(row) for row in c.pose.matrix], "n_points": c.n_points}
                 for c in self.cameras
@@ -531,3 +533,39 @@ def write_scan(cloud_path, scan: Scan, *, encoding: str | None = None, extra: di
     write_cloud(cloud_path, scan.cloud, encoding=encoding) if encoding else write_cloud(cloud_path, scan.cloud)
     write_sidecar(side, data)
     return side
+
+
+@dataclass(frozen=True)
+class SidecarScene:
+    """What a sidecar describes, ready to render again: objects, table, cameras (name, model, pose)."""
+
+    objects: list[SceneObject]
+    table: Table | None
+    cameras: list[tuple[str, CameraModel, CameraPose]]
+    seed: int
+    noise: bool
+
+
+def scene_from_sidecar(path_or_gt) -> SidecarScene:
+    """Rebuild the scanned scene of a cloud's sidecar (path of either, or a loaded GroundTruth).
+    Camera models come from the sidecar itself, so a custom camera YAML is not needed again."""
+    from grasptool.io.meshes import GroundTruth, load_mesh
+
+    gt = path_or_gt if isinstance(path_or_gt, GroundTruth) else load_sidecar(path_or_gt)
+    objects = []
+    for i, o in enumerate(gt.objects):
+        scale = float(o.get("mesh_scale", 1.0))
+        objects.append(SceneObject(o["name"], load_mesh(gt.mesh_path(i), scale=scale), gt.object_pose(i),
+                                   mesh_path=gt.mesh_path(i), mesh_scale=scale))
+    table = None
+    if gt.table is not None:
+        t = gt.table
+        table = Table(size=tuple(t["size"]), thickness=t["thickness"], center=tuple(t["center"]), top_z=t["top_z"])
+    cameras = []
+    for c in gt.cameras:
+        if "sensor" in c:
+            model = CameraModel(name=c["model"], **c["intrinsics"], **c["sensor"])
+        else:
+            model = load_camera(c["model"])
+        cameras.append((c["name"], model, CameraPose.from_matrix(c["matrix"])))
+    return SidecarScene(objects, table, cameras, int(gt.data.get("seed", 0)), bool(gt.data.get("noise", True)))
