@@ -11,8 +11,9 @@ Sidecar `<cloud stem>.gt.json` (schema "grasptool.scan/1"), all poses in the clo
     table        {id: 0, kind, size, thickness, center, top_z, plane [a, b, c, d] with
                  a x + b y + c z + d = 0, n_points} or null when rendered without a table
     cameras      [{name, model, intrinsics {width, height, fx, fy, cx, cy, min_range,
-                 max_range}, position, quaternion (x, y, z, w; camera axes x right, y down,
-                 z forward), matrix (4x4 camera -> cloud frame), n_points}]
+                 max_range}, sensor {noise, dropout, quantization}, position, quaternion
+                 (x, y, z, w; camera axes x right, y down, z forward), matrix (4x4 camera ->
+                 cloud frame), n_points}] (perception.scan.scene_from_sidecar renders it again)
     labels       per point: 0 = table, k = objects[k-1]; run-length encoded in file order as
                  {"encoding": "rle", "values": [...], "lengths": [...], "legend": {...}}
     camera_index per point: index into `cameras`, run-length encoded the same way
