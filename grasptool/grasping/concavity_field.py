@@ -17,6 +17,9 @@ inside a hole equal the straight distance to the hull plane rather than a zig-za
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -167,6 +170,22 @@ def free_space_samples(mv, mf, equations, spacing: float, seed: int = 0) -> np.n
     return g[sd > spacing / 3]
 
 
+@contextlib.contextmanager
+def _quiet_stdout():
+    """TetGen's C++ side prints "parsing switches" / "success" to the process's stdout even with
+    the Q switch; keep it off ours (which may carry a command's output)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
 def free_space_tetgen(mv, mf, hv, hf, switches: str, extra: np.ndarray | None = None) -> FreeSpace:
     import tetgen
 
@@ -175,7 +194,8 @@ def free_space_tetgen(mv, mf, hv, hf, switches: str, extra: np.ndarray | None = 
     F = np.vstack([mf, hf + nm]).astype(np.int32)
     tg = tetgen.TetGen(V, F)
     try:
-        nodes, elems, attr, _ = tg.tetrahedralize(switches=switches)
+        with _quiet_stdout():
+            nodes, elems, attr, _ = tg.tetrahedralize(switches=switches)
     except RuntimeError as exc:
         raise _TetgenFailed(str(exc)) from None
     nodes = np.asarray(nodes, float)

@@ -122,7 +122,8 @@ def circle_hit(p0: np.ndarray, chain: np.ndarray, r: float):
     if len(chain) < 2:
         return None, -1
     d = np.linalg.norm(chain - p0, axis=1)
-    straddle = ((d[:-1] < r) & (r < d[1:])) | ((d[1:] < r) & (r < d[:-1]))
+    # Eq 5.2, closed on the near end so a boundary point exactly at r counts
+    straddle = ((d[:-1] <= r) & (r < d[1:])) | ((d[1:] < r) & (r <= d[:-1]))
     hits = np.flatnonzero(straddle)
     if hits.size == 0:
         return None, -1
