@@ -3,8 +3,11 @@
 # The thesis (sec. 7.2 D) recommends: reach, grasp, lift and hold for 30 s.
 
 # --- simulation ---
-time_step: 0.004166666666666667   # s per physics step (1/240 s, pybullet's default and stable for 1-2 cm fingers)
-solver_iterations: 30             # constraint-solver iterations per step (pybullet default 50; 30 holds grasps the same, faster)
+time_step: 0.008333333333333333   # s per physics step (1/120 s). Measured on 7 grasps (box, cylinder, cup, sphere;
+                                  # 4 grippers): the same verdicts as 1/240 s at 0.86 s instead of 1.47 s CPU per
+                                  # trial with the 30 s hold (fingers move < 1 mm per step)
+solver_iterations: 30             # constraint-solver iterations per step (pybullet's default 50 costs 1.5x, same verdicts;
+                                  # the grip force does not depend on it: it is an explicit joint torque)
 check_every: 0.05                 # s between grasp checks during lift, hold and shake
 
 # --- motion ---

@@ -12,7 +12,7 @@ from grasptool.config import StrictModel, default_config_path, load_model
 
 
 class Protocol(StrictModel):
-    time_step: float = Field(1.0 / 240.0, gt=0, le=0.02)
+    time_step: float = Field(1.0 / 120.0, gt=0, le=0.02)
     solver_iterations: int = Field(30, ge=1, le=500)
     check_every: float = Field(0.05, gt=0)
     settle_time: float = Field(0.3, ge=0)
