@@ -1,11 +1,12 @@
-# Thesis ch. 6, Fig. 6.13(a), benchmark 1: "grasp among dense obstacles".
+# Thesis ch. 6, Fig. 6.13(a), benchmark 1: "grasp among dense obstacles" (= AIM 2017 benchmark 1,
+# "grasp between obstacles": the arm passes a narrow passage under a bar to the goal).
 # UR5 standing on a table; the target (not an obstacle: the gripper closes on it) stands among
 # six objects packed around it, with a bar above the cluster; the goal is a top grasp.
 # The thesis gives a picture, not coordinates: these are chosen to match it (world frame:
 # table top z = 0, the arm faces +x).
 name: thesis_b1
 description: grasp among dense obstacles (UR5, top grasp of an object in a cluster)
-source: Lei 2018, sec. 6.3.3, Fig. 6.13(a); Table 6.3
+source: Lei 2018, sec. 6.3.3, Fig. 6.13(a); Table 6.3 (= AIM 2017 benchmark 1, Table III)
 padding: 0.0
 obstacles:
   - {name: table, type: box, size: [1.2, 1.4, 0.05], pose: [0.3, 0.0, -0.025, 0, 0, 0, 1], color: [0.55, 0.4, 0.25, 1]}
@@ -21,6 +22,8 @@ obstacles:
 problems:
   ur5:
     base: [0, 0, 0, 0, 0, 1, 0]            # yawed by pi: the DH -x (where the arm reaches at q = 0) faces +x
-    start: {joints: [0.0, -2.2, 1.9, -1.3, -1.5708, 0.0]}   # arm tucked in front of the frame
+    # the initial configuration shared with benchmark 2 and the goal of AIM benchmark 3: gripper
+    # pointing down on the right of the table, tool centre about (0.3, -0.6, 0.35)
+    start: {joints: [-1.27, -1.12, 0.87, -1.32, -1.5708, 1.87]}
     # top grasp of the target at (0.55, 0, 0.09): approach (tool z) straight down, closing along y
     goal: {pose: [0.55, 0.0, 0.10, 0.7071068, 0.7071068, 0.0, 0.0]}
