@@ -52,7 +52,8 @@ def corpus_sidecars(corpus: Path) -> list[Path]:
 
     if not corpus.is_dir():
         raise InputError(f"{corpus}: corpus directory not found")
-    found = sorted(corpus.rglob("*.gt.json"))
+    # the single view with the table first: its camera is the one the algorithms are made for
+    found = sorted(corpus.rglob("*.gt.json"), key=lambda p: (not p.name.endswith("_table.gt.json"), p.name))
     if not found:
         raise InputError(f"{corpus}: no ground-truth sidecars (*.gt.json) in the corpus")
     # one entry per object (several clouds of one object are the same object)
