@@ -1,8 +1,7 @@
-"""Synthetic single-view clouds of known shapes for the boundary tests and benchmark.
-
-A pinhole camera ray-casts a trimesh primitive with open3d's RaycastingScene; only the first
-hits (the visible surface) become points, with seeded Gaussian depth noise. The table is left
-out (as after segmentation). Shapes lie on the table plane z = 0.
+"""Single-view clouds of known shapes for the boundary tests: trimesh primitives seen by the
+project's virtual depth camera (grasptool.perception.scan: Kinect QVGA intrinsics, depth noise,
+dropout at grazing angles and silhouette edges, all seeded). The table is left out, as after
+segmentation; shapes lie on the table plane z = 0.
 """
 
 from __future__ import annotations
@@ -11,22 +10,7 @@ import numpy as np
 import trimesh
 
 from grasptool.cloud import Cloud
-
-
-def look_at_extrinsic(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
-    eye, target = np.asarray(eye, float), np.asarray(target, float)
-    z = target - eye
-    z /= np.linalg.norm(z)
-    x = np.cross(z, up)
-    if np.linalg.norm(x) < 1e-6:
-        x = np.cross(z, [1.0, 0.0, 0.0])
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    rot = np.column_stack([x, y, z])
-    ext = np.eye(4)
-    ext[:3, :3] = rot.T
-    ext[:3, 3] = -rot.T @ eye
-    return ext
+from grasptool.perception.scan import SceneObject, load_camera, look_at, render
 
 
 def camera_eye(target, distance=0.6, azimuth_deg=180.0, elevation_deg=70.0) -> np.ndarray:
@@ -35,28 +19,11 @@ def camera_eye(target, distance=0.6, azimuth_deg=180.0, elevation_deg=70.0) -> n
         [np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
 
 
-def scan(mesh: trimesh.Trimesh, eye, target=None, width=320, height=240, fov_deg=58.0,
-         noise=0.0008, seed=0) -> Cloud:
-    """Visible surface of `mesh` seen from `eye` (viewpoint of the returned cloud)."""
-    import open3d as o3d
-
+def scan(mesh: trimesh.Trimesh, eye, target=None, camera="kinect_qvga", noise=True, seed=0) -> Cloud:
+    """Visible surface of `mesh` seen from `eye` (the viewpoint of the returned cloud)."""
     target = mesh.bounds.mean(axis=0) if target is None else target
-    scene = o3d.t.geometry.RaycastingScene()
-    scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)),
-                        o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
-    f = (width / 2) / np.tan(np.radians(fov_deg) / 2)
-    intr = np.array([[f, 0, width / 2], [0, f, height / 2], [0, 0, 1.0]])
-    rays = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
-        o3d.core.Tensor(intr), o3d.core.Tensor(look_at_extrinsic(eye, target)), width, height)
-    hit = scene.cast_rays(rays)
-    t = hit["t_hit"].numpy().ravel().astype(float)
-    r = rays.numpy().reshape(-1, 6).astype(float)
-    ok = np.isfinite(t)
-    d = r[ok, 3:]
-    rng = np.random.default_rng(seed)
-    tt = t[ok] + rng.standard_normal(ok.sum()) * noise  # depth noise along the ray
-    pts = r[ok, :3] + d * tt[:, None]
-    return Cloud(points=pts, frame="world", viewpoint=np.asarray(eye, float), source="synthetic")
+    return render([SceneObject("shape", mesh)], load_camera(camera), look_at(eye, target), table=None,
+                  noise=noise, seed=seed).cloud
 
 
 def on_table(mesh: trimesh.Trimesh, yaw_deg=0.0, xy=(0.0, 0.0)) -> trimesh.Trimesh:
@@ -105,8 +72,8 @@ def scan_from_above(mesh, elevation_deg=75.0, azimuth_deg=200.0, distance=0.6, s
 
 def test_scan_sees_only_the_visible_surface():
     m = plate()
-    cloud = scan_from_above(m, elevation_deg=89.0, noise=0.0)
-    assert len(cloud) > 1000
+    cloud = scan_from_above(m, elevation_deg=89.0, noise=False)
+    assert len(cloud) > 500
     # Seen straight from above: (nearly) every hit is on the top face.
     assert np.mean(np.abs(cloud.points[:, 2] - 0.02) < 1e-6) > 0.97
     assert np.allclose(cloud.viewpoint, camera_eye(m.bounds.mean(axis=0), 0.6, 200.0, 89.0))

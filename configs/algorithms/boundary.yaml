@@ -64,12 +64,14 @@ gravity_center: polygon
 # rounded part's visible surface ends at its outline, a box's seen side wall reaches its foot.
 # The tips go grasp_depth_fraction of the way from top to far and stay tip_clearance above far
 # (the table under a flat object); when the bands span less than min_visible_depth (sides seen
-# straight on), the deepest visible point of the whole object is used as far. The palm stays
-# palm_clearance above every point under it.
+# straight on or lost at grazing angles; more than the depth noise spreads a flat face), the
+# deepest visible point of the whole object is used as far. top and far are the 2nd and 98th
+# percentiles, so single noisy points do not set them. The palm stays palm_clearance above
+# every point under it.
 grasp_depth_fraction: 1.0
 contact_band: 0.005
 tip_clearance: 0.003
-min_visible_depth: 0.005
+min_visible_depth: 0.01
 palm_clearance: 0.005
 
 # Output: at most max_grasps, dropping near-copies (centres closer than dedupe_distance with

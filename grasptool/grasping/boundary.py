@@ -56,7 +56,7 @@ class BoundaryConfig(StrictModel):
     gravity_center: Literal["polygon", "points"] = "polygon"
     grasp_depth_fraction: float = Field(1.0, ge=0, le=1)
     tip_clearance: float = Field(0.003, ge=0)
-    min_visible_depth: float = Field(0.005, ge=0)
+    min_visible_depth: float = Field(0.01, ge=0)
     contact_band: float = Field(0.005, ge=0)
     palm_clearance: float = Field(0.005, ge=0)
     max_grasps: int = Field(10, ge=1)
@@ -170,8 +170,9 @@ def tip_depths(contour: Contour, centres: np.ndarray, closing: np.ndarray, width
         half = widths[k] / 2
         between = strip & (a <= half + cfg.width_clearance)
         sides = between & (a >= half - cfg.contact_band)
-        top = z[between].min() if between.any() else plane.z_top
-        far = z[sides].max() if sides.any() else top
+        # percentiles, not extremes: single noisy points must not set the depth
+        top = np.percentile(z[between], 2) if between.any() else plane.z_top
+        far = np.percentile(z[sides], 98) if sides.any() else top
         if far - top < cfg.min_visible_depth:
             far = plane.z_bottom
         under_palm = (a <= palm_w) & (b <= palm_h)
