@@ -1,7 +1,7 @@
 """Benchmark the virtual depth camera: median time of a 640x480 Kinect frame (object on a table,
 noise on) over the corpus meshes, rays/s, the ratio to a real sensor's frame period (30 Hz),
-the cost of the sensor model over bare ray casting, and the speed-up over casting the frame one
-image row at a time (a naive loop), all measured in the same run."""
+the cost of the sensor model over bare ray casting, and the speed-up of casting the frame in one
+batch over a naive loop casting it one image row at a time, all measured in the same run."""
 
 from __future__ import annotations
 
@@ -84,7 +84,7 @@ def main():
         "median_frame_s": med, "rays_per_s": cam.width * cam.height / med,
         "ratio_to_sensor_period": med / SENSOR_PERIOD_S,
         "ratio_to_bare_cast": med / med_bare,
-        "speedup_over_row_by_row": med_base / med,
+        "batch_speedup_over_row_by_row": med_base / med_bare,
         "rows": rows,
     }
     out = Path(args.out)
@@ -93,7 +93,7 @@ def main():
     print(f"scan: median {med * 1000:.1f} ms per 640x480 frame ({summary['rays_per_s'] / 1e6:.1f} M rays/s), "
           f"{summary['ratio_to_sensor_period']:.2f}x a 30 Hz frame period, "
           f"{summary['ratio_to_bare_cast']:.2f}x bare ray casting, "
-          f"{summary['speedup_over_row_by_row']:.1f}x faster than row-by-row casting -> {out / 'scan.json'}")
+          f"one batch casts {summary['batch_speedup_over_row_by_row']:.1f}x faster than row by row -> {out / 'scan.json'}")
 
 
 if __name__ == "__main__":
