@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.errors import InputError
+from grasptool.io.textrows import format_rows, parse_rows
 
 PCD_KEYS = ("VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA")
 HEADER_LIMIT = 1 << 20  # a header larger than 1 MiB is not a PCD header
@@ -44,10 +45,10 @@ def _header(path: Path) -> tuple[dict, int, str]:
     frame = None
     pos = 0
     while True:
+        if pos >= len(head):
+            raise InputError(f"{path}: PCD header has no DATA line")
         end = head.find(b"\n", pos)
-        if end < 0:
-            if "DATA" not in keys:
-                raise InputError(f"{path}: PCD header has no DATA line")
+        if end < 0:  # last line without a newline
             end = len(head)
         line = head[pos:end].decode("ascii", "replace").strip()
         pos = end + 1
@@ -240,16 +241,7 @@ def _read_ascii(path, offset, n, dtype, fields, counts) -> dict:
     with open(path, "rb") as fh:
         fh.seek(offset)
         body = fh.read()
-    per_point = sum(counts)
-    try:
-        values = np.array(body.split(), dtype=np.float64)
-    except ValueError:
-        raise InputError(f"{path}: ascii PCD data holds a value that is not a number") from None
-    if values.size < n * per_point:
-        raise InputError(
-            f"{path}: truncated ascii PCD: header declares {n} points x {per_point} values, file holds {values.size} values"
-        )
-    table = values[: n * per_point].reshape(n, per_point)
+    table = parse_rows(path, body, n, sum(counts), "PCD")
     cols, col = {}, 0
     for name, c in zip(dtype.names, counts):
         values = table[:, col] if c == 1 else table[:, col : col + c]
@@ -308,8 +300,8 @@ def write_pcd(path: Path, cloud, data: str = "binary") -> None:
             fh.write(struct.pack("<II", len(packed), len(soa)))
             fh.write(packed)
         else:
-            fmts = ["%d" if f == "<u4" else "%.9g" for f in fmt]
-            np.savetxt(fh, arr, fmt=fmts, delimiter=" ")
+            integer = {i for i, f in enumerate(fmt) if f == "<u4"}
+            fh.write(format_rows([arr[name] for name in arr.dtype.names], integer))
 
 
 def _num(v: float) -> str:

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.errors import InputError
+from grasptool.io.textrows import format_rows, parse_rows
 
 _SIZES = {
     "char": 1, "int8": 1, "uchar": 1, "uint8": 1, "short": 2, "int16": 2, "ushort": 2, "uint16": 2,
@@ -24,8 +25,9 @@ def looks_like_ply(head: bytes) -> bool:
     return head.startswith(b"ply\n") or head.startswith(b"ply\r\n")
 
 
-def _precheck(path: Path) -> None:
-    """Refuse element counts the file cannot hold (plyfile would allocate them first)."""
+def _precheck(path: Path) -> tuple[str, list, int]:
+    """Refuse element counts the file cannot hold (plyfile would allocate them first).
+    Returns (format, elements [name, count, row bytes or None, property names], body offset)."""
     with open(path, "rb") as fh:
         head = fh.read(1 << 20)
     end = head.find(b"end_header")
@@ -39,19 +41,19 @@ def _precheck(path: Path) -> None:
     if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
         raise InputError(f"{path}: PLY header has an unknown format line ({fmt!r})")
     need = 0
-    elements: list[list] = []  # [name, count, fixed row size or None when it has lists, n props]
+    elements: list[list] = []  # [name, count, fixed row size or None when it has lists, property names]
     for ln in lines:
         parts = ln.split()
         if not parts:
             continue
         if parts[0] == "element" and len(parts) == 3:
             try:
-                elements.append([parts[1], int(parts[2]), 0, 0])
+                elements.append([parts[1], int(parts[2]), 0, []])
             except ValueError:
                 raise InputError(f"{path}: PLY element line has a bad count: {ln!r}") from None
         elif parts[0] == "property" and elements:
             el = elements[-1]
-            el[3] += 1
+            el[3].append(parts[-1])
             if parts[1] == "list" or el[2] is None:
                 el[2] = None
             elif parts[1] in _SIZES:
@@ -62,7 +64,7 @@ def _precheck(path: Path) -> None:
         if count < 0:
             raise InputError(f"{path}: PLY element '{name}' has a negative count")
         # ascii rows need at least "v " per property; binary rows their fixed size
-        per = (2 * max(nprops, 1)) if fmt == "ascii" else row
+        per = (2 * max(len(nprops), 1)) if fmt == "ascii" else row
         if per is None:
             break  # variable-length rows (faces): plyfile reads them and checks the end itself
         need += count * per
@@ -72,18 +74,67 @@ def _precheck(path: Path) -> None:
             )
     if not any(e[0] == "vertex" for e in elements):
         raise InputError(f"{path}: PLY has no vertex element")
+    return fmt, elements, body_start
 
 
 def read_ply(path: Path) -> dict:
     import plyfile
 
-    _precheck(path)
-    try:
-        ply = plyfile.PlyData.read(str(path), mmap=False)
-    except (plyfile.PlyParseError, ValueError, IndexError) as exc:
-        raise InputError(f"{path}: cannot parse PLY ({str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__})") from None
-    vertex = ply["vertex"].data
-    names = vertex.dtype.names or ()
+    fmt, elements, body_start = _precheck(path)
+    first = elements[0]
+    if fmt == "ascii" and first[0] == "vertex" and first[2] is not None:
+        # the common layout (vertices first, no lists): numpy's parser, not plyfile's row loop
+        with open(path, "rb") as fh:
+            fh.seek(body_start)
+            table = parse_rows(path, fh.read(), first[1], len(first[3]), "PLY")
+        names = tuple(first[3])
+        types = _ascii_types(path, body_start)
+        # text of a float32 property means that float32, as in a binary file
+        vertex = {name: table[:, i].astype(types[name]) if types[name].kind == "f" else table[:, i]
+                  for i, name in enumerate(names)}
+        kinds = {name: types[name].kind for name in names}
+        comments = _comments(path, body_start)
+    else:
+        try:
+            # memory-mapped: sizes were checked above, and plyfile's unmapped reader is slow
+            ply = plyfile.PlyData.read(str(path), mmap="c")
+        except (plyfile.PlyParseError, ValueError, IndexError) as exc:
+            detail = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
+            raise InputError(f"{path}: cannot parse PLY ({detail})") from None
+        data = ply["vertex"].data
+        names = data.dtype.names or ()
+        vertex = {name: data[name] for name in names}
+        kinds = {name: data.dtype[name].kind for name in names}
+        comments = list(ply.comments)
+    return _parts(path, vertex, names, kinds, comments)
+
+
+def _comments(path: Path, body_start: int) -> list[str]:
+    with open(path, "rb") as fh:
+        head = fh.read(body_start).decode("ascii", "replace")
+    return [ln[8:] for ln in head.splitlines() if ln.startswith("comment ")]
+
+
+_NUMPY = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2", "ushort": "u2",
+          "uint16": "u2", "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4",
+          "double": "f8", "float64": "f8"}
+
+
+def _ascii_types(path: Path, body_start: int) -> dict:
+    """Vertex property name -> numpy dtype, from the header."""
+    with open(path, "rb") as fh:
+        head = fh.read(body_start).decode("ascii", "replace")
+    types, in_vertex = {}, False
+    for ln in head.splitlines():
+        parts = ln.split()
+        if parts[:1] == ["element"]:
+            in_vertex = len(parts) > 1 and parts[1] == "vertex"
+        elif in_vertex and parts[:1] == ["property"] and len(parts) == 3 and parts[1] in _NUMPY:
+            types[parts[2]] = np.dtype(_NUMPY[parts[1]])
+    return types
+
+
+def _parts(path, vertex, names, kinds, comments) -> dict:
     for axis in "xyz":
         if axis not in names:
             raise InputError(f"{path}: PLY vertex has no '{axis}' property (properties: {' '.join(names)})")
@@ -100,13 +151,13 @@ def read_ply(path: Path) -> dict:
     colors = None
     for keys in (("red", "green", "blue"), ("r", "g", "b"), ("diffuse_red", "diffuse_green", "diffuse_blue")):
         if all(k in names for k in keys):
-            kind = vertex.dtype[keys[0]].kind
+            kind = kinds[keys[0]]
             colors = cols(keys)
             if kind in "ui" or (colors.size and np.nanmax(colors) > 1.0):
                 colors = colors / 255.0
             break
     viewpoint, rotation, frame = np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), None
-    for c in ply.comments:
+    for c in comments:
         parts = c.split()
         if parts[:1] == ["viewpoint"] and len(parts) == 8:
             try:
@@ -147,9 +198,18 @@ def write_ply(path: Path, cloud, encoding: str = "binary_little_endian") -> None
         "viewpoint " + " ".join(repr(float(v)) for v in (*vp, *q)),
         f"frame {cloud.frame}",
     ]
-    byte_order = {"ascii": "=", "binary_little_endian": "<", "binary_big_endian": ">"}[encoding]
+    if encoding == "ascii":  # plyfile formats text row by row in Python: slow for big clouds
+        types = {"f4": "float", "u1": "uchar"}
+        header = ["ply", "format ascii 1.0", *(f"comment {c}" for c in comments), f"element vertex {len(arr)}",
+                  *(f"property {types[t]} {name}" for name, t in fields), "end_header"]
+        integer = {i for i, (_, t) in enumerate(fields) if t == "u1"}
+        with open(path, "wb") as fh:
+            fh.write(("\n".join(header) + "\n").encode("ascii"))
+            fh.write(format_rows([arr[name] for name, _ in fields], integer))
+        return
+    byte_order = {"binary_little_endian": "<", "binary_big_endian": ">"}[encoding]
     ply = plyfile.PlyData(
-        [plyfile.PlyElement.describe(arr, "vertex")], text=encoding == "ascii", byte_order=byte_order,
+        [plyfile.PlyElement.describe(arr, "vertex")], text=False, byte_order=byte_order,
         comments=comments,
     )
     ply.write(str(path))
