@@ -6,7 +6,7 @@ Foxglove opens them with no set-up. Written atomically: a failed run leaves no p
         log.scene("/features", [entity("hull", line_strip(hull, GREEN, closed=True))])
         log.gripper("/grasps/best", grasp, gripper, color=BLUE)
 
-Scene entities are built from the small primitive helpers below (box, line_strip, line_list,
+Scene entities are built from the small primitive builders below (box, line_strip, line_list,
 arrow, sphere, mesh, text); `entity` sorts them into a foxglove.SceneEntity.
 """
 
@@ -120,7 +120,7 @@ _SLOTS = {CubePrimitive: "cubes", LinePrimitive: "lines", ArrowPrimitive: "arrow
 
 
 def entity(id: str, *primitives, frame: str = "world", t: float = 0.0) -> SceneEntity:
-    """A named scene entity holding the given primitives (any mix of the helpers above)."""
+    """A named scene entity holding the given primitives (any mix of the builders above)."""
     slots: dict[str, list] = {}
     for p in primitives:
         slots.setdefault(_SLOTS[type(p)], []).append(p)
