@@ -27,12 +27,14 @@ class StrictModel(BaseModel):
 
 def read_yaml(path: str | Path) -> Any:
     path = Path(path)
-    if not path.exists():
-        raise ConfigError(f"{path}: config file not found")
-    if path.is_dir():
-        raise ConfigError(f"{path}: is a directory, expected a YAML file")
     try:
+        if not path.exists():
+            raise ConfigError(f"{path}: config file not found")
+        if path.is_dir():
+            raise ConfigError(f"{path}: is a directory, expected a YAML file")
         text = path.read_text(encoding="utf-8")
+    except PermissionError:
+        raise ConfigError(f"{path}: cannot read config (permission denied)") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read config ({exc.__class__.__name__}: {exc})") from None
     try:

@@ -4,6 +4,7 @@ line naming the file, the right exit code, no traceback, and no earlier output d
 from __future__ import annotations
 
 import contextlib
+import shutil
 import os
 import subprocess
 import sys
@@ -14,6 +15,7 @@ import numpy as np
 import pytest
 
 from grasptool.cloud import Cloud
+from grasptool.config import default_config_path
 from grasptool.errors import ConfigError, InputError, OutputError
 from grasptool.io.clouds import read_cloud, write_cloud
 
@@ -166,11 +168,14 @@ def test_unreadable_file(capsys):
         path = Path(d) / "secret.pcd"
         write_cloud(path, Cloud(np.zeros((3, 3))))
         os.chmod(path, 0o000)
+        # the checkout may sit in a folder the unprivileged user cannot enter: give it a config
+        config = Path(d) / "segment.yaml"
+        shutil.copy(default_config_path("algorithms", "segment"), config)
         with _as_unprivileged_user():
             with pytest.raises(InputError, match="permission denied"):
                 read_cloud(path)
             with pytest.raises(SystemExit) as code:
-                main(["segment", str(path), "-o", str(Path(d) / "o.pcd")])
+                main(["segment", str(path), "-o", str(Path(d) / "o.pcd"), "--config", str(config)])
         assert code.value.code == 2
         line = _one_clean_line(capsys.readouterr().err)
         assert "permission denied" in line and str(path) in line
