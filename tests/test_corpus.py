@@ -92,6 +92,8 @@ def test_build_is_deterministic_and_matches_the_committed_files(tmp_path, clouds
     for f in sorted(a.glob("*.*")):
         assert f.read_bytes() == (b / f.name).read_bytes(), f.name
     assert (a / "README.md").exists() and (a / "meshes" / "mug.obj").exists()
+    assert corpus_build.main(["--out", str(a), "--only", "golden_box"]) == 0
+    assert "| mug_twocam.pcd |" in (a / "README.md").read_text()  # a partial rebuild keeps the full list
     # The committed clouds come from this code and config (regenerate with `make clouds`).
     for f in sorted(a.glob("*.pcd")):
         new, old = read_cloud(f), read_cloud(clouds_dir / f.name)

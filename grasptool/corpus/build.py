@@ -122,6 +122,31 @@ def build(out: Path, cfg: CorpusConfig, names: list[str] | None = None, log=prin
     return rows
 
 
+def rows_on_disk(out: Path, cfg: CorpusConfig) -> list[dict]:
+    """Every corpus cloud in `out` (from its sidecar), in config then variant order, so the README
+    stays complete when only some objects were rebuilt."""
+    import json
+
+    order = {n: i for i, n in enumerate(cfg.objects)}
+    rows = []
+    for side in out.glob("*.gt.json"):
+        data = json.loads(side.read_text(encoding="utf-8"))
+        meta = data.get("corpus")
+        cloud = out / data["cloud"]
+        if not meta or not cloud.exists():
+            continue
+        rows.append({
+            "file": cloud.name, "object": meta["object"], "group": meta["group"], "variant": meta["variant"],
+            "n_points": data["n_points"], "n_object": sum(o["n_points"] for o in data["objects"]),
+            "n_table": data["table"]["n_points"] if data["table"] else 0,
+            "cameras": [(c["name"], c["position"]) for c in data["cameras"]],
+            "bytes": cloud.stat().st_size + side.stat().st_size,
+        })
+    rank = {v: i for i, v in enumerate(VARIANTS)}
+    rows.sort(key=lambda r: (order.get(r["object"], len(order)), r["object"], rank.get(r["variant"], 9)))
+    return rows
+
+
 def readme(rows: list[dict], cfg: CorpusConfig, out: Path) -> str:
     mesh_bytes = sum(p.stat().st_size for p in (out / "meshes").glob("*.obj"))
     total = sum(r["bytes"] for r in rows) + mesh_bytes
@@ -150,7 +175,7 @@ def readme(rows: list[dict], cfg: CorpusConfig, out: Path) -> str:
         "| --- | --- | --- | ---: | ---: | --- | ---: |",
     ]
     for r in rows:
-        vps = "; ".join(f"{n} ({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f})" for n, p in r["cameras"])
+        vps = "; ".join(f"{n} (" + ", ".join(f"{round(v, 2) + 0.0:.2f}" for v in p) + ")" for n, p in r["cameras"])
         lines.append(f"| {r['file']} | {r['object']} | {r['group']} | {r['n_points']} | "
                      f"{r['n_object']} / {r['n_table']} | {vps} | {r['bytes'] / 1000:.0f} |")
     lines += ["", "Meshes (`meshes/*.obj`, metres, watertight):", ""]
@@ -176,7 +201,7 @@ def main(argv=None) -> int:
         out = Path(args.out)
         t0 = time.perf_counter()
         rows = build(out, cfg, names)
-        write_text(out / "README.md", readme(rows, cfg, out))
+        write_text(out / "README.md", readme(rows_on_disk(out, cfg), cfg, out))
     except GraspToolError as exc:
         print(f"grasptool.corpus.build: error: {exc}", file=sys.stderr)
         return exc.exit_code
