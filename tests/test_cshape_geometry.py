@@ -159,3 +159,15 @@ def test_plan_invariant_under_rigid_motion(rot, shift, mode):
         assert np.allclose(R @ ga.position + t, gb.position, atol=1e-7)
         assert np.allclose(R @ ga.rotation, gb.rotation, atol=1e-7)
         assert np.isclose(ga.width, gb.width) and np.isclose(ga.score, gb.score)
+
+
+@settings(max_examples=200, deadline=None)
+@given(c=shapes, x=coord, y=coord, z=coord)
+def test_approach_path_is_the_corridor_above_the_c(c, x, y, z):
+    from grasptool.grasping.cshape_geometry import in_approach_path
+
+    got = bool(in_approach_path(np.float64(y), np.float64(z), np.float64(x), c))
+    want = abs(x) <= c.w / 2 and c.r1 < abs(y) <= c.r2 and z > np.sqrt(c.r2**2 - y * y)
+    assert got == want
+    # disjoint from the C itself: the corridor is what the C passed through
+    assert not (got and bool(inside_cshape(np.float64(y), np.float64(z), np.float64(x), c)))

@@ -27,7 +27,7 @@ from scipy.spatial import cKDTree
 from grasptool.cloud import Cloud
 from grasptool.errors import InputError
 from grasptool.grasping.cshape_config import CShapeConfig
-from grasptool.grasping.cshape_geometry import CShape, centre_height, fit_lines, inside_cshape, outline
+from grasptool.grasping.cshape_geometry import CShape, centre_height, fit_lines, in_approach_path, inside_cshape, outline
 from grasptool.grasping.cshape_table import Table, find_table
 from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
@@ -216,8 +216,9 @@ def evaluate_normal(scene: Scene, p: np.ndarray, n: np.ndarray, a: np.ndarray) -
     out["zc"] = zc
     reason = np.where(zc > c.r1, R["overhang"], 0)
 
-    # Step 6: any slab point inside C_c (Eq 6.1) is a collision.
-    hit = inside_cshape(y, zz, np.zeros_like(y), c, zc[kk])
+    # Step 6: any slab point inside C_c (Eq 6.1), or in the path the C swept to get there, is a
+    # collision.
+    hit = inside_cshape(y, zz, np.zeros_like(y), c, zc[kk]) | in_approach_path(y, zz, np.zeros_like(y), c, zc[kk])
     is_vis = idx[jj] < scene.n_visible
     out["coll_visible"] = np.bincount(kk[hit & is_vis], minlength=K)
     out["coll_unseen"] = np.bincount(kk[hit & ~is_vis], minlength=K)

@@ -58,6 +58,16 @@ def inside_cshape(y, z, x, c: CShape, zc=0.0, tol: float = 1e-9):
     return in_slab & in_ring & ~in_red
 
 
+def in_approach_path(y, z, x, c: CShape, zc=0.0):
+    """True where a point lies in the corridor the C sweeps on its way in along -z but outside
+    its final pose: above the C at r1 < |y| <= r2 (points at |y| <= r1 cannot be above it, the
+    centre of Eq 6.9 stops the C at the first of them). The thesis tests the final pose only;
+    a C that passed through the object to get there is rejected as a collision too."""
+    yy = np.abs(y)
+    side = (yy > c.r1) & (yy <= c.r2)
+    return (np.abs(x) <= c.w / 2) & side & (z - zc > np.sqrt(np.maximum(c.r2**2 - y * y, 0.0)))
+
+
 def circle_points(center, normal, r: float, t: np.ndarray) -> np.ndarray:
     """Eq 6.2-6.3: points of the circle of radius r about `center` in the plane with unit
     `normal` (rotate the XOY plane about X by a, about Y by β, translate to P). Used to draw the

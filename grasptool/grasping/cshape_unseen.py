@@ -50,21 +50,25 @@ def boundary_points(points: np.ndarray, viewpoint: np.ndarray, cell: float) -> n
     pixels left empty by sampling so they do not count as holes."""
     q = (points - viewpoint) @ view_basis(points, viewpoint).T
     s = q[:, 2]
-    if np.any(s <= 1e-9):
-        s = np.maximum(s, 1e-9)  # points beside/behind the camera: keep them on the image
-    uv = q[:, :2] / s[:, None]
-    pix = cell / float(np.median(s))
-    ij = np.floor((uv - uv.min(axis=0)) / pix).astype(np.int64) + 2  # 2-pixel empty border
+    # Points beside or behind the viewpoint (a wrong viewpoint) have no place on the image.
+    seen = np.flatnonzero(s > 1e-3)
+    if len(seen) < 3:
+        return np.zeros(0, np.int64)
+    uv = q[seen, :2] / s[seen, None]
+    pix = cell / float(np.median(s[seen]))
+    lo = uv.min(axis=0)
+    pix = max(pix, float(np.max(uv.max(axis=0) - lo)) / 2048)  # at most a 2k x 2k image
+    ij = np.floor((uv - lo) / pix).astype(np.int64) + 2  # 2-pixel empty border
     shape = ij.max(axis=0) + 3
     occ = np.zeros(shape, bool)
     occ[ij[:, 0], ij[:, 1]] = True
     occ = ndimage.binary_closing(occ, structure=np.ones((3, 3), bool))
     border = occ & ~ndimage.binary_erosion(occ, structure=ndimage.generate_binary_structure(2, 1))
-    on_border = border[ij[:, 0], ij[:, 1]]
-    idx = np.flatnonzero(on_border)
-    if len(idx) == 0:
-        return idx
-    flat = ij[idx, 0] * shape[1] + ij[idx, 1]
+    on_border = np.flatnonzero(border[ij[:, 0], ij[:, 1]])
+    if len(on_border) == 0:
+        return seen[on_border]
+    flat = ij[on_border, 0] * shape[1] + ij[on_border, 1]
+    idx = seen[on_border]
     order = np.lexsort((idx, -s[idx], flat))  # per pixel: deepest point first, ties by index
     first = np.ones(len(order), bool)
     first[1:] = flat[order][1:] != flat[order][:-1]
