@@ -296,3 +296,12 @@ def test_scene_from_sidecar_renders_the_same_cloud_again(tmp_path, box_obj):
     again = render(scene.objects, model, pose, table=scene.table, noise=scene.noise, seed=scene.seed)
     assert np.allclose(again.cloud.points, scan.cloud.points, atol=1e-6)
     assert np.array_equal(again.labels, scan.labels)
+
+
+def test_several_objects_get_their_own_labels():
+    a, b = make("golden_box"), make("golden_cylinder")
+    objs = [SceneObject("box", a, place_on_table(a, xy=(0.0, -0.08))), SceneObject("cyl", b, place_on_table(b, xy=(0.0, 0.08)))]
+    scan = render(objs, load_camera("kinect_qvga"), orbit_pose(scene_center(objs), 0.8, 180, 40), noise=False)
+    assert set(np.unique(scan.labels)) == {0, 1, 2}
+    for k, obj in enumerate(objs, start=1):
+        assert _distance_to_mesh(obj.posed_mesh(), scan.cloud.points[scan.labels == k]).max() < 1e-5
