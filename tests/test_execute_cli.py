@@ -50,19 +50,21 @@ def test_execute_top_and_no_success_exit_3(cli, box_case):
     assert json.loads((box_case / "bad_result.json").read_text())["summary"]["n_success"] == 0
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--mode", "arm"], "arm mode needs grasptool.planning (not available)"),
-    (["--object", "missing.obj"], "not found"),
-])
-def test_execute_bad_input(cli, box_case, args, needle):
-    base = ["execute", box_case / "grasps.json", "--object", box_case / "box.obj", "-o", box_case / "x.json"]
-    if args[0] == "--object":
-        base[3] = box_case / args[1]
-        args = []
-    r = cli(*base, *args)
+def test_execute_bad_object_exits_2(cli, box_case):
+    r = cli("execute", box_case / "grasps.json", "--object", box_case / "missing.obj", "-o", box_case / "x.json")
     assert r.code == 2
-    assert needle in r.stderr and "Traceback" not in r.stderr
+    assert "not found" in r.stderr and "Traceback" not in r.stderr
     assert not (box_case / "x.json").exists()
+
+
+def test_execute_arm_mode_reaches_and_holds(cli, box_case):
+    out = box_case / "arm.json"
+    r = cli("execute", box_case / "grasps.json", "--object", box_case / "box.obj", "--mode", "arm", "--robot", "ur5",
+            "--top", "1", "--hold", "1", "-o", out)
+    assert r.code == 0, r.stderr
+    doc = json.loads(out.read_text())
+    assert doc["mode"] == "arm" and doc["robot"] == "ur5"
+    assert doc["trials"][0]["success"], doc["trials"][0]
 
 
 def test_evaluate_quick_on_a_tiny_corpus(cli, tmp_path):

@@ -39,6 +39,12 @@ approach_contact_force: 5.0       # N normal force between gripper and object on
 drop_slip: 0.05                   # m of object motion relative to the gripper (since closing) that counts as dropped
 lost_contact_time: 0.1            # s without any gripper-object contact that counts as dropped
 
+# --- arm mode (--mode arm): the robot carries the gripper ---
+arm_base_offset: [-0.45, 0.0, 0.0]  # robot base from the object: dx, dy (m) on the table top, yaw (deg)
+arm_planner: RRTConnect           # OMPL planner for the motion to the pre-grasp (any of plan-motion's 23)
+arm_plan_time: 5.0                # s planning time limit
+arm_max_force: 200.0              # N m per joint for the position-controlled arm joints
+
 # --- execution noise (models robot positioning error; 0 = exact) ---
 position_noise: 0.0               # m, std of a Gaussian offset added to each grasp position
 rotation_noise: 0.0               # rad, std of a random rotation added to each grasp

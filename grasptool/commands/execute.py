@@ -39,7 +39,8 @@ def execute(grasps_json, object_path, gripper_name, robot, mode, top_k, protocol
             hold_time, seed, gui, output, log_path, video_path):
     """Execute the grasps of GRASPS_JSON on the object in pybullet (DIRECT unless --gui): pre-grasp,
     approach, close with the gripper's force limit, lift, hold, shake. Writes every trial with
-    "success" and its failure reason. Exit 0 if a grasp held, 3 if none did."""
+    "success" and its failure reason. --mode arm: the robot reaches the pre-grasp along an OMPL
+    plan and carries the gripper through the rest. Exit 0 if a grasp held, 3 if none did."""
     from grasptool.config import validate
     from grasptool.grasping.types import Gripper, load_gripper
     from grasptool.io.atomic import write_json
@@ -50,8 +51,14 @@ def execute(grasps_json, object_path, gripper_name, robot, mode, top_k, protocol
     from grasptool.sim.report import execution_document
     from grasptool.sim.scene import sim_object
 
+    robot_model = None
     if mode == "arm":
-        raise InputError(ARM_UNAVAILABLE)
+        try:
+            from grasptool.planning.planners import plan_motion  # noqa: F401 - the arm needs the planner
+            from grasptool.robots.robot import load_robot
+        except ImportError:
+            raise InputError(ARM_UNAVAILABLE) from None
+        robot_model = load_robot(robot)
     doc, grasps = read_grasps(grasps_json)
     if gripper_name:
         gripper = load_gripper(gripper_name)
@@ -67,9 +74,10 @@ def execute(grasps_json, object_path, gripper_name, robot, mode, top_k, protocol
     recorder = Recorder(log_path, video_path, gripper) if (log_path or video_path) else None
     summary = execute_grasps(grasps, obj, gripper, protocol, physics, gui=gui,
                              frame_callback=recorder.frame if recorder else None,
-                             frame_period=recorder.period if recorder else 0.1)
+                             frame_period=recorder.period if recorder else 0.1, robot=robot_model)
     result = execution_document(summary, grasps_path=Path(grasps_json), obj=obj, gripper=gripper,
-                                protocol=protocol, physics=physics, mode=mode, algorithm=doc.get("algorithm"))
+                                protocol=protocol, physics=physics, mode=mode, algorithm=doc.get("algorithm"),
+                                robot=robot_model.name if robot_model else None)
     write_json(output, result)
     if recorder:
         recorder.finish()

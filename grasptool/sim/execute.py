@@ -12,6 +12,7 @@ Verdicts (first that applies):
 - "dropped_on_lift": the object slipped out (relative motion > `drop_slip` or no contact) while
   lifting or during the hold;
 - "dropped_on_shake": the same during the shakes;
+- "unreachable" (arm mode only): no collision-free motion of the arm to the pre-grasp;
 otherwise success.
 """
 
@@ -32,7 +33,7 @@ from grasptool.sim.gripper_urdf import GripperModel, gripper_model
 from grasptool.sim.objects import CollisionMesh, collision_mesh, quiet_stdout
 from grasptool.sim.protocol import ObjectPhysics, Protocol
 
-REASONS = ("collision_on_approach", "missed", "dropped_on_lift", "dropped_on_shake")
+REASONS = ("collision_on_approach", "missed", "dropped_on_lift", "dropped_on_shake", "unreachable")
 _AXES = {"x": np.array([1.0, 0, 0]), "y": np.array([0, 1.0, 0]), "z": np.array([0, 0, 1.0])}
 
 
@@ -65,6 +66,7 @@ class TrialResult:
     sim_time: float
     wall_time: float
     grasp: dict
+    detail: str | None = None  # e.g. why the arm could not reach the pre-grasp
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -85,11 +87,15 @@ class GraspSimulator:
     `frame_period` simulated seconds (video / logs)."""
 
     def __init__(self, obj: SimObject, gripper: Gripper, protocol: Protocol, physics: ObjectPhysics,
-                 gui: bool = False, frame_callback: Callable | None = None, frame_period: float = 0.1):
+                 gui: bool = False, frame_callback: Callable | None = None, frame_period: float = 0.1,
+                 robot=None):
+        """`robot` (a grasptool.robots.Robot) switches to arm mode: the robot carries the gripper."""
         import pybullet
         import pybullet_utils.bullet_client as bc
 
         self.obj, self.gripper, self.protocol, self.physics = obj, gripper, protocol, physics
+        self.robot = robot
+        self.arm = None
         self.mesh: CollisionMesh = collision_mesh(obj.mesh, physics, obj.scale)
         self.model: GripperModel = gripper_model(gripper)
         self._dir = tempfile.TemporaryDirectory(prefix="grasptool-sim-")
@@ -162,6 +168,13 @@ class GraspSimulator:
             p.changeDynamics(self.grip, j, lateralFriction=pr.finger_friction, jointDamping=0.0)
             p.setJointMotorControl2(self.grip, j, p.VELOCITY_CONTROL, targetVelocity=0, force=self._joint_force(j))
         p.changeDynamics(self.grip, -1, lateralFriction=pr.finger_friction)
+        if self.robot is not None:
+            from grasptool.sim.arm import ArmDriver, arm_base_pose
+
+            base = arm_base_pose(self.obj.position, self.table_height, pr.arm_base_offset)
+            self.arm = ArmDriver(p, self.robot, base, max_force=pr.arm_max_force)
+            self.arm.attach(self.grip)
+            return
         self.cid = p.createConstraint(self.grip, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pre.tolist(),
                                       childFrameOrientation=self.orn)
         p.changeConstraint(self.cid, pre.tolist(), self.orn, maxForce=pr.base_max_force)
@@ -189,6 +202,9 @@ class GraspSimulator:
 
     def _move(self, target) -> None:
         """Set the gripper's target position (world); the orientation stays the grasp's."""
+        if self.arm is not None:
+            self.arm.track(target, self.orn)
+            return
         self.p.changeConstraint(self.cid, list(map(float, target)), self.orn, maxForce=self.protocol.base_max_force)
 
     def _steps_for(self, seconds: float) -> int:
@@ -222,6 +238,7 @@ class GraspSimulator:
     def run(self, grasp: Grasp, index: int = 0) -> TrialResult:
         wall0 = time.perf_counter()
         pr = self.protocol
+        self.arm_plan = None
         g = self._perturb(grasp, index)
         self._build(g)
         state = {"phase": "approach", "contacts": 0, "opening": None, "rest": None, "closed_rel": None,
@@ -231,18 +248,26 @@ class GraspSimulator:
             op, _ = self.object_pose()
             lift = 0.0 if state["rest"] is None else float(op[2] - state["rest"][2])
             held = 0.0 if state["t_closed"] is None else self.t - state["t_closed"]
+            plan = getattr(self, "arm_plan", None)
             return TrialResult(index, success, reason, state["phase"], float(state["slip"]),
                                float(held if reason not in ("collision_on_approach", "missed") else 0.0),
                                int(state["contacts"]), len(self._contacts()), state["opening"], lift,
-                               self.t, time.perf_counter() - wall0, grasp.to_json())
+                               self.t, time.perf_counter() - wall0, grasp.to_json(),
+                               plan.reason if (plan is not None and reason == "unreachable") else None)
 
         # pre-grasp pose already inside the object or the table
-        self.p.performCollisionDetection()
-        if self.p.getClosestPoints(self.grip, self.body, 0.0) or self.p.getClosestPoints(self.grip, self.table, 0.0):
+        pre = g.position - g.approach * pr.pregrasp_offset
+        if self.arm is None and self._intersects():
             return done(False, "collision_on_approach")
         self._step(self._steps_for(pr.settle_time))
         rest, _ = self.object_pose()
         state["rest"] = rest
+        if self.arm is not None:
+            state["phase"] = "reach"
+            reason = self._reach(pre, rest)
+            if reason:
+                return done(False, reason)
+            state["phase"] = "approach"
 
         # approach
         start = g.position - g.approach * pr.pregrasp_offset
@@ -328,6 +353,61 @@ class GraspSimulator:
         state["phase"] = "end"
         dropped()
         return done(True, None)
+
+    def _intersects(self) -> bool:
+        self.p.performCollisionDetection()
+        return bool(self.p.getClosestPoints(self.grip, self.body, 0.0) or
+                    self.p.getClosestPoints(self.grip, self.table, 0.0))
+
+    def _reach(self, pre: np.ndarray, rest: np.ndarray) -> str | None:
+        """Arm mode: plan from home to the pre-grasp and play the path. Returns a failure
+        reason ("unreachable", "collision_on_approach") or None."""
+        from grasptool.sim.arm import plan_to
+
+        pr = self.protocol
+        tool = np.eye(4)
+        tool[:3, :3] = Rotation.from_quat(self.orn).as_matrix()
+        tool[:3, 3] = pre
+        plan = plan_to(self.robot, self.arm.base, tool, self._obstacles(), planner=pr.arm_planner,
+                       time_limit=pr.arm_plan_time, seed=pr.seed)
+        self.arm_plan = plan
+        if not plan.solved:
+            return "unreachable"
+        t_end = float(plan.times[-1])
+        n = max(self._steps_for(t_end), 1)
+        others = (self.body, self.table)
+        for i in range(1, n + 1):
+            t = t_end * i / n
+            q = np.array([np.interp(t, plan.times, plan.path[:, k]) for k in range(plan.path.shape[1])])
+            self.arm.command(q)
+            self._step()
+            if i % 4 == 0 or i == n:
+                hit = any(c[9] > pr.table_contact_force for o in others for c in self.p.getContactPoints(self.arm.body, o))
+                op, _ = self.object_pose()
+                if hit or np.linalg.norm(op - rest) > pr.approach_push_tolerance or \
+                        sum(c[9] for c in self._contacts()) > pr.approach_contact_force:
+                    return "collision_on_approach"
+        self._step(self._steps_for(0.3))
+        gp, _ = self.gripper_pose()
+        if np.linalg.norm(gp - pre) > pr.approach_track_tolerance:
+            plan.reason = f"the arm stopped {np.linalg.norm(gp - pre):.3f} m short of the pre-grasp"
+            return "unreachable"
+        return None
+
+    def _obstacles(self) -> list[dict]:
+        """The table and the object's world bounding box, as planning-scene boxes."""
+        import trimesh
+
+        size = np.asarray(self.physics.table_size, float)
+        table_pos = [self.obj.position[0], self.obj.position[1], self.table_height - size[2] / 2]
+        op, oq = self.p.getBasePositionAndOrientation(self.body)
+        inv_p, inv_q = self.p.invertTransform(self.mesh.center_mass.tolist(), self.mesh.inertia_frame.tolist())
+        mp, mq = self.p.multiplyTransforms(op, oq, inv_p, inv_q)
+        verts = Rotation.from_quat(mq).apply(trimesh.load(self.mesh.visual_file, force="mesh").vertices) + mp
+        lo, hi = verts.min(axis=0), verts.max(axis=0)
+        return [{"name": "table", "type": "box", "pose": [*map(float, table_pos), 0, 0, 0, 1], "size": size.tolist()},
+                {"name": "object", "type": "box", "pose": [*map(float, (lo + hi) / 2), 0, 0, 0, 1],
+                 "size": (hi - lo + 0.01).tolist()}]
 
     def _perturb(self, grasp: Grasp, index: int) -> Grasp:
         pr = self.protocol
@@ -439,10 +519,10 @@ class ExecutionSummary:
 
 def execute_grasps(grasps: list[Grasp], obj: SimObject, gripper: Gripper, protocol: Protocol,
                    physics: ObjectPhysics, gui: bool = False, frame_callback=None,
-                   frame_period: float = 0.1) -> ExecutionSummary:
-    """One trial per grasp (in order), each in a fresh world."""
+                   frame_period: float = 0.1, robot=None) -> ExecutionSummary:
+    """One trial per grasp (in order), each in a fresh world; `robot` for arm mode."""
     t0 = time.perf_counter()
     with GraspSimulator(obj, gripper, protocol, physics, gui=gui, frame_callback=frame_callback,
-                        frame_period=frame_period) as sim:
+                        frame_period=frame_period, robot=robot) as sim:
         trials = [sim.run(g, i) for i, g in enumerate(grasps)]
     return ExecutionSummary(trials, time.perf_counter() - t0)

@@ -35,6 +35,10 @@ class Protocol(StrictModel):
     approach_contact_force: float = Field(5.0, ge=0)
     drop_slip: float = Field(0.05, gt=0)
     lost_contact_time: float = Field(0.1, ge=0)
+    arm_base_offset: tuple[float, float, float] = (-0.45, 0.0, 0.0)
+    arm_planner: str = "RRTConnect"
+    arm_plan_time: float = Field(5.0, gt=0)
+    arm_max_force: float = Field(200.0, gt=0)
     position_noise: float = Field(0.0, ge=0)
     rotation_noise: float = Field(0.0, ge=0)
     seed: int = 0

@@ -29,7 +29,7 @@ def summary_json(summary: ExecutionSummary) -> dict:
 
 def execution_document(summary: ExecutionSummary, *, grasps_path, obj: SimObject, gripper: Gripper,
                        protocol: Protocol, physics: ObjectPhysics, mode: str = "floating",
-                       algorithm: str | None = None) -> dict:
+                       algorithm: str | None = None, robot: str | None = None) -> dict:
     return {
         "schema": SCHEMA_ID,
         "grasps": None if grasps_path is None else str(grasps_path),
@@ -40,6 +40,7 @@ def execution_document(summary: ExecutionSummary, *, grasps_path, obj: SimObject
                    "table_height": obj.table_height},
         "gripper": gripper.model_dump(),
         "mode": mode,
+        "robot": robot if mode == "arm" else None,
         "protocol": protocol.model_dump(),
         "physics": physics.model_dump(mode="json"),
         "trials": [t.to_json() for t in summary.trials],
