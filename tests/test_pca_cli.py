@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -70,3 +71,40 @@ def test_two_camera_viewpoints_option_and_bad_values(cli, clouds, tmp_path):
     badcfg.write_text("scan_stepp: 0.002\n")
     r = cli("pca", clouds["cyl"], "-o", tmp_path / "z.json", "--config", badcfg)
     assert r.code == 2 and "scan_stepp" in r.stderr
+
+
+CORPUS = Path(__file__).resolve().parent.parent / "clouds"
+
+
+def test_camera_move_is_rescanned_from_the_sidecar_and_runs_are_byte_identical(cli, tmp_path):
+    src = CORPUS / "shampoo_bottle_notable.pcd"  # no grasp from the corpus view with the Lacquey Fetch
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    r = cli("pca", src, "-o", a)
+    assert r.code == 0, r.stderr
+    doc = json.loads(a.read_text())
+    move = doc["extra"]["camera_move"]
+    assert move["rescanned"] is True and move["result"] == "ok"
+    assert doc["grasps"][0]["metrics"]["viewpoint"] == 1
+    assert "rescan" in doc["timing_s"]
+    assert cli("pca", src, "-o", b).code == 0
+    strip = lambda d: {k: v for k, v in json.loads(d.read_text()).items() if k != "timing_s"}  # noqa: E731
+    assert strip(a) == strip(b)
+    r = cli("pca", src, "-o", tmp_path / "c.json", "--no-rescan")
+    assert r.code == 3
+    assert json.loads((tmp_path / "c.json").read_text())["extra"]["camera_move"]["rescanned"] is False
+
+
+def test_two_camera_from_the_sidecar_and_segment_first(cli, tmp_path):
+    from grasptool.io.meshes import load_sidecar
+
+    src = CORPUS / "spray_bottle_twocam.pcd"
+    r = cli("pca", src, "-o", tmp_path / "two.json", "--two-camera", "sidecar")
+    assert r.code == 0, r.stderr
+    doc = json.loads((tmp_path / "two.json").read_text())
+    cams = {c["name"]: c["position"] for c in load_sidecar(src).cameras}
+    np.testing.assert_allclose(doc["extra"]["camera_viewpoints"], [cams["hand"], cams["head"]])
+    r = cli("pca", CORPUS / "water_bottle_table.pcd", "-o", tmp_path / "seg.json", "--segment", "--no-rescan")
+    assert r.code == 0, r.stderr
+    seg = json.loads((tmp_path / "seg.json").read_text())
+    assert seg["input"]["n_points"] < 3000  # the table's points are gone
+    assert abs(seg["extra"]["table_plane"][2]) > 0.99

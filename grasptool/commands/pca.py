@@ -48,42 +48,31 @@ def sidecar_viewpoints(path) -> np.ndarray:
 
 def sidecar_rescan(cloud_path):
     """A re-scan from a new camera position for the camera move of 3.2.3, when the input has a
-    sidecar with the object's mesh: the same camera model renders the posed mesh (and table)
-    looking at the object; the object's points (rendered labels) are returned. None otherwise."""
+    sidecar with the object's mesh: the sidecar's scene (mesh, table, the first camera's
+    sensor model) is rendered again from the new viewpoint, looking at the object's centre,
+    and the object's points (rendered labels) are returned. None without a sidecar."""
     from grasptool.io.meshes import sidecar_path
 
-    side = sidecar_path(cloud_path)
-    if not side.exists():
+    if not sidecar_path(cloud_path).exists():
         return None
-    from grasptool.io.meshes import load_mesh, load_sidecar
-    from grasptool.perception.scan import SceneObject, Table, load_camera, look_at, render
+    from grasptool.perception.scan import look_at, render, scene_center, scene_from_sidecar
 
-    gt = load_sidecar(side)
-    if not gt.objects or not gt.cameras:
+    scene = scene_from_sidecar(cloud_path)
+    if not scene.objects or not scene.cameras:
         return None
-    objects = [SceneObject(o["name"], load_mesh(gt.mesh_path(i), scale=float(o.get("mesh_scale", 1.0))),
-                           gt.object_pose(i), gt.mesh_path(i), float(o.get("mesh_scale", 1.0)))
-               for i, o in enumerate(gt.objects)]
-    table = None
-    if gt.table is not None:
-        t = gt.table
-        table = Table(size=tuple(t["size"]), thickness=t["thickness"], center=tuple(t["center"]), top_z=t["top_z"])
-    camera = load_camera(gt.cameras[0]["model"])
-    target = gt.object_pose(0)[:3, 3]
-    seed = int(gt.data.get("seed", 0)) + 1
-    noise = bool(gt.data.get("noise", True))
+    _, camera, _ = scene.cameras[0]
+    target = scene_center(scene.objects)
 
     def rescan(viewpoint):
         from grasptool.cloud import Cloud
 
-        scan = render(objects, camera, look_at(viewpoint, target), table=table, noise=noise, seed=seed,
-                      name="moved")
+        scan = render(scene.objects, camera, look_at(viewpoint, target), table=scene.table, noise=scene.noise,
+                      seed=scene.seed + 1, name="moved")
         keep = scan.labels == 1
         if not keep.any():
             raise InputError(f"{cloud_path}: the moved camera does not see the object")
-        pts = scan.cloud.points[keep]
-        return Cloud(points=pts, frame=scan.cloud.frame, viewpoint=np.asarray(viewpoint, float),
-                     source=f"{cloud_path}:rescan")
+        return Cloud(points=scan.cloud.points[keep], frame=scan.cloud.frame,
+                     viewpoint=np.asarray(viewpoint, float), source=f"{cloud_path}:rescan")
 
     return rescan
 
