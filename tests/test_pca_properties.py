@@ -53,3 +53,39 @@ def test_rigid_transform_of_cloud_and_viewpoint_moves_the_grasps(quat, shift):
         assert abs(a.width - b.width) < 1e-6
         for key in ("xoy_angle", "xoz_dz", "zone"):
             assert abs(a.metrics[key] - b.metrics[key]) < 1e-6
+
+
+HAND, HEAD = np.array([0.45, 0.12, 0.25]), np.array([-0.1, 0.5, 0.6])
+
+
+def _two_view_cloud():
+    cyl = trimesh.creation.cylinder(radius=1.0, height=0.2, sections=64)
+    v = cyl.vertices.copy()
+    v[:, :2] *= (0.028 - 0.05 * v[:, 2])[:, None]
+    v[:, 1] *= 0.85
+    mesh = trimesh.Trimesh(v, cyl.faces)
+    parts = []
+    for k, vp in enumerate((HAND, HEAD)):
+        pts, face = trimesh.sample.sample_surface(mesh, 9000, seed=11 + k)
+        parts.append(pts[np.einsum("ij,ij->i", mesh.face_normals[face], vp - pts) > 0])
+    return np.vstack(parts)
+
+
+BIG = _two_view_cloud()
+BASE_TWO = plan(Cloud(points=BIG), GRIPPER, CFG, viewpoints=np.stack([HAND, HEAD]))
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(quat=st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: np.linalg.norm(q) > 0.2),
+       shift=st.lists(st.floats(-2, 2), min_size=3, max_size=3))
+def test_two_camera_result_moves_with_the_scene(quat, shift):
+    rot, t = Rotation.from_quat(quat), np.array(shift)
+    res = plan(Cloud(points=rot.apply(BIG) + t), GRIPPER, CFG,
+               viewpoints=np.stack([rot.apply(HAND) + t, rot.apply(HEAD) + t]))
+    assert res.status == BASE_TWO.status == "ok"
+    assert res.extra["n_viewpoints"] == BASE_TWO.extra["n_viewpoints"]
+    a, b = BASE_TWO.grasps[0], res.grasps[0]
+    assert a.metrics["viewpoint"] == b.metrics["viewpoint"]
+    np.testing.assert_allclose(rot.apply(a.position) + t, b.position, atol=1e-6)
+    assert abs(rot.apply(a.closing) @ b.closing) > 1 - 1e-9
+    assert abs(a.metrics["xoz_dz"] - b.metrics["xoz_dz"]) < 1e-9
