@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
 from pathlib import Path
@@ -33,13 +34,16 @@ def naive_plan(cloud, gripper, cfg):
     return table.ranking()
 
 
-def timed(fn, repeat: int) -> list[float]:
+def timed(fn, repeat: int, cpu: list | None = None) -> list[float]:
+    """Wall-clock times of `repeat` calls (after a warm-up); CPU times appended to `cpu`."""
     fn()  # warm-up (imports, caches)
     out = []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         fn()
         out.append(time.perf_counter() - t)
+        if cpu is not None:
+            cpu.append(time.process_time() - c)
     return out
 
 
@@ -65,7 +69,8 @@ def main():
             def run():
                 stages.append(plan(cloud, gripper, cfg).timing_s)
 
-            ours = statistics.median(timed(run, args.repeat))
+            cpu: list[float] = []
+            ours = statistics.median(timed(run, args.repeat, cpu))
             res = plan(cloud, gripper, cfg)
             c = build_contour(cloud.points, cloud.viewpoint, gripper, cfg)
             fi = c.fingers
@@ -80,7 +85,7 @@ def main():
             rows.append({
                 "cloud": f.name, "gripper": gname, "points": len(cloud), "status": res.status,
                 "finger_candidates": len(fi.mid), "pairs": len(fi.mid) * (len(fi.mid) - 1) // 2,
-                "ours_s": ours, "stages_s": med_stage, "points_per_s": len(cloud) / ours,
+                "ours_s": ours, "ours_cpu_s": statistics.median(cpu), "stages_s": med_stage, "points_per_s": len(cloud) / ours,
                 "thesis_over_ours": THESIS_S / ours, "naive_s": naive, "naive_over_ours": naive / ours,
                 "pairs_vectorised_s": pairs_vec, "pairs_naive_s": pairs_naive,
                 "pairs_naive_over_vectorised": pairs_naive / pairs_vec, "naive_agrees": bool(same),
@@ -89,7 +94,9 @@ def main():
     summary = {
         "benchmark": "boundary",
         "clouds": len(files), "runs": len(rows), "repeat": args.repeat,
-        "median_s": med, "target_s": TARGET_S, "within_target": med <= TARGET_S,
+        "median_s": med, "median_cpu_s": statistics.median(r["ours_cpu_s"] for r in rows),
+        "target_s": TARGET_S, "within_target": med <= TARGET_S,
+        "load_average_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
         "thesis_s": THESIS_S, "median_thesis_over_ours": THESIS_S / med,
         "median_points_per_s": statistics.median(r["points_per_s"] for r in rows),
         "median_naive_over_ours": statistics.median(r["naive_over_ours"] for r in rows),
@@ -106,7 +113,8 @@ def main():
         print(f"{r['cloud']:32s} {r['gripper']:13s} {r['points']:6d} {r['finger_candidates']:7d} "
               f"{1e3 * r['ours_s']:7.1f} {1e3 * r['naive_s']:9.1f} {r['naive_over_ours']:10.1f} "
               f"{r['pairs_naive_over_vectorised']:8.1f} {r['status']}")
-    print(f"median {1e3 * med:.1f} ms per cloud (target {1e3 * TARGET_S:.0f} ms: "
+    print(f"median {1e3 * med:.1f} ms wall, {1e3 * summary['median_cpu_s']:.1f} ms CPU per cloud "
+          f"(load average {summary['load_average_1min']:.1f} on {summary['cpus']} CPUs; target {1e3 * TARGET_S:.0f} ms wall: "
           f"{'met' if summary['within_target'] else 'NOT met'}), thesis (< {THESIS_S:.0f} s) / ours = "
           f"{summary['median_thesis_over_ours']:.0f}x, {summary['median_points_per_s'] / 1e3:.0f} k points/s, "
           f"naive / ours = {summary['median_naive_over_ours']:.1f}x (pair stage "

@@ -144,6 +144,15 @@ def _dedupe(order: np.ndarray, table: PairTable, distance: float, limit: int) ->
     return kept
 
 
+def _masked_percentile(values: np.ndarray, mask: np.ndarray, q: float, empty) -> np.ndarray:
+    """Per row of `mask` (G,N), the q-quantile (lower) of values[mask[g]]; `empty` for empty rows."""
+    n = mask.sum(axis=1)
+    ranked = np.sort(np.where(mask, values[None, :], np.inf), axis=1)  # valid values first
+    k = np.floor(q * np.maximum(n - 1, 0)).astype(np.int64)
+    out = ranked[np.arange(len(mask)), k]
+    return np.where(n > 0, out, empty)
+
+
 def tip_depths(contour: Contour, centres: np.ndarray, closing: np.ndarray, widths: np.ndarray,
                gripper: Gripper, cfg: BoundaryConfig) -> tuple[np.ndarray, np.ndarray]:
     """Fingertip height along the approach axis for each grasp, from the points around it.
@@ -162,25 +171,28 @@ def tip_depths(contour: Contour, centres: np.ndarray, closing: np.ndarray, width
     palm_h = (gripper.palm_height or gripper.finger_width) / 2
     z_tip = np.empty(len(centres))
     depth = np.empty(len(centres))
-    for k in range(len(centres)):  # per output grasp, each vectorised over the points
-        rel = xy - centres[k]
-        a = np.abs(rel @ closing[k])
-        b = np.abs(rel[:, 0] * -closing[k, 1] + rel[:, 1] * closing[k, 0])
-        strip = b <= gripper.finger_width / 2
-        half = widths[k] / 2
-        between = strip & (a <= half + cfg.width_clearance)
+    step = max(1, 2_000_000 // max(len(z), 1))
+    for s0 in range(0, len(centres), step):  # blocks of grasps x points bound the memory
+        sl = slice(s0, s0 + step)
+        rel = xy[None, :, :] - centres[sl, None, :]
+        u = closing[sl]
+        a = np.abs(np.einsum("gnk,gk->gn", rel, u))
+        b = np.abs(rel[..., 0] * -u[:, None, 1] + rel[..., 1] * u[:, None, 0])
+        half = widths[sl, None] / 2
+        between = (b <= gripper.finger_width / 2) & (a <= half + cfg.width_clearance)
         sides = between & (a >= half - cfg.contact_band)
         # percentiles, not extremes: single noisy points must not set the depth
-        top = np.percentile(z[between], 2) if between.any() else plane.z_top
-        far = np.percentile(z[sides], 98) if sides.any() else top
-        if far - top < cfg.min_visible_depth:
-            far = plane.z_bottom
+        top = _masked_percentile(z, between, 0.02, plane.z_top)
+        far = _masked_percentile(z, sides, 0.98, np.nan)
+        far = np.where(np.isnan(far), top, far)
+        far = np.where(far - top < cfg.min_visible_depth, plane.z_bottom, far)
         under_palm = (a <= palm_w) & (b <= palm_h)
-        palm_top = z[under_palm].min() if under_palm.any() else top
-        tip = min(top + cfg.grasp_depth_fraction * (far - top), far - cfg.tip_clearance,
-                  palm_top + gripper.finger_depth - cfg.palm_clearance)
-        z_tip[k] = max(tip, top)
-        depth[k] = z_tip[k] - top
+        palm_top = np.where(under_palm, z, np.inf).min(axis=1)
+        palm_top = np.where(np.isfinite(palm_top), palm_top, top)
+        tip = np.minimum.reduce([top + cfg.grasp_depth_fraction * (far - top), far - cfg.tip_clearance,
+                                 palm_top + gripper.finger_depth - cfg.palm_clearance])
+        z_tip[sl] = np.maximum(tip, top)
+        depth[sl] = z_tip[sl] - top
     return z_tip, depth
 
 
