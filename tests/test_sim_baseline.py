@@ -23,7 +23,7 @@ def test_antipodal_grasps_on_a_box():
     for g in res.grasps:
         assert grip.fits(g.width)
         # closing along a box axis whose faces are within the opening (x: 5 cm or y: 7 cm)
-        assert max(abs(g.closing[0]), abs(g.closing[1])) > np.cos(np.radians(25))
+        assert max(abs(g.closing[0]), abs(g.closing[1])) > np.cos(np.radians(baseline.load_config().max_angle_deg))
         assert np.dot(g.approach, g.position - cloud.viewpoint) > 0
     scores = [g.score for g in res.grasps]
     assert scores == sorted(scores, reverse=True)

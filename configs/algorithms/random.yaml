@@ -2,8 +2,10 @@
 # Samples point pairs of the cloud whose normals are roughly opposite and roughly along the
 # line joining them, within the gripper's opening, then a random approach about that line.
 seed: 0                      # same cloud + config + seed = same grasps
-n_pairs: 20000               # random point pairs drawn
-max_angle_deg: 20.0          # largest angle between a normal and the line joining the pair (antipodal cone)
+n_pairs: 50000               # random point pairs drawn
+max_angle_deg: 40.0          # largest angle between a normal and the line joining the pair: the friction cone of
+                             # the simulated contact (mu = 0.8 x 1.0 -> atan 0.8 = 38.7 deg). At 20-30 deg a
+                             # single-view cloud of a box or cylinder has no pair at all (measured on the corpus)
 normal_k: 16                 # neighbours for normals when the cloud has none
 approach_samples: 4          # random approaches tried about each pair's closing line
 clearance: 0.005             # opening kept beyond the pair's distance (m)

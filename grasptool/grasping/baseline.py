@@ -24,8 +24,8 @@ NAME = "random"
 
 class RandomConfig(StrictModel):
     seed: int = 0
-    n_pairs: int = Field(20000, ge=1)
-    max_angle_deg: float = Field(20.0, gt=0, le=90)
+    n_pairs: int = Field(50000, ge=1)
+    max_angle_deg: float = Field(40.0, gt=0, le=90)
     normal_k: int = Field(16, ge=3)
     approach_samples: int = Field(4, ge=1)
     clearance: float = Field(0.005, ge=0)

@@ -248,7 +248,7 @@ class GraspSimulator:
             op, _ = self.object_pose()
             lift = 0.0 if state["rest"] is None else float(op[2] - state["rest"][2])
             held = 0.0 if state["t_closed"] is None else self.t - state["t_closed"]
-            plan = getattr(self, "arm_plan", None)
+            plan = self.arm_plan
             return TrialResult(index, success, reason, state["phase"], float(state["slip"]),
                                float(held if reason not in ("collision_on_approach", "missed") else 0.0),
                                int(state["contacts"]), len(self._contacts()), state["opening"], lift,
@@ -270,7 +270,7 @@ class GraspSimulator:
             state["phase"] = "approach"
 
         # approach
-        start = g.position - g.approach * pr.pregrasp_offset
+        start = pre
         n = max(self._steps_for(pr.pregrasp_offset / pr.approach_speed), 1)
         for i in range(1, n + 1):
             target = start + (g.position - start) * (i / n)
