@@ -12,7 +12,8 @@ the algorithm saw), for tests and evaluation:
 - `antipodal(grasp, mesh, mus)`: cast the closing line from each finger inwards onto the mesh
   and test both contact normals against the friction cone of each μ (GraspNet-1Billion style).
 
-API: `line_slope`, `force_balance`, `MeshChecker`, `Collision`, `antipodal`, `Antipodal`, `MUS`.
+API: `line_slope`, `force_balance`, `MeshChecker` (`.collision`, `.antipodal`), `Collision`, `antipodal`,
+`Antipodal`, `check_grasps` (both checks as JSON rows), `MUS`.
 """
 
 from __future__ import annotations
@@ -161,3 +162,20 @@ def antipodal(grasp: Grasp, mesh, mus=MUS, opening: float | None = None) -> Anti
     """`MeshChecker(mesh).antipodal(grasp, mus, opening)` for one grasp (mesh or MeshChecker)."""
     checker = mesh if isinstance(mesh, MeshChecker) else MeshChecker(mesh)
     return checker.antipodal(grasp, mus, opening)
+
+
+def check_grasps(grasps, checker: MeshChecker, gripper: Gripper, mus=MUS) -> list[dict]:
+    """Both checks for each grasp, as plain rows: width within the gripper, collision-free on
+    approach (mesh and table), and antipodal per μ with the fingers closing from the gripper's
+    opening (so a grasp whose width is a little short is judged by where the fingers land)."""
+    rows = []
+    for g in grasps:
+        col = checker.collision(g, gripper)
+        ap = checker.antipodal(g, mus, opening=gripper.max_opening)
+        rows.append({"width_ok": bool(gripper.min_opening <= g.width <= gripper.max_opening),
+                     "collision_free": col.free, "surface_hits": col.surface_hits,
+                     "inside_hits": col.inside_hits, "below_table": col.below_table,
+                     "antipodal": {str(mu): ap.ok[mu] for mu in mus},
+                     "contact_angles_deg": None if ap.angles is None else [float(np.degrees(a)) for a in ap.angles],
+                     "contact_distance": ap.contact_distance, "antipodal_reason": ap.reason})
+    return rows
