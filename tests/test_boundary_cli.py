@@ -57,13 +57,17 @@ def test_no_grasp_is_exit_3_with_the_json_written(cli, inputs, tmp_path):
 
 def test_all_candidates_and_batch(cli, inputs, tmp_path):
     out = tmp_path / "many"
-    r = cli("boundary", inputs / "l_plate.pcd", inputs / "plate.ply", "-o", out, "--all-candidates", "--jobs", "2")
+    r = cli("boundary", inputs / "l_plate.pcd", inputs / "plate.ply", "-o", out, "--all-candidates",
+            "--include-rejected", "--jobs", "2")
     assert r.code == 0, r.stderr
     doc, grasps = read_grasps(out / "plate.json")
-    flags = [g.metrics["feasible"] for g in grasps]
-    assert flags[0] and not flags[-1] and flags == sorted(flags, reverse=True)  # feasible first
-    assert {g.metrics["rejected_by"] for g in grasps if not g.metrics["feasible"]} <= {
-        "force", "torque", "variance", "operability"}
+    assert len(grasps) > doc["config"]["max_grasps"]  # no cap, no de-duplication
+    assert all(g.metrics["feasible"] for g in grasps)
+    dist = [g.metrics["gravity_distance"] for g in grasps]
+    assert dist == sorted(dist)  # ranked by the gravity criterion
+    rejected = doc["extra"]["rejected_candidates"]
+    assert rejected and all(not g["metrics"]["feasible"] and g["score"] == 0 for g in rejected)
+    assert {g["metrics"]["rejected_by"] for g in rejected} <= {"force", "torque", "variance", "operability"}
     assert (out / "l_plate.json").exists()
 
 

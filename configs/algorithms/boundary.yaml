@@ -75,11 +75,13 @@ min_visible_depth: 0.01
 palm_clearance: 0.005
 
 # Output: at most max_grasps, dropping near-copies (centres closer than dedupe_distance with
-# nearly the same closing direction). all_candidates = every facing pair within the grasp range,
-# feasible first, each with the criterion that rejected it.
+# nearly the same closing direction). all_candidates = every feasible pair, ranked, without
+# de-duplication or cap. include_rejected = also list, under extra.rejected_candidates, every
+# facing pair within the grasp range that failed a criterion, with the criterion (rejected_by).
 max_grasps: 10
 dedupe_distance: 0.01
 all_candidates: false
+include_rejected: false
 
 # Fewer points than this: no grasp (status no_grasp).
 min_points: 20

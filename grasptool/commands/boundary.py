@@ -79,11 +79,13 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
 @click.option("--config", "config_path", type=click.Path(), default=None,
               help="YAML config (default configs/algorithms/boundary.yaml).")
 @click.option("--all-candidates", is_flag=True, default=False,
-              help="Write every facing pair within the grasp range, feasible first, with the criterion that rejected it.")
+              help="Write every feasible candidate, ranked, not only the best few.")
+@click.option("--include-rejected", is_flag=True, default=False,
+              help="Also list the candidates within the grasp range that failed a criterion (extra.rejected_candidates).")
 @click.option("--step-radius", type=float, default=None, help="r of Eq 4.1: spacing of the finger candidates (m).")
 @click.option("--max-grasps", type=click.IntRange(min=1), default=None, help="Grasps written (after de-duplication).")
 def boundary(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, config_path, all_candidates,
-             step_radius, max_grasps):
+             include_rejected, step_radius, max_grasps):
     """Grasps for flat objects from the boundary of their main plane (thesis chapter 4): finger
     candidates along the concave hull, pairs filtered by force balance, torque, grasp range,
     variance and operability, ranked by the distance of the gravity centre to the grasp line.
@@ -92,7 +94,8 @@ def boundary(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, co
     from grasptool.grasping.boundary import load_config
     from grasptool.grasping.types import load_gripper
 
-    overrides = {"all_candidates": True if all_candidates else None, "step_radius": step_radius,
+    overrides = {"all_candidates": True if all_candidates else None,
+                 "include_rejected": True if include_rejected else None, "step_radius": step_radius,
                  "max_grasps": max_grasps}
     load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
     load_config(config_path, overrides)

@@ -62,6 +62,7 @@ class BoundaryConfig(StrictModel):
     max_grasps: int = Field(10, ge=1)
     dedupe_distance: float = Field(0.01, ge=0)
     all_candidates: bool = False
+    include_rejected: bool = False
     min_points: int = Field(20, ge=3)
 
 
@@ -213,9 +214,8 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
     quat = np.where(quat[:, 3:4] < 0, -quat, quat)  # canonical sign, as Grasp.from_axes
     score = 1.0 / (1.0 + table.gravity_distance[p] / extent_scale)
     feasible = table.feasible[p]
-    if cfg.all_candidates:
-        rejected = table.rejected_by()
-        score = np.where(feasible, score, 0.0)
+    rejected = table.rejected_by() if not feasible.all() else None
+    score = np.where(feasible, score, 0.0)
     # Opening on approach: d + opening_extra, capped at the gripper's (the range check keeps at
     # least d + width_clearance).
     opening = np.minimum(table.width[p] + max(cfg.opening_extra, cfg.width_clearance), gripper.max_opening)
@@ -233,7 +233,7 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
             "feasible": bool(feasible[n]),
             "tip_depth": float(depth[n]),
         }
-        if cfg.all_candidates:
+        if rejected is not None:
             metrics["rejected_by"] = rejected[q]
         out.append(Grasp(pos[n], quat[n], float(opening[n]), float(score[n]), metrics))
     return out
@@ -290,25 +290,23 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None) -> G
     extra["candidates"] = {"pairs": int(len(table.i)), "after": passed}
     order = table.ranking()
     extent_scale = max(float(contour.plane.extents[0]) / 2, 1e-6)
-    if cfg.all_candidates:
-        in_range = np.flatnonzero(table.passed["facing"] & table.passed["range"] & ~table.feasible)
-        in_range = in_range[np.lexsort((in_range, table.gravity_distance[in_range]))]
-        picks = [int(p) for p in order] + [int(p) for p in in_range]
+    if cfg.all_candidates:  # every feasible pair, ranked, no de-duplication or cap
+        picks = [int(p) for p in order]
     else:
         picks = _dedupe(order, table, cfg.dedupe_distance, cfg.max_grasps)
     grasps = _grasps(table, picks, contour, gripper, cfg, extent_scale)
+    if cfg.include_rejected:
+        # Pairs within the grasp range that failed a criterion, for inspection (score 0).
+        rej = np.flatnonzero(table.passed["facing"] & table.passed["range"] & ~table.feasible)
+        rej = rej[np.lexsort((rej, table.gravity_distance[rej]))]
+        extra["rejected_candidates"] = [g.to_json() for g in
+                                        _grasps(table, [int(p) for p in rej], contour, gripper, cfg, extent_scale)]
     timer.lap("gravity_ranking")
     feats = _features(contour, table, gravity)
-    feats["chosen_pairs"] = np.array([[table.i[p], table.j[p]] for p in picks[: cfg.max_grasps]], dtype=np.int64).reshape(-1, 2)
+    feats["chosen_pairs"] = np.array([[table.i[p], table.j[p]] for p in picks[: cfg.max_grasps]],
+                                     dtype=np.int64).reshape(-1, 2)
     reason = None
     if not len(order):
         worst = next((c for c in CRITERIA if passed[c] == 0), "operability")
         reason = f"no pair of finger candidates passes all criteria (none left after '{worst}')"
-        if not cfg.all_candidates:
-            grasps = []
-    result = GraspResult(ALGORITHM, grasps, timer.done(), reason=reason, features=feats, extra=extra)
-    if not len(order) and cfg.all_candidates:
-        # Rejected candidates are reported but the result still has no feasible grasp.
-        result.grasps = []
-        result.extra["rejected_candidates"] = [g.to_json() for g in grasps]
-    return result
+    return GraspResult(ALGORITHM, grasps, timer.done(), reason=reason, features=feats, extra=extra)
