@@ -270,3 +270,13 @@ def test_invariant_under_rigid_motion_of_cloud_and_viewpoint(q, t, cfg, l_scene)
     assert abs(np.dot(rot.apply(a.closing), b.closing)) > 1 - 1e-6
     assert np.dot(rot.apply(a.approach), b.approach) > 1 - 1e-6
     assert a.width == pytest.approx(b.width, abs=1e-6)
+
+
+def test_minimal_obb_gives_the_same_plate_grasp(cfg):
+    mesh = plate((0.20, 0.08, 0.02), 35.0)
+    cloud = scan_from_above(mesh)
+    g = load_gripper("pr2")
+    a = plan(cloud, g, cfg).grasps[0]
+    b = plan(cloud, g, cfg.model_copy(update={"obb": "minimal"})).grasps[0]
+    assert abs(np.dot(a.closing, b.closing)) > 0.99 and np.dot(a.approach, b.approach) > 0.99
+    assert np.linalg.norm(a.position - b.position) < cfg.step_radius

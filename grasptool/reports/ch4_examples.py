@@ -14,7 +14,6 @@ gripper must not hit the mesh or the table, and the closing line must be antipod
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 from dataclasses import dataclass
 from pathlib import Path
