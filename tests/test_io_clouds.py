@@ -230,3 +230,44 @@ def test_property_round_trip(tmp_path, pts, fmt, with_colors):
         np.testing.assert_allclose(r.colors, colors, atol=RGB8)
     if name != "c.npy":
         np.testing.assert_allclose(r.viewpoint, c.viewpoint, rtol=1e-15)
+
+
+def _valid_files(root):
+    """One small valid file per format/encoding (and an MCAP log) to damage."""
+    from grasptool.io.mcaplog import McapLog
+
+    c = _cloud(40, seed=9)
+    files = []
+    for name, encoding in FORMATS + [("c.npy", None)]:
+        path = root / f"{encoding or 'npy'}_{name}"
+        write_cloud(path, c, encoding=encoding)
+        files.append(path.read_bytes())
+    mcap = root / "log.mcap"
+    with McapLog(mcap) as log:
+        log.cloud("/c", c.points)
+    files.append(mcap.read_bytes())
+    return files
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(which=st.integers(0, 7), cut=st.floats(0, 1), flips=st.lists(st.tuples(st.floats(0, 1), st.integers(0, 255)),
+                                                                    max_size=4))
+def test_property_damaged_files_give_input_errors_only(tmp_path_factory, which, cut, flips):
+    """Truncated or corrupted files either still read or raise InputError; nothing else escapes."""
+    root = tmp_path_factory.getbasetemp() / "damage"
+    if not root.exists():
+        root.mkdir()
+        for i, data in enumerate(_valid_files(root)):
+            (root / f"good{i}").write_bytes(data)
+    data = bytearray((root / f"good{which}").read_bytes())
+    data = data[: max(1, int(len(data) * cut))] if cut < 0.98 else data
+    for pos, value in flips:
+        data[int(pos * (len(data) - 1))] = value
+    path = tmp_path_factory.mktemp("d") / "damaged"
+    path.write_bytes(bytes(data))
+    try:
+        cloud = read_cloud(path)
+    except InputError as exc:
+        assert str(path) in str(exc) and "\n" not in str(exc)
+    else:
+        assert cloud.points.shape[1] == 3 and np.isfinite(cloud.points).all()

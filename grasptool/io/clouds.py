@@ -118,8 +118,9 @@ def read_npy(path: Path) -> dict:
             version = np.lib.format.read_magic(fh)
             reader = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
             shape, _, dtype = reader(fh)
-        except (ValueError, SyntaxError) as exc:
-            raise InputError(f"{path}: bad NPY header ({exc})") from None
+        except Exception as exc:  # noqa: BLE001 - numpy parses the header with ast/tokenize: many error types
+            detail = str(exc).splitlines()[0][:120] if str(exc) else exc.__class__.__name__
+            raise InputError(f"{path}: bad NPY header ({detail})") from None
         offset = fh.tell()
     if dtype.hasobject:
         raise InputError(f"{path}: NPY holds Python objects, expected numbers")
@@ -127,7 +128,10 @@ def read_npy(path: Path) -> dict:
     have = path.stat().st_size - offset
     if have < need:
         raise InputError(f"{path}: truncated NPY: shape {shape} needs {need} bytes, the file holds {have}")
-    arr = np.load(path, allow_pickle=False)
+    try:
+        arr = np.load(path, allow_pickle=False)
+    except ValueError as exc:
+        raise InputError(f"{path}: cannot load NPY ({str(exc).splitlines()[0][:120]})") from None
     normals = colors = None
     if arr.dtype.names:
         names = arr.dtype.names

@@ -86,11 +86,12 @@ def read_mcap_cloud(path: Path, topic: str | None = None, index: int | None = No
     try:
         with open(path, "rb") as fh:
             return _read(path, fh, topic, 0 if index is None else index)
-    except InputError:
+    except (InputError, MemoryError, OSError):
         raise
-    except (McapError, EOFError, ValueError, KeyError, TypeError, AssertionError) as exc:
-        detail = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
-        raise InputError(f"{path}: cannot read MCAP ({detail})") from None
+    except Exception as exc:  # noqa: BLE001 - a damaged file fails anywhere in the mcap, zstd, protobuf or CDR stacks
+        kind = "invalid MCAP" if isinstance(exc, McapError) else exc.__class__.__name__
+        detail = str(exc).splitlines()[0][:200] if str(exc) else "no detail"
+        raise InputError(f"{path}: cannot read MCAP ({kind}: {detail})") from None
 
 
 def _read(path, fh, topic, index) -> dict:
@@ -151,7 +152,8 @@ def _structured(path, data: bytes, stride: int, fields: list[tuple[str, int, str
     arr = np.frombuffer(data, dtype=dtype, count=n)
 
     def cols(keys):
-        return np.column_stack([arr[k].astype(np.float64) for k in keys])
+        with np.errstate(invalid="ignore", over="ignore"):
+            return np.column_stack([arr[k].astype(np.float64) for k in keys])
 
     points = cols("xyz")
     normals = cols(("normal_x", "normal_y", "normal_z")) if all(k in names for k in ("normal_x", "normal_y", "normal_z")) else None

@@ -27,7 +27,7 @@ def looks_like_ply(head: bytes) -> bool:
 
 def _precheck(path: Path) -> tuple[str, list, int]:
     """Refuse element counts the file cannot hold (plyfile would allocate them first).
-    Returns (format, elements [name, count, row bytes or None, property names], body offset)."""
+    Returns (format, elements [name, count, row bytes or None, (property, type) pairs], body offset)."""
     with open(path, "rb") as fh:
         head = fh.read(1 << 20)
     end = head.find(b"end_header")
@@ -41,19 +41,23 @@ def _precheck(path: Path) -> tuple[str, list, int]:
     if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
         raise InputError(f"{path}: PLY header has an unknown format line ({fmt!r})")
     need = 0
-    elements: list[list] = []  # [name, count, fixed row size or None when it has lists, property names]
+    elements: list[list] = []  # [name, count, fixed row size or None when it has lists, (property, type)]
     for ln in lines:
         parts = ln.split()
         if not parts:
             continue
-        if parts[0] == "element" and len(parts) == 3:
+        if parts[0] == "element":
+            if len(parts) != 3:
+                raise InputError(f"{path}: bad PLY element line: {ln[:60]!r}")
             try:
                 elements.append([parts[1], int(parts[2]), 0, []])
             except ValueError:
                 raise InputError(f"{path}: PLY element line has a bad count: {ln!r}") from None
         elif parts[0] == "property" and elements:
+            if len(parts) != (5 if parts[1:2] == ["list"] else 3):
+                raise InputError(f"{path}: bad PLY property line: {ln[:60]!r}")
             el = elements[-1]
-            el[3].append(parts[-1])
+            el[3].append((parts[-1], parts[1]))
             if parts[1] == "list" or el[2] is None:
                 el[2] = None
             elif parts[1] in _SIZES:
@@ -87,8 +91,8 @@ def read_ply(path: Path) -> dict:
         with open(path, "rb") as fh:
             fh.seek(body_start)
             table = parse_rows(path, fh.read(), first[1], len(first[3]), "PLY")
-        names = tuple(first[3])
-        types = _ascii_types(path, body_start)
+        names = tuple(name for name, _ in first[3])
+        types = {name: np.dtype(_NUMPY[t]) for name, t in first[3]}
         # text of a float32 property means that float32, as in a binary file
         vertex = {name: table[:, i].astype(types[name]) if types[name].kind == "f" else table[:, i]
                   for i, name in enumerate(names)}
@@ -120,27 +124,14 @@ _NUMPY = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2
           "double": "f8", "float64": "f8"}
 
 
-def _ascii_types(path: Path, body_start: int) -> dict:
-    """Vertex property name -> numpy dtype, from the header."""
-    with open(path, "rb") as fh:
-        head = fh.read(body_start).decode("ascii", "replace")
-    types, in_vertex = {}, False
-    for ln in head.splitlines():
-        parts = ln.split()
-        if parts[:1] == ["element"]:
-            in_vertex = len(parts) > 1 and parts[1] == "vertex"
-        elif in_vertex and parts[:1] == ["property"] and len(parts) == 3 and parts[1] in _NUMPY:
-            types[parts[2]] = np.dtype(_NUMPY[parts[1]])
-    return types
-
-
 def _parts(path, vertex, names, kinds, comments) -> dict:
     for axis in "xyz":
         if axis not in names:
             raise InputError(f"{path}: PLY vertex has no '{axis}' property (properties: {' '.join(names)})")
 
     def cols(keys):
-        return np.column_stack([np.asarray(vertex[k], dtype=np.float64) for k in keys])
+        with np.errstate(invalid="ignore", over="ignore"):
+            return np.column_stack([np.asarray(vertex[k], dtype=np.float64) for k in keys])
 
     points = cols("xyz")
     normals = None

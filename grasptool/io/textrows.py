@@ -4,6 +4,7 @@ to read (both far faster than a Python loop over rows)."""
 from __future__ import annotations
 
 import io
+import warnings
 
 import numpy as np
 
@@ -26,7 +27,9 @@ def parse_rows(path, body: bytes, nrows: int, ncols: int, what: str) -> np.ndarr
     if not body.strip():
         raise InputError(f"{path}: truncated ascii {what}: header declares {nrows} points, the file has no data")
     try:
-        table = np.loadtxt(io.BytesIO(body), dtype=np.float64, ndmin=2, max_rows=nrows, comments=None)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # blank lines are skipped; numpy warns about how it counts them
+            table = np.loadtxt(io.BytesIO(body), dtype=np.float64, ndmin=2, max_rows=nrows, comments=None)
     except ValueError as exc:
         detail = str(exc).splitlines()[0].split(";")[0]
         raise InputError(f"{path}: truncated or malformed ascii {what} data ({detail})") from None
