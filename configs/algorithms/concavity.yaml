@@ -10,7 +10,9 @@ mesh:                        # 5.2.1: meshed model from the full cloud (skipped 
   density_quantile: 0.0      # drop Poisson vertices below this density quantile (0 = keep the closed surface)
   bpa_radii: [1.5, 3.0]      # ball pivoting radii as multiples of the median point spacing
   normal_k: 20               # neighbours for normal estimation when the cloud has no normals
-  target_vertices: 3000      # mesh decimated (quadric) to about this many vertices
+  decimate: cluster          # cluster (vertices merged per voxel: well-shaped triangles TetGen recovers fast) | quadric | none
+  cluster_voxel: 0.005       # vertex clustering voxel
+  target_vertices: 3000      # quadric decimation: about this many vertices
 
 free_space:                  # 5.2.1: the space between the mesh and its convex hull
   method: tetgen             # tetgen (constrained Delaunay, the thesis's) | delaunay (unconstrained, tets classified by inside test)
@@ -55,3 +57,13 @@ quality:                     # 5.2.6: manipulability (collision) and force balan
   contact_radius: 0.004      # a contact's normal is that of the nearest cloud point within this
   clearance: 0.01            # grasp width = contact distance + this
   support_z: null            # table height in the cloud's frame: grippers may not reach below it (null = free-floating object)
+
+views:                       # full cloud of a mesh from virtual cameras (grasptool concavity MESH --fuse-views)
+  camera: kinect_qvga        # camera model of configs/cameras/
+  distance: 0.6              # camera distance from the object's centre
+  azimuths_deg: [0, 60, 120, 180, 240, 300]  # a ring of cameras at each elevation ...
+  elevations_deg: [-35, 20, 60]              # ... below, beside and above the object (no table)
+  top: true                  # one more camera straight above (sees into a mug)
+  noise: false               # sensor noise and dropout of the camera model
+  voxel: 0.002               # merged cloud de-duplicated to one point per voxel
+  normal_k: 16               # neighbours for the normals (oriented towards each point's camera)

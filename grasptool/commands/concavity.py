@@ -15,9 +15,11 @@ from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
 MESH_INPUT_SUFFIXES = (".obj", ".stl", ".off", ".glb", ".gltf")
 
 
-def _read_input(path: Path, read_opts: dict, mesh_path: str | None, sample_points: int, seed: int):
-    """(cloud, mesh or None). A mesh file as INPUT is sampled into a full cloud (with its
-    normals) and used as the meshed model; --mesh gives the model for a cloud input."""
+def _read_input(path: Path, read_opts: dict, mesh_path: str | None, sample_points: int, cfg, fuse: bool):
+    """(cloud, mesh or None). A mesh file as INPUT becomes a full cloud: its surface sampled
+    (and the mesh used as the model), or with --fuse-views rendered by the ring of virtual
+    cameras and merged (the model then reconstructed from that cloud). --mesh gives the model
+    for a cloud input."""
     from grasptool.cloud import Cloud
     from grasptool.io.meshes import load_mesh
 
@@ -26,9 +28,14 @@ def _read_input(path: Path, read_opts: dict, mesh_path: str | None, sample_point
         import trimesh
 
         m = load_mesh(path)
-        pts, face = trimesh.sample.sample_surface(m, sample_points, seed=seed)
-        cloud = Cloud(points=pts, normals=m.face_normals[face], frame="world", source=str(path))
-        mesh = (np.asarray(m.vertices), np.asarray(m.faces))
+        if fuse:
+            from grasptool.grasping.concavity_views import fuse_views
+
+            cloud = fuse_views(m, cfg.views, seed=cfg.seed)
+        else:
+            pts, face = trimesh.sample.sample_surface(m, sample_points, seed=cfg.seed)
+            cloud = Cloud(points=pts, normals=m.face_normals[face], frame="world", source=str(path))
+            mesh = (np.asarray(m.vertices), np.asarray(m.faces))
     else:
         from grasptool.io.clouds import read_cloud
 
@@ -40,7 +47,7 @@ def _read_input(path: Path, read_opts: dict, mesh_path: str | None, sample_point
 
 
 def _concavity_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts: dict,
-                   mesh_path: str | None, sample_points: int) -> int:
+                   mesh_path: str | None, sample_points: int, fuse: bool = False) -> int:
     from grasptool.grasping.concavity import load_config, plan
     from grasptool.grasping.types import load_gripper
     from grasptool.io.grasps import write_grasps
@@ -49,7 +56,7 @@ def _concavity_job(job: Job, gripper_ref: str, config_path: str | None, override
         raise InputError(f"{job.output}: the grasp output must be a .json file")
     gripper = load_gripper(gripper_ref)
     cfg = load_config(config_path, overrides)
-    cloud, mesh = _read_input(job.input, read_opts, mesh_path, sample_points, cfg.seed)
+    cloud, mesh = _read_input(job.input, read_opts, mesh_path, sample_points, cfg, fuse)
     result = plan(cloud, gripper, cfg, mesh=mesh)
     write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
     if job.log is not None:
@@ -128,9 +135,11 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
               help="Use this mesh (OBJ/STL/PLY) as the object's model instead of reconstructing one.")
 @click.option("--sample-points", type=click.IntRange(min=100, max=2_000_000), default=20000, show_default=True,
               help="Points sampled from a mesh given as INPUT.")
+@click.option("--fuse-views", "fuse", is_flag=True, default=False,
+              help="A mesh INPUT is seen by the ring of virtual cameras of the config's `views` (merged, de-duplicated).")
 @click.option("--max-grasps", type=click.IntRange(min=1), default=None, help="Grasps written.")
 def concavity(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, config_path, mesh_path,
-              sample_points, max_grasps):
+              sample_points, fuse, max_grasps):
     """Grasps at the salient concavities of a FULL cloud (several views fused, or a mesh given
     as INPUT) (thesis chapter 5): mesh, convex hull, free space between them tetrahedralised,
     concavity as the shortest distance from the hull through that space, salient concavities,
@@ -149,5 +158,5 @@ def concavity(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, c
     read_opts = {"topic": topic, "index": index, "viewpoint": parse_vector(viewpoint, 3, "--viewpoint")}
     planned = plan_outputs(expand_inputs(inputs, CLOUD_SUFFIXES + MESH_INPUT_SUFFIXES), output, ".json", log)
     fn = functools.partial(_concavity_job, gripper_ref=gripper_path, config_path=config_path, overrides=overrides,
-                           read_opts=read_opts, mesh_path=mesh_path, sample_points=sample_points)
+                           read_opts=read_opts, mesh_path=mesh_path, sample_points=sample_points, fuse=fuse)
     return run_batch(planned, fn, jobs, label="concavity")

@@ -29,6 +29,7 @@ from grasptool.config import CONFIG_ROOT, StrictModel, load_model
 from grasptool.grasping import concavity_field as cfield
 from grasptool.grasping import concavity_grasps as cg
 from grasptool.grasping import concavity_regions as cr
+from grasptool.grasping.concavity_views import ViewsConfig
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import OrientedBox, concave_hull_2d, pca_frame, project
 
@@ -42,7 +43,9 @@ class MeshConfig(StrictModel):
     density_quantile: float = Field(0.0, ge=0, lt=1)
     bpa_radii: tuple[float, ...] = Field((1.5, 3.0), description="ball radii as multiples of the point spacing")
     normal_k: int = Field(20, ge=5, le=100)
-    target_vertices: int = Field(3000, ge=200, le=200_000)
+    decimate: Literal["cluster", "quadric", "none"] = "cluster"
+    cluster_voxel: float = Field(0.005, gt=0, description="vertex clustering voxel (m)")
+    target_vertices: int = Field(3000, ge=200, le=200_000, description="quadric decimation target")
 
 
 class FreeSpaceConfig(StrictModel):
@@ -101,6 +104,7 @@ class ConcavityConfig(StrictModel):
     regions: RegionConfig = RegionConfig()
     candidates: CandidateConfig = CandidateConfig()
     quality: QualityConfig = QualityConfig()
+    views: ViewsConfig = ViewsConfig()  # how `fuse_views` makes a full cloud from a mesh (not used by plan)
 
 
 DEFAULT_CONFIG = CONFIG_ROOT / "algorithms" / "concavity.yaml"
@@ -123,15 +127,14 @@ def compute_concavity(cloud: Cloud, cfg: ConcavityConfig, timing: dict, mesh=Non
     if mesh is None:
         src, nrm = pts, cloud.normals
         if cfg.mesh.voxel > 0:
-            keys = np.floor(pts / cfg.mesh.voxel).astype(np.int64)
-            _, first = np.unique(keys, axis=0, return_index=True)
-            first = np.sort(first)
+            first = cr.voxel_first(pts, cfg.mesh.voxel)
             src = pts[first]
             nrm = None if nrm is None else nrm[first]
         mv, mf = cfield.reconstruct_mesh(src, nrm, cfg.mesh.method, poisson_depth=cfg.mesh.poisson_depth,
                                          density_quantile=cfg.mesh.density_quantile,
                                          bpa_radii_factors=cfg.mesh.bpa_radii, normal_k=cfg.mesh.normal_k,
-                                         target_vertices=cfg.mesh.target_vertices)
+                                         target_vertices=cfg.mesh.target_vertices, decimate=cfg.mesh.decimate,
+                                         cluster_voxel=cfg.mesh.cluster_voxel)
     else:
         mv, mf = cfield.clean_mesh(np.asarray(mesh[0], float), np.asarray(mesh[1]))
     timing["mesh"] = time.perf_counter() - t0
@@ -292,7 +295,7 @@ def _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper: Gripper,
     centre = _lift(xy.mean(axis=0)[None], z0, obb)[0]
     x, zin = cg.chord_frames(Pc, Qc, centre, axes[:, 2])
     mid = (Pc + Qc) / 2
-    grasps = _evaluate(rid, mid, x, zin, axes[:, 2], np.array(kind), pts, normals, tree, gripper, cfg,
+    grasps = _evaluate(rid, mid, x, zin, obb, np.array(kind), pts, normals, tree, gripper, cfg,
                        check_pts)
     info["n_feasible"] = len(grasps)
     if not grasps:
@@ -320,10 +323,7 @@ def pca_box(points: np.ndarray) -> OrientedBox:
 
 def voxel_points(points: np.ndarray, voxel: float) -> np.ndarray:
     """One point per voxel (the first in order): keeps surface points, deterministic."""
-    if voxel <= 0:
-        return points
-    keys = np.floor(points / voxel).astype(np.int64)
-    return points[np.sort(np.unique(keys, axis=0, return_index=True)[1])]
+    return points[cr.voxel_first(points, voxel)]
 
 
 def _lift(xy: np.ndarray, z0: float, obb) -> np.ndarray:
@@ -332,12 +332,17 @@ def _lift(xy: np.ndarray, z0: float, obb) -> np.ndarray:
     return obb.center + local @ obb.rotation.T
 
 
-def _evaluate(rid, mid, x, zin, normal, chord_kind, pts, normals, tree, gripper: Gripper,
+def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gripper,
               cfg: ConcavityConfig, check_pts: np.ndarray) -> list[Grasp]:
     """All approach poses of all chords, checked on `check_pts` (the voxelised cloud); the
     feasible ones become grasps."""
     cc, qc = cfg.candidates, cfg.quality
     K = len(mid)
+    normal = obb.rotation[:, 2]
+
+    def half_extent(direction):  # the concavity's OBB half size along a direction
+        return float(np.abs(obb.rotation.T @ direction) @ obb.extents / 2)
+
     origins, xs, zs, kinds, depth = [], [], [], [], []
     n_off = 0
     for kind in cc.approaches:
@@ -347,7 +352,10 @@ def _evaluate(rid, mid, x, zin, normal, chord_kind, pts, normals, tree, gripper:
             a = np.tile(normal if kind == "front" else -normal, (K, 1))
         # fingertip line at s along the approach from the chord (in-plane) / concavity plane,
         # back as far as the object reaches towards the gripper (a rim above a deep inside)
-        back = float(np.clip(-((check_pts - mid.mean(axis=0)) @ a.mean(axis=0)).min(initial=0.0), 0.0, cc.max_retreat))
+        am = a.mean(axis=0)
+        am /= max(np.linalg.norm(am), 1e-12)
+        reach = -((check_pts - mid.mean(axis=0)) @ am).min(initial=0.0)
+        back = float(np.clip(min(reach, half_extent(am) + gripper.finger_depth), 0.0, cc.max_retreat))
         offsets = np.arange(-back, cc.advance + 1e-9, cc.depth_step)
         n_off = len(offsets)
         for s in offsets:

@@ -56,10 +56,13 @@ class ConcavityField:
 def reconstruct_mesh(points: np.ndarray, normals: np.ndarray | None, method: str, *,
                      poisson_depth: int = 7, density_quantile: float = 0.0,
                      bpa_radii_factors=(1.0, 2.0, 4.0), normal_k: int = 20,
-                     target_vertices: int = 3000) -> tuple[np.ndarray, np.ndarray]:
-    """Triangle mesh of a full cloud: open3d Poisson or ball pivoting, then decimated to about
-    `target_vertices` (the free-space solve scales with the mesh, the grasp analysis does not
-    need more detail than the cloud's own spacing gives). Returns (vertices, faces)."""
+                     target_vertices: int = 3000, decimate: str = "cluster",
+                     cluster_voxel: float = 0.005) -> tuple[np.ndarray, np.ndarray]:
+    """Triangle mesh of a full cloud: open3d Poisson or ball pivoting, then decimated (the
+    free-space solve scales with the mesh; the analysis runs on the cloud itself). "cluster"
+    merges vertices per voxel: well-shaped triangles, which TetGen recovers quickly (quadric
+    decimation leaves slivers that can make it take seconds or fail); "quadric" keeps about
+    `target_vertices`. Returns (vertices, faces)."""
     import open3d as o3d
 
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
@@ -86,9 +89,10 @@ def reconstruct_mesh(points: np.ndarray, normals: np.ndarray | None, method: str
         raise ValueError(f"unknown mesh method {method!r}")
     if len(mesh.triangles) == 0:
         raise InputError(f"mesh reconstruction ({method}) produced no triangles")
-    n_tri = 2 * int(target_vertices)
-    if len(mesh.triangles) > n_tri:
-        mesh = mesh.simplify_quadric_decimation(n_tri)
+    if decimate == "cluster" and cluster_voxel > 0:
+        mesh = mesh.simplify_vertex_clustering(cluster_voxel)
+    elif decimate == "quadric" and len(mesh.triangles) > 2 * int(target_vertices):
+        mesh = mesh.simplify_quadric_decimation(2 * int(target_vertices))
     return clean_mesh(np.asarray(mesh.vertices), np.asarray(mesh.triangles))
 
 
@@ -139,16 +143,31 @@ def outer_hull(vertices: np.ndarray, margin: float, max_edge: float):
     return hull, np.asarray(ov, float), np.asarray(of, np.int64)
 
 
-def hull_signed_distance(points: np.ndarray, equations: np.ndarray) -> np.ndarray:
-    """Distance to the hull boundary: positive inside (exact), negative outside (distance to
-    the farthest violated face plane: exact off faces, a lower bound near edges)."""
-    return -(points @ equations[:, :3].T + equations[:, 3]).max(axis=1)
+def hull_signed_distance(points: np.ndarray, equations: np.ndarray, hull: ConvexHull | None = None) -> np.ndarray:
+    """Euclidean distance to the hull's boundary, positive inside, negative outside. With the
+    `hull` itself it is exact (open3d ray-casting scene on its triangles: O(log F) per point);
+    from the plane equations alone it is exact inside and a lower bound outside."""
+    if hull is None:
+        return -(points @ equations[:, :3].T + equations[:, 3]).max(axis=1)
+    import open3d as o3d
+
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(hull.points.astype(np.float32)),
+                        o3d.core.Tensor(hull.simplices.astype(np.uint32)))
+    q = o3d.core.Tensor(np.asarray(points, np.float32))
+    d = scene.compute_distance(q).numpy().astype(float)
+    inside = -(points @ equations[:, :3].T + equations[:, 3]).max(axis=1) if len(equations) < 64 else None
+    if inside is None:  # the sign from the planes costs N x F; the ray-parity test is cheaper
+        inside_mask = scene.compute_occupancy(q, nsamples=1).numpy() > 0.5
+    else:
+        inside_mask = inside > 0
+    return np.where(inside_mask, d, -d)
 
 
 # ----------------------------------------------------------------------------- free space
 
 
-def free_space_samples(mv, mf, equations, spacing: float, seed: int = 0) -> np.ndarray:
+def free_space_samples(mv, mf, hull: ConvexHull, spacing: float, seed: int = 0) -> np.ndarray:
     """Jittered grid points inside the hull and outside the object, at least spacing/3 from the
     surface: extra nodes for the tetrahedralisation so long slivers between far-apart surface
     vertices do not dominate the distances (the update's error grows with element size)."""
@@ -161,7 +180,7 @@ def free_space_samples(mv, mf, equations, spacing: float, seed: int = 0) -> np.n
     g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     rng = np.random.default_rng(seed)
     g = g + rng.uniform(-0.2, 0.2, g.shape) * spacing  # jitter avoids co-spherical degeneracies
-    g = g[hull_signed_distance(g, equations) > spacing / 3]
+    g = g[hull_signed_distance(g, hull.equations, hull) > spacing / 3]
     if len(g) == 0:
         return g
     scene = o3d.t.geometry.RaycastingScene()
@@ -370,7 +389,7 @@ def concavity_field(mesh_vertices: np.ndarray, mesh_faces: np.ndarray, *, hull_m
     timing["hull"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    extra = free_space_samples(mesh_vertices, mesh_faces, hull.equations, sample_spacing, seed)
+    extra = free_space_samples(mesh_vertices, mesh_faces, hull, sample_spacing, seed)
     free = None
     if free_space == "tetgen":
         try:
@@ -384,7 +403,7 @@ def concavity_field(mesh_vertices: np.ndarray, mesh_faces: np.ndarray, *, hull_m
     timing["tetrahedralisation"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    phi = hull_signed_distance(free.nodes, hull.equations)
+    phi = hull_signed_distance(free.nodes, hull.equations, hull)
     scale = float(np.ptp(mesh_vertices, axis=0).max())
     fixed = phi <= 1e-6 * scale  # on or outside the true hull: concavity is the (signed) hull distance
     init = dijkstra_from(free.nodes, free.tets, fixed)

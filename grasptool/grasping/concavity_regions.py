@@ -15,6 +15,23 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 
+def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
+    """One int64 key per point naming its voxel (1-D keys: np.unique is much faster on them
+    than on rows)."""
+    k = np.floor(points / voxel).astype(np.int64)
+    k -= k.min(axis=0)
+    dims = k.max(axis=0) + 1
+    return (k[:, 0] * dims[1] + k[:, 1]) * dims[2] + k[:, 2]
+
+
+def voxel_first(points: np.ndarray, voxel: float) -> np.ndarray:
+    """Index of the first point in each voxel, in input order (deterministic, keeps points on
+    the surface unlike centroid averaging)."""
+    if voxel <= 0 or len(points) == 0:
+        return np.arange(len(points))
+    return np.sort(np.unique(voxel_keys(points, voxel), return_index=True)[1])
+
+
 def euclidean_clusters(points: np.ndarray, tolerance: float, min_points: int,
                        normals: np.ndarray | None = None, min_normal_dot: float = 0.0,
                        voxel: float = 0.0) -> list[np.ndarray]:
@@ -31,10 +48,10 @@ def euclidean_clusters(points: np.ndarray, tolerance: float, min_points: int,
     rep = np.arange(n)
     inv = np.arange(n)
     if voxel > 0:
-        keys = np.floor(points / voxel).astype(np.int64)
+        keys = voxel_keys(points, voxel) * 2
         if normals is not None:  # the two faces of a thin wall may share a voxel: keep them apart
-            keys = np.column_stack([keys, (normals @ np.array([0.577, 0.578, 0.577]) > 0)])
-        _, rep, inv = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+            keys += (normals @ np.array([0.577, 0.578, 0.577]) > 0)
+        _, rep, inv = np.unique(keys, return_index=True, return_inverse=True)
         inv = inv.reshape(-1)
     m = len(rep)
     pairs = cKDTree(points[rep]).query_pairs(tolerance, output_type="ndarray")
