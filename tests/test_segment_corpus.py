@@ -14,7 +14,8 @@ from conftest import ROOT
 SCENES = table_scenes(ROOT / "clouds")
 # Scenes where no table-plane segmentation can keep 95 %, each with the reason a test proves:
 SPLIT_IN_THE_CLOUD = {"kinect_table", "wine_glass_table"}  # thin stand/stem unseen: two pieces
-LIES_IN_THE_TABLE_PLANE = {"tray_table"}  # its bottom is within the inlier distance of the table
+# most of it is within the inlier distance of the table (tray bottom, a 4 mm plate)
+LIES_IN_THE_TABLE_PLANE = {"tray_table", "golden_plate_table"}
 
 
 def test_there_are_table_scenes():
@@ -60,5 +61,6 @@ def test_flat_objects_keep_what_stands_above_the_inlier_distance(name):
     res = segment(cloud, cfg.model_copy(update={"select": "all"}))  # the rim may come apart
     pts = np.vstack([o.points for o in res.objects])
     high = obj & ~near
-    s = label_scores(pts, cloud.points, high, radius=cfg.voxel_size * np.sqrt(3))
-    assert s["object_kept"] >= 0.95
+    if high.any():  # what stands above the band must survive
+        s = label_scores(pts, cloud.points, high, radius=cfg.voxel_size * np.sqrt(3))
+        assert s["object_kept"] >= 0.95
