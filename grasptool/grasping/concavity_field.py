@@ -77,7 +77,8 @@ def reconstruct_mesh(points: np.ndarray, normals: np.ndarray | None, method: str
     else:
         pcd.normals = o3d.utility.Vector3dVector(normals)
     if method == "poisson":
-        mesh, dens = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=poisson_depth)
+        # one thread: open3d's parallel Poisson solve differs in the last bits from run to run
+        mesh, dens = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=poisson_depth, n_threads=1)
         if density_quantile > 0:
             dens = np.asarray(dens)
             mesh.remove_vertices_by_mask(dens < np.quantile(dens, density_quantile))
