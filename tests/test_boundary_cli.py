@@ -72,12 +72,20 @@ def test_all_candidates_and_batch(cli, inputs, tmp_path):
 
 
 def _in_process(*args) -> int:
-    """The same command without a new interpreter (click's runner), for the cheaper checks."""
-    from click.testing import CliRunner
+    """The same entry point without a new interpreter, for the cheaper checks: its exit code."""
+    from grasptool.cli import main
 
-    from grasptool.cli import cli as group
+    with pytest.raises(SystemExit) as done:
+        main([str(a) for a in args])
+    return done.value.code
 
-    return CliRunner().invoke(group, [str(a) for a in args]).exit_code
+
+def test_nan_only_and_no_grasp_exit_codes_in_process(inputs, tmp_path):
+    bad = tmp_path / "nan.npy"
+    np.save(bad, np.full((50, 3), np.nan))
+    assert _in_process("boundary", bad, "-o", tmp_path / "nan.json") == 2
+    assert not (tmp_path / "nan.json").exists()
+    assert _in_process("boundary", inputs / "wide.npy", "-o", tmp_path / "w.json", "--gripper", "pr2") == 3
 
 
 def test_deterministic_json(inputs, tmp_path):
