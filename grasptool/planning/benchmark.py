@@ -188,6 +188,11 @@ def run_study(study: Study, out_dir: Path, *, jobs: int = 1, resume: bool = Fals
                     except json.JSONDecodeError:
                         continue  # a line cut short by an interrupted run: run it again
                     done[rec["id"]] = rec
+            # drop any line an interruption cut short before appending to the file
+            from grasptool.io.atomic import write_text
+
+            write_text(runs_path, "".join(json.dumps(r, allow_nan=False, default=_json_default) + "\n"
+                                          for r in done.values()))
     problems_path = out_dir / "problems.json"
     if resume and problems_path.exists():
         problems = json.loads(problems_path.read_text())
@@ -226,13 +231,17 @@ def run_study(study: Study, out_dir: Path, *, jobs: int = 1, resume: bool = Fals
                         kind, payload = conn.recv()
                     except (EOFError, OSError):
                         kind, payload = "crash", None
+                    proc.join(timeout=5)
+                    if proc.is_alive():  # freeing a big roadmap can take a while; don't wait for it
+                        proc.kill()
+                        proc.join()
                     if kind == "ok":
                         rec = {**payload, "crashed": False}
                     elif kind == "error":
                         rec = _failed(key, "Abort", f"worker error: {payload}")
-                    proc.join(timeout=5)
-                    if proc.is_alive():  # freeing a big roadmap can take a while; don't wait for it
-                        proc.kill()
+                    else:  # the pipe closed without a result: the process died
+                        rec = _failed(key, "Crash", f"worker process died (exit code {proc.exitcode})")
+                        rec["crashed"] = True
                 elif not proc.is_alive():
                     proc.join()
                     rec = _failed(key, "Crash", f"worker process died (exit code {proc.exitcode})")

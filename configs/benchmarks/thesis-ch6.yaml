@@ -1,0 +1,42 @@
+# Thesis ch. 6.3 (Lei 2018): 23 planners, UR5, benchmark 1 (grasp among dense obstacles) and
+# benchmark 2 (long motion), 30 runs per planner at 3 s and 10 s; Tables 6.3 and 6.4.
+name: thesis-ch6
+description: |
+  Thesis section 6.3: the UR5 with a gripper, every OMPL planner of MoveIt!, benchmark 1 (grasp
+  among dense obstacles) and benchmark 2 (long motion), 30 runs at 3 s and 10 s.
+source: Lei 2018, sec. 6.3.3-6.3.5, Table 6.2 (parameters), Tables 6.3-6.4, Figs. 6.14-6.15
+runs: 30                     # runs per planner and time limit (thesis: 30)
+time_limits: [3.0, 10.0]     # seconds (thesis: 3 s and 10 s)
+seed: 0                      # run k uses seed + k + 1; IK of pose goals uses seed
+longest_valid_segment_fraction: 0.005   # thesis: 0.005 (MoveIt's default)
+simplify: true               # MoveIt simplified the paths (Table 6.3's '*' planners were not)
+benchmarks:
+  - {name: B1, scene: thesis_b1, robots: [ur5], reference: thesis_b1}
+  - {name: B2, scene: thesis_b2, robots: [ur5], reference: thesis_b2}
+# Table 6.2 with MoveIt's abbreviations spelled as OMPL's names. Parameters of 2017's OMPL that
+# OMPL 1.5 no longer has are left out: TRRT max_states_failed (10), min_temperature (1e-10),
+# k_constant (0). LBTRRT crashed in every set-up in the thesis: it runs with OMPL's defaults.
+planners:
+  SBL: {params: {range: 0.3125}}
+  EST: {params: {range: 0.625, goal_bias: 0.05}}
+  BiEST: {params: {range: 0}}
+  ProjEST: {params: {range: 0.625, goal_bias: 0.05}}
+  KPIECE: {params: {range: 0.625, goal_bias: 0.05, border_fraction: 0.9, failed_expansion_score_factor: 0.5, min_valid_path_fraction: 0.5}}
+  BKPIECE: {params: {range: 0.3125, border_fraction: 0.9, failed_expansion_score_factor: 0.5, min_valid_path_fraction: 0.5}}
+  LBKPIECE: {params: {range: 0.3125, border_fraction: 0.9, min_valid_path_fraction: 0.5}}
+  RRT: {params: {range: 0, goal_bias: 0.05}}
+  RRTConnect: {params: {range: 0.3125}}
+  PDST: {}
+  STRIDE: {params: {range: 0.625, goal_bias: 0.05, use_projected_distance: 0, degree: 8, max_degree: 12, min_degree: 6, max_pts_per_leaf: 3, estimated_dimension: 0, min_valid_path_fraction: 0.1}}
+  PRM: {params: {max_nearest_neighbors: 10}}
+  LazyPRM: {params: {range: 0.3125}}
+  RRTstar: {params: {range: 0, goal_bias: 0.05, delay_collision_checking: 0}}
+  PRMstar: {}
+  LazyPRMstar: {}
+  FMT: {params: {num_samples: 1000, radius_multiplier: 1.05, use_k_nearest: 1, cache_cc: 1, heuristics: 1, extended_fmt: 1}}
+  BFMT: {params: {num_samples: 1000, radius_multiplier: 1.05, nearest_k: 1, balanced: 1, optimality: 0, cache_cc: 1, heuristics: 1, extended_fmt: 1}}
+  LBTRRT: {}
+  TRRT: {params: {range: 1.25, goal_bias: 0.05, temp_change_factor: 2, init_temperature: 1.0e-6, frontier_threshold: 0, frontier_node_ratio: 0.1}}
+  BiTRRT: {params: {range: 1.25, temp_change_factor: 0.2, init_temperature: 50, frontier_threshold: 0, frontier_node_ratio: 0.1, cost_threshold: 5.0e4}}
+  SPARS: {params: {stretch_factor: 2.6, sparse_delta_fraction: 0.25, dense_delta_fraction: 0.001, max_failures: 1000}}
+  SPARStwo: {params: {stretch_factor: 3, sparse_delta_fraction: 0.25, dense_delta_fraction: 0.001, max_failures: 5000}}
