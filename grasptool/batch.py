@@ -80,7 +80,9 @@ def _run_one(fn: Callable[[Job], int], job: Job) -> tuple[int, str | None]:
     try:
         return fn(job), None
     except GraspToolError as exc:
-        return exc.exit_code, str(exc)
+        msg = str(exc)
+        # with several inputs the line must say which one it is about
+        return exc.exit_code, msg if str(job.input) in msg else f"{job.input}: {msg}"
     except MemoryError:
         return EXIT_BAD_INPUT, f"{job.input}: out of memory while processing"
     except Exception as exc:  # noqa: BLE001 - isolate one bad input from the rest

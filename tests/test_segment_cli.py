@@ -59,6 +59,10 @@ def test_segment_batch_directory_with_a_bad_file(cli, tmp_path):
 def test_segment_nothing_in_reach_is_exit_3(cli, tmp_path):
     r = cli("segment", SCENE, "-o", tmp_path / "o.pcd", "--max-distance", "0.05")
     assert r.code == 3 and "distance filter" in r.stderr and "Traceback" not in r.stderr
+    assert str(SCENE) in r.stderr  # the line names the input
+    summary = json.loads((tmp_path / "o.segment.json").read_text())
+    assert summary["status"] == "no_result" and "distance filter" in summary["reason"]
+    assert not (tmp_path / "o.pcd").exists()
 
 
 def test_segment_bad_option_value_is_exit_2(cli, tmp_path):

@@ -11,7 +11,7 @@ import numpy as np
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import batch_options, input_options, parse_vector
 from grasptool.config import default_config_path, load_model
-from grasptool.errors import EXIT_OK, InputError
+from grasptool.errors import EXIT_OK, InputError, NoResultError
 from grasptool.perception.segment import SegmentConfig, segment as run_segment
 
 CLOUD_OUT = (".pcd", ".ply", ".npy")
@@ -24,9 +24,15 @@ def _segment_job(job: Job, cfg: SegmentConfig, read_opts: dict, write_clusters: 
     if job.output.suffix.lower() not in CLOUD_OUT:
         raise InputError(f"{job.output}: output format must be one of {', '.join(CLOUD_OUT)}")
     cloud = read_cloud(job.input, **read_opts)
-    result = run_segment(cloud, cfg)
-    outputs = []
     stem, ext = job.output.with_suffix(""), job.output.suffix
+    try:
+        result = run_segment(cloud, cfg)
+    except NoResultError as exc:  # the summary still says what happened (exit 3)
+        write_json(f"{stem}.segment.json", {"schema": "grasptool.segment/1", "status": "no_result",
+                                            "reason": str(exc), "input": _input_info(job, cloud),
+                                            "config": cfg.model_dump(mode="json")})
+        raise
+    outputs = []
     if cfg.select == "all":
         for i, obj in enumerate(result.objects):
             path = Path(f"{stem}_{i}{ext}")
@@ -42,8 +48,9 @@ def _segment_job(job: Job, cfg: SegmentConfig, read_opts: dict, write_clusters: 
             outputs.append(str(path))
     summary = {
         "schema": "grasptool.segment/1",
-        "input": {"path": str(job.input), "n_points": len(cloud), "frame": cloud.frame,
-                  "viewpoint": cloud.viewpoint.tolist(), "dropped": cloud.dropped},
+        "status": "ok",
+        "reason": None,
+        "input": _input_info(job, cloud),
         "config": cfg.model_dump(mode="json"),
         "counts": result.counts,
         "clusters": [{"n_points": len(c), "centroid": c.points.mean(axis=0).round(6).tolist()}
@@ -58,6 +65,11 @@ def _segment_job(job: Job, cfg: SegmentConfig, read_opts: dict, write_clusters: 
     if job.log is not None:
         _write_log(job.log, result)
     return EXIT_OK
+
+
+def _input_info(job: Job, cloud) -> dict:
+    return {"path": str(job.input), "n_points": len(cloud), "frame": cloud.frame,
+            "viewpoint": cloud.viewpoint.tolist(), "dropped": cloud.dropped}
 
 
 def _write_log(path: Path, result) -> None:
