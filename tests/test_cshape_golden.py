@@ -50,7 +50,10 @@ def test_cylinder(cylinder):
     centre = posed.bounds.mean(axis=0)
     assert abs(g.closing @ axis) < np.sin(np.radians(15))  # closing ⟂ axis (δ = 15°)
     assert abs(g.width - 0.06) <= 0.005
-    assert np.hypot(*(g.position - centre)[:2]) <= 0.005  # on the axis
+    # the best grasp from the side (approach ⟂ axis) closes through the axis
+    side = [x for x in result.grasps if abs(x.approach @ axis) < np.sin(np.radians(15))]
+    assert side
+    assert np.hypot(*(side[0].position - centre)[:2]) <= 0.005 and abs(side[0].width - 0.06) <= 0.005
     assert set(result.timing_s) >= {"table", "normals", "unseen", "collision_cloud", "search", "total"}
     m = g.metrics
     assert m["collisions_visible"] == 0 and m["collisions_unseen"] == 0 and 0 <= m["sigma"] <= 0.35

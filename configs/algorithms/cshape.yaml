@@ -16,11 +16,13 @@ normal_k: 16
 # Neighbours of the wider local PCA whose main axis is the first C-shape axis.
 axis_k: 64
 # Voxel of the down-sampled point set Ω_d whose nearest cloud points carry the normals (step 3).
-normal_voxel: 0.012
+normal_voxel: 0.02
 # Stop after this many normals (null = all of them).
 max_normals: null
 # Voxel of the object points used by the collision test (0 = every point).
-collision_voxel: 0.003
+collision_voxel: 0.004
+# Voxel of the object points used for width, grasp sides and force balance (0 = every point).
+geometry_voxel: 0.0
 # Fewest object points inside the C for a grasp.
 min_enclosed: 8
 # Opening needed = object extent along the closing direction + this (capped at max_opening).
@@ -40,6 +42,9 @@ max_sigma: 0.35
 contact_band: 0.0005
 # ... and at least this far behind the object's front (inside the sensor noise).
 min_grasp_depth: 0.003
+# A cross-section is round when a circle fits its enclosed points within this mean distance:
+# the grasp then goes through the circle's centre and opens to its diameter.
+round_tolerance: 0.0015
 # Also require the gripper's palm/finger boxes at the emitted pose to hold no cloud or manmade
 # point and to stay above the table (the C models the fingers, not the palm).
 check_gripper_boxes: true
@@ -54,9 +59,9 @@ unseen:
   pixel: 0.004
   # How far the rays are extended (null = the largest extent of the cloud, capped by max_depth).
   depth: null
-  max_depth: 0.25
-  # Spacing of the manmade points along each ray.
-  step: 0.004
+  max_depth: 0.2
+  # Spacing of the manmade points along each ray (well below the finger thickness and width).
+  step: 0.008
 
 # The support plane: no C-shape or gripper box may go below it.
 table:

@@ -53,6 +53,7 @@ class Scene:
     cfg: CShapeConfig
     points: np.ndarray  # object points (table removed)
     tree: cKDTree  # over `points`
+    geometry: np.ndarray  # object points for steps 7-8 (one per geometry_voxel)
     obstacles: np.ndarray  # collision cloud: down-sampled object points, then manmade points
     n_visible: int  # obstacles[:n_visible] are object points
     obstacle_tree: cKDTree
@@ -158,7 +159,8 @@ def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, fea
     # The C is symmetric under a half turn about the normal: angles in [0, π) suffice.
     k_angles = max(1, int(round(np.pi / np.radians(cfg.delta_deg))))
     angles = np.arange(k_angles) * np.radians(cfg.delta_deg)
-    scene = Scene(c, gripper, cfg, points, tree, obstacles, len(visible), cKDTree(obstacles), table,
+    geometry = points[voxel_representatives(local, cfg.geometry_voxel)]
+    scene = Scene(c, gripper, cfg, points, tree, geometry, obstacles, len(visible), cKDTree(obstacles), table,
                   radius, angles, np.cos(angles), np.sin(angles), outline(c))
     timing["collision_cloud"] = time.perf_counter() - t
     return scene, (sel, normals, axes), None
@@ -194,13 +196,13 @@ def evaluate_normal(scene: Scene, p: np.ndarray, n: np.ndarray, a: np.ndarray) -
            "delta": scene.angles.copy(), "coll_visible": np.zeros(K, int),
            "coll_unseen": np.zeros(K, int)}
 
-    # Only points that can touch a C of this normal: its centre lies in [-r1, r1] along n
-    # (below: the normal's own point; above: "overhang"), so the C spans
-    # z in [-r1 - tip_depth, r1 + r2], within sqrt((w/2)² + r2²) of the normal line.
+    # Only points that can touch a C of this normal or block its way in: within
+    # sqrt((w/2)² + r2²) of the normal line, and not below the lowest C (its centre is at least
+    # -r1 along n: the normal's own point). Everything above counts: the C comes in along -n.
     q = scene.obstacles - p
     z = q @ n
     u, v = q @ a, q @ b
-    near = (z >= -c.r1 - c.tip_depth) & (z <= c.r1 + c.r2) & (u * u + v * v <= (c.w / 2) ** 2 + c.r2**2)
+    near = (z >= -c.r1 - c.tip_depth) & (u * u + v * v <= (c.w / 2) ** 2 + c.r2**2)
     idx = np.flatnonzero(near)
     u, v, z = u[idx], v[idx], z[idx]
     X = scene.cos[:, None] * u + scene.sin[:, None] * v
@@ -243,12 +245,13 @@ def evaluate_normal(scene: Scene, p: np.ndarray, n: np.ndarray, a: np.ndarray) -
 
 
 def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
-    """Steps 7-8 and the emitted pose, on the full object cloud, for the collision-free angles."""
+    """Steps 7-8 and the emitted pose, on the object cloud (one point per geometry_voxel), for
+    the collision-free angles."""
     c, cfg, g = scene.c, scene.cfg, scene.gripper
     h = c.tip_depth
     ang = scene.angles[alive]
     zc = out["zc"][alive]
-    q = scene.points - p
+    q = scene.geometry - p
     z = q @ n
     u, v = q @ a, q @ b
     near = (z >= zc.min() - h) & (z <= zc.max() + c.r1) & (u * u + v * v <= (c.w / 2) ** 2 + c.r1**2)
@@ -289,7 +292,7 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
     span = []
     for side in (left, right):
         span.append(np.where(side, Zr, -inf).max(axis=1) - np.where(side, Zr, inf).min(axis=1))
-    steep = np.minimum(span[0], span[1]) > cfg.side_band
+    steep = np.maximum(span[0], span[1]) > cfg.side_band
     # the front: enclosed points about the middle, without those of a top face or rim seen
     # edge-on that run far back (kept within 2 side bands of the frontmost)
     front = enc & (np.abs(Y - y_mid[:, None]) <= cfg.side_band)
@@ -298,6 +301,14 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
     z_front = np.where(front.any(axis=1), (front * Zr).sum(axis=1) / np.maximum(front.sum(axis=1), 1), front_max)
     z_grasp = np.where(steep, np.minimum(z_contacts, z_front - extent / 2), z_contacts)
     z_grasp = np.minimum(z_grasp, z_front - cfg.min_grasp_depth)
+    # A round cross-section (a circle fits the enclosed points in YOZ within round_tolerance)
+    # gives its centre and diameter directly, whatever the sensor lost at the grazing sides.
+    cy, cz, radius, resid = _fit_circles(Y, Zr, enc)
+    is_round = steep & (resid <= cfg.round_tolerance) & (radius < c.r1) & (2 * radius >= extent)
+    z_grasp = np.where(is_round, cz, z_grasp)
+    y_mid = np.where(is_round, cy, y_mid)
+    extent = np.where(is_round, np.maximum(extent, 2 * radius), extent)
+    width = np.minimum(extent + cfg.width_margin, g.max_opening)
     z_grasp = np.maximum(z_grasp, -h)
     # The object's extent along the closing line at the grasp depth: what the fingers close on
     # (must be >= min_opening); the whole enclosed extent is what the open gripper must clear.
@@ -327,12 +338,39 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
     for key, val in (("width", width), ("sigma", sigma), ("variance", variance),
                      ("variance_sum", v_l * n_l + v_r * n_r), ("k_theta", k_l), ("k_xi", k_r),
                      ("enclosed", count), ("side_points", n_l + n_r), ("position", pos),
-                     ("contact_width", contact_width), ("extent", extent)):
+                     ("contact_width", contact_width), ("extent", extent), ("round", is_round.astype(float)),
+                     ("circle_residual", resid), ("steep", steep.astype(float))):
         full = np.full((len(scene.angles),) + np.shape(val)[1:], np.nan)
         full[alive] = val
         out[key] = full
     out["reason"][alive] = reason
     out["grasps"] = {int(alive[j]): gr for j, gr in enumerate(grasps) if gr is not None}
+
+
+def _fit_circles(y, z, mask):
+    """Algebraic (Kåsa) least-squares circle per row through the masked (y, z) points:
+    centre, radius and the mean distance of the points to the circle."""
+    m = mask.astype(float)
+    ones = m.sum(axis=1)
+    yy, zz = y * m, z * m
+    sy, sz = yy.sum(axis=1), zz.sum(axis=1)
+    syy, szz, syz = (yy * y).sum(axis=1), (zz * z).sum(axis=1), (yy * z).sum(axis=1)
+    rr = y * y + z * z
+    b = np.stack([(rr * yy).sum(axis=1), (rr * zz).sum(axis=1), (rr * m).sum(axis=1)], axis=1)
+    A = np.stack([np.stack([syy, syz, sy], 1), np.stack([syz, szz, sz], 1), np.stack([sy, sz, ones], 1)], 1)
+    ok = ones >= 3
+    A[~ok] = np.eye(3)
+    with np.errstate(invalid="ignore"):
+        try:
+            sol = np.linalg.solve(A, b[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            sol = np.array([np.linalg.lstsq(Ai, bi, rcond=None)[0] for Ai, bi in zip(A, b)])
+        cy, cz = sol[:, 0] / 2, sol[:, 1] / 2
+        radius = np.sqrt(np.maximum(sol[:, 2] + cy * cy + cz * cz, 0.0))
+        d = np.abs(np.sqrt((y - cy[:, None]) ** 2 + (z - cz[:, None]) ** 2) - radius[:, None])
+        resid = (d * m).sum(axis=1) / np.maximum(ones, 1)
+    resid = np.where(ok & np.isfinite(resid), resid, np.inf)
+    return cy, cz, radius, resid
 
 
 def _boxes_blocked(grasp: Grasp, scene: Scene) -> bool:
@@ -387,6 +425,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
                 "k_theta": float(res["k_theta"][k]), "k_xi": float(res["k_xi"][k]),
                 "enclosed_points": int(res["enclosed"][k]), "side_points": int(res["side_points"][k]),
                 "extent": float(res["extent"][k]), "contact_width": float(res["contact_width"][k]),
+                "round": bool(res["round"][k]), "circle_residual": float(res["circle_residual"][k]),
                 "collisions_visible": int(res["coll_visible"][k]),
                 "collisions_unseen": int(res["coll_unseen"][k]),
             }

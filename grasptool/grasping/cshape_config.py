@@ -13,8 +13,8 @@ class UnseenConfig(StrictModel):
     enabled: bool = True
     pixel: float = Field(0.004, gt=0, description="image pixel size at the cloud's depth (m)")
     depth: float | None = Field(None, ge=0, description="ray extension (m); null = largest cloud extent")
-    max_depth: float = Field(0.25, gt=0, description="cap on the automatic depth (m)")
-    step: float = Field(0.004, gt=0, description="spacing of the manmade points along a ray (m)")
+    max_depth: float = Field(0.2, gt=0, description="cap on the automatic depth (m)")
+    step: float = Field(0.008, gt=0, description="spacing of the manmade points along a ray (m)")
 
 
 class TableConfig(StrictModel):
@@ -36,9 +36,10 @@ class CShapeConfig(StrictModel):
     delta_deg: float = Field(15.0, gt=0, le=180)
     normal_k: int = Field(16, ge=3)
     axis_k: int = Field(64, ge=3)
-    normal_voxel: float = Field(0.012, gt=0)
+    normal_voxel: float = Field(0.02, gt=0)
     max_normals: int | None = Field(None, ge=1)
-    collision_voxel: float = Field(0.003, ge=0)
+    collision_voxel: float = Field(0.004, ge=0)
+    geometry_voxel: float = Field(0.0, ge=0)
     min_enclosed: int = Field(8, ge=1)
     width_margin: float = Field(0.004, ge=0)
     side_band: float = Field(0.004, gt=0)
@@ -47,6 +48,7 @@ class CShapeConfig(StrictModel):
     max_sigma: float = Field(0.35, gt=0, le=3.1416)
     contact_band: float = Field(0.0005, ge=0)
     min_grasp_depth: float = Field(0.003, ge=0)
+    round_tolerance: float = Field(0.0015, ge=0)
     check_gripper_boxes: bool = True
     all_candidates: bool = False
     unseen: UnseenConfig = UnseenConfig()
