@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 
@@ -125,7 +126,8 @@ def markdown(rows: list[dict], gripper: str, use_segment: bool) -> str:
         "XOY: angle between the two fitted grasp sides (Eq 3.5), smaller is better. XOZ: |Z1 − Z2| of "
         "the two sides' mean depths. The thesis's meshes, camera poses and gripper size are not "
         "published, so the values are comparable in kind (near 0 for parallel sides, large for the "
-        "tapered cup) rather than digit by digit. Time: median of the search at the first viewpoint.",
+        "tapered cup) rather than digit by digit. Time: median wall time of the search at the first "
+        f"viewpoint (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs during the run).",
         "",
     ]
     for r in rows:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +28,22 @@ THESIS = {
     "shampoo_bottle": ("Shampoo bottle", 7059, 0.994),
     "oatmeal_box": ("Oatmeal box", 11214, 1.198),
 }
+
+
+def thesis_size_cloud(path: Path, n: int, seed: int = 0):
+    """The object of a corpus two-camera cloud rendered again by VGA head and hand cameras
+    closer than the corpus's, subsampled (seeded) to `n` points (the thesis's count) where
+    more are seen. Returns (cloud, (hand, head) viewpoints)."""
+    from grasptool.perception.scan import Rig, View, render_two_camera, scene_from_sidecar
+
+    scene = scene_from_sidecar(path)
+    rig = Rig(head=View(name="head", camera="kinect", distance=0.62, azimuth_deg=180.0, elevation_deg=45.0),
+              hand=View(name="hand", camera="xtion", distance=0.55, azimuth_deg=270.0, elevation_deg=20.0))
+    two = render_two_camera(scene.objects, rig, table=scene.table, seed=seed)
+    cloud = two.merged.cloud.select(two.merged.labels == 1)
+    if len(cloud) > n:
+        cloud = cloud.select(np.sort(np.random.default_rng(seed).choice(len(cloud), n, replace=False)))
+    return cloud, np.array([two.hand.cloud.viewpoint, two.head.cloud.viewpoint])
 
 
 def run(corpus: Path, gripper_name: str, repeat: int) -> list[dict]:
@@ -54,6 +71,12 @@ def run(corpus: Path, gripper_name: str, repeat: int) -> list[dict]:
             g = res.grasps[0]
             row |= {"xoy_rad": g.metrics["xoy_angle"], "xoz_mm": 1e3 * g.metrics["xoz_dz"],
                     "viewpoint": g.metrics["viewpoint"], "width_mm": 1e3 * g.width}
+        # The same object at the thesis's point count (VGA cameras, closer).
+        big, big_vps = thesis_size_cloud(path, t_points)
+        big_res = plan(big, gripper, cfg, viewpoints=big_vps, table_plane=plane)
+        t_big = median_time(lambda: plan(big, gripper, cfg, viewpoints=big_vps, table_plane=plane), repeat)
+        row["at_thesis_size"] = {"points": len(big), "time_s": t_big, "thesis_over_ours": t_time / t_big,
+                                 "points_per_s": len(big) / t_big, "status": big_res.status}
         rows.append(row)
     return rows
 
@@ -80,9 +103,24 @@ def markdown(rows: list[dict], gripper: str, step_deg: float) -> str:
             f"{fmt(r.get('xoy_rad'))} | {fmt(r.get('xoz_mm'), '.3f')} | {status} |")
     lines += [
         "",
-        "Our corpus clouds are rendered at QVGA and have fewer points than the thesis's; points per "
-        "second compares the two at different sizes (see bench/bench_pca.py for 20k-point clouds). "
-        "The thesis's time includes its ROS pipeline on a 2018 PC; ours is the grasp search only.",
+        "At the thesis's point counts (the object rendered again by VGA head and hand cameras at "
+        "0.62 m and 0.55 m, subsampled to the thesis's number of points):",
+        "",
+        "| object | points | thesis points | ours time (ms) | thesis time (s) | thesis / ours | ours k points/s | status |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
+    for r in rows:
+        b = r.get("at_thesis_size")
+        if b:
+            lines.append(f"| {r['object']} | {b['points']} | {r['thesis_points']} | {1e3 * b['time_s']:.1f} | "
+                         f"{r['thesis_time_s']:g} | {b['thesis_over_ours']:.0f} | {b['points_per_s'] / 1e3:.0f} | "
+                         f"{b['status']} |")
+    lines += [
+        "",
+        "The corpus clouds are rendered at QVGA and have fewer points than the thesis's, hence the "
+        "second table. The thesis's time includes its ROS pipeline on a 2018 PC; ours is the grasp "
+        f"search only, wall time (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs during "
+        "the run; bench/bench_pca.py also reports CPU time).",
         "",
     ]
     return "\n".join(lines)
