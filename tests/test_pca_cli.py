@@ -51,7 +51,7 @@ def test_batch_writes_one_valid_json_per_input_and_exit_3_for_no_grasp(cli, clou
 
     with open(tmp_path / "logs" / "cyl.mcap", "rb") as fh:
         topics = {c.topic for c in make_reader(fh).get_summary().channels.values()}
-    assert {"/pca/input", "/pca/grasp", "/pca/features"} <= topics
+    assert {"/pca/input", "/pca/grasp", "/pca/features", "/pca/scan_lines", "/tf"} <= topics
 
 
 def test_two_camera_viewpoints_option_and_bad_values(cli, clouds, tmp_path):

@@ -138,6 +138,16 @@ def _write_log(path: Path, cloud, result, gripper) -> None:
         if "axes" in f:
             q = _quat(f["axes"])
             log.transform(frame, "pca_object", f["centroid"], q, t=0.0)
+            # Scan lines from leftmost to rightmost crossing: green inside a graspable zone.
+            ys, lft, rgt = np.asarray(f["scan_y"]), np.asarray(f["scan_left"]), np.asarray(f["scan_right"])
+            ok = np.isfinite(lft)
+            ends = np.stack([np.c_[lft, ys, 0 * ys], np.c_[rgt, ys, 0 * ys]], axis=1)[ok]
+            ends = f["centroid"] + ends @ np.asarray(f["axes"]).T
+            zone = np.asarray(f["zone"])[ok] >= 0
+            lines = [ml.line_list(ends[m].reshape(-1, 3), rgba, 0.0008)
+                     for m, rgba in ((zone, ml.GREEN), (~zone, ml.GREY)) if m.any()]
+            if lines:
+                log.scene("/pca/scan_lines", [ml.entity("scan_lines", *lines, frame=frame, t=1.0)], t=1.0)
         prims = []
         if "concave_hull" in feats:
             prims.append(ml.line_strip(feats["concave_hull"]["data"], ml.YELLOW, closed=True))
