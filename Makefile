@@ -72,6 +72,12 @@ reproduce-table-3.1: install
 reproduce-table-3.4: install
 	$(PY) -m grasptool.reports.table_3_4 --corpus clouds --out results/tables
 
+# Thesis chapter 6 (C-shape grasping): Table 6.5 (computing time, nine objects)
+REPRODUCE_TARGETS += reproduce-table-6.5
+.PHONY: reproduce-table-6.5
+reproduce-table-6.5: install
+	$(PY) -m grasptool.reports.table_6_5 --out results/tables
+
 REPRODUCE_TARGETS ?=
 
 # `make reproduce` runs every reproduction, then writes one browsable report.
