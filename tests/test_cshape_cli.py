@@ -68,6 +68,8 @@ def test_batch_seed_and_same_output(cli, inputs, tmp_path):
     for name in ("cylinder.json", "box.json"):
         da, db = json.loads((a / name).read_text()), json.loads((b / name).read_text())
         assert da["config"]["seed"] == 3 and "all_candidates" in da["extra"]
+        rows = da["extra"]["tested_candidates"]["rows"]
+        assert len(rows) == da["extra"]["candidates"] and {r[2] for r in rows} >= {"ok"}
         assert da["grasps"] == db["grasps"]  # same input, config and seed: same grasps
 
 

@@ -119,7 +119,8 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
 @click.option("--top-k", type=click.IntRange(min=1), default=None, help="Grasps written (best first).")
 @click.option("--seed", type=int, default=None, help="Seed of the random normal order.")
 @click.option("--all-candidates", is_flag=True, default=False,
-              help="Also list every passing candidate in the JSON's extra.all_candidates.")
+              help="Also list every passing candidate (extra.all_candidates) and every tested C-shape with "
+                   "the reason it was rejected (extra.tested_candidates).")
 def cshape(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, config_path, mode, top_k, seed,
            all_candidates):
     """C-shape grasping (thesis chapter 6.2): the gripper as a C-shape, configured along the

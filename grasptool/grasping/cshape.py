@@ -448,6 +448,11 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
              "points": int(len(scene.points)), "unseen_points": int(len(scene.obstacles) - scene.n_visible)}
     if cfg.all_candidates:
         extra["all_candidates"] = [g.to_json() for g in (f[4] for f in found)]
+        cs = features["cshapes"]
+        extra["tested_candidates"] = {
+            "fields": ["normal_index", "delta_deg", "reason", "zc"],
+            "rows": [[int(i), round(float(np.degrees(d)), 6), REASONS[int(r)], round(float(z), 6)]
+                     for i, d, r, z in zip(cs["normal_index"], cs["delta"], cs["reason"], cs["zc"])]}
     features["grasps"] = grasps
     timing["total"] = time.perf_counter() - t_all
     reason = None if grasps else f"no collision-free, balanced C-shape over {tested} normals"
@@ -458,10 +463,14 @@ def _candidate_table(rows, scene: Scene) -> dict:
     """Every tested C-shape (centre, axes, reason) as flat arrays for the log."""
     if not rows:
         return {"centre": np.zeros((0, 3)), "x": np.zeros((0, 3)), "y": np.zeros((0, 3)),
-                "z": np.zeros((0, 3)), "reason": np.zeros(0, int), "normal_index": np.zeros(0, int)}
-    cen, xs, ys, zs, rs, ni = [], [], [], [], [], []
+                "z": np.zeros((0, 3)), "reason": np.zeros(0, int), "normal_index": np.zeros(0, int),
+                "delta": np.zeros(0), "zc": np.zeros(0), "reasons": list(REASONS), "r1": scene.c.r1,
+                "r2": scene.c.r2, "w": scene.c.w}
+    cen, xs, ys, zs, rs, ni, ds, zcs = [], [], [], [], [], [], [], []
     for i, res in rows:
         K = len(res["reason"])
+        ds.append(res["delta"])
+        zcs.append(res["zc"])
         cen.append(res["p"] + res["zc"][:, None] * res["n"])
         xs.append(res["x"])
         ys.append(res["y"])
@@ -469,5 +478,6 @@ def _candidate_table(rows, scene: Scene) -> dict:
         rs.append(res["reason"])
         ni.append(np.full(K, i))
     return {"centre": np.vstack(cen), "x": np.vstack(xs), "y": np.vstack(ys), "z": np.vstack(zs),
-            "reason": np.concatenate(rs), "normal_index": np.concatenate(ni),
+            "reason": np.concatenate(rs), "normal_index": np.concatenate(ni), "delta": np.concatenate(ds),
+            "zc": np.concatenate(zcs),
             "reasons": list(REASONS), "r1": scene.c.r1, "r2": scene.c.r2, "w": scene.c.w}
