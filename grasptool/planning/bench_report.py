@@ -156,9 +156,14 @@ def markdown(study: Study, grouped: dict, reference: dict) -> str:
     for (bench, robot, tl), by_planner in grouped.items():
         ref_key = bspec[bench].reference if bench in bspec else None
         ref = ((reference.get(ref_key) or {}).get(robot) or {}) if ref_key else {}
-        ref_tl = ref.get(int(tl)) or ref.get(tl) or ref.get(str(int(tl))) or {}
+        ref_tl = ref.get(tl) or ref.get(int(tl)) or {}
+        ref_note = ""
+        if ref and not ref_tl:  # e.g. a --quick run: compare with the paper's shortest limit
+            paper_tl = min(ref)
+            ref_tl = ref[paper_tl]
+            ref_note = f" (paper's numbers at its {paper_tl:g} s limit)"
         has_ref = bool(ref)
-        out += [f"## {bench} — {robot}, time limit {tl:g} s", ""]
+        out += [f"## {bench} — {robot}, time limit {tl:g} s{ref_note}", ""]
         out.append("| Planner | Solved % | Time (s) | Path length | Paper time (s) | Paper path length |")
         out.append("|---|---:|---:|---:|---:|---:|")
         ours_t, theirs_t, ours_s, theirs_s = {}, {}, {}, {}

@@ -174,8 +174,12 @@ def run_study(study: Study, out_dir: Path, *, jobs: int = 1, resume: bool = Fals
     if quick:
         runs = runs or 2
     keys = study_keys(study, runs)
-    if quick:  # shorter limits for a look at the whole study
-        keys = [RunKey(k.benchmark, k.robot, min(k.time_limit, 1.0), k.planner, k.run) for k in keys]
+    if quick:  # a look at the whole study: each benchmark's shortest limit, at most 1 s
+        shortest = {}
+        for k in keys:
+            shortest[k.benchmark] = min(shortest.get(k.benchmark, k.time_limit), k.time_limit)
+        keys = [RunKey(k.benchmark, k.robot, min(k.time_limit, 1.0), k.planner, k.run) for k in keys
+                if k.time_limit == shortest[k.benchmark]]
     done: dict[str, dict] = {}
     if runs_path.exists():
         if not resume:

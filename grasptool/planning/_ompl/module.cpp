@@ -398,6 +398,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
     og::PathGeometric final_path = raw;
     double simplify_s = 0.0;
     bool simplified_used = false;
+    bool dense_ok = false;
     std::string note;
     if (simplify) {
         py::gil_scoped_release release;
@@ -410,13 +411,14 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         if (p.check() && denseValid(*c, p, dof, dense_step)) {
             final_path = p;
             simplified_used = true;
+            dense_ok = true;  // just validated densely
         } else {
             note = "simplified path failed re-validation; raw path kept";
         }
     }
     out["simplify_time"] = simplify_s;
     out["simplified"] = simplified_used;
-    const bool dense_ok = denseValid(*c, final_path, dof, dense_step);
+    if (!simplified_used) dense_ok = denseValid(*c, final_path, dof, dense_step);
     if (!dense_ok && note.empty()) note = "path failed dense re-validation";
     out["dense_valid"] = dense_ok;
     out["path"] = pathToList(final_path, dof);
