@@ -151,7 +151,13 @@ def markdown(rows: list[dict], gripper: str, trials: int) -> str:
             f"{_f(b.get('sigma_median'))} | {_f(b.get('width_mm_median'), '.0f')} | "
             f"{f.get('collision_free', '—')} / {b.get('collision_free', '—')} | "
             f"{f.get('antipodal_0.4', '—')} / {b.get('antipodal_0.4', '—')} |")
+    import os
+
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     lines += [
+        "",
+        f"Machine: {os.cpu_count()} CPUs, 1-minute load {load:.1f} when the table was written (wall times grow "
+        f"with the load; the CPU times in brackets much less).",
         "",
         f"Median over objects: first {1e3 * np.median(first):.1f} ms (max {1e3 * max(r['first']['max_s'] for r in rows):.1f} ms), "
         f"best {1e3 * np.median(best):.1f} ms (max {1e3 * max(r['best']['max_s'] for r in rows):.1f} ms); "
