@@ -3,13 +3,15 @@ opening, no collision of palm and fingers with the object or the table, antipoda
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import trimesh
 
 from grasptool.cloud import Cloud
 from grasptool.grasping.pca import load_config, merge_clouds, plan
-from grasptool.grasping.quality import MeshChecker
+from grasptool.grasping.quality import MUS, MeshChecker
 from grasptool.grasping.types import load_gripper
 
 
@@ -56,10 +58,10 @@ def test_best_grasps_are_collision_free_and_antipodal(name):
     mesh, vp, grip_name, mu = CASES[name]
     mesh, table = _on_table(mesh)
     gripper = load_gripper(grip_name)
-    res = plan(_view(mesh, vp), gripper, load_config(), table_plane=table)
+    res = plan(_view(mesh, vp), gripper, load_config(), table_plane=table, all_candidates=True)
     assert res.status == "ok", res.reason
     checker = MeshChecker(mesh, table_plane=table)
-    for g in res.grasps[:3]:
+    for g in res.grasps:  # every accepted candidate, not only the best
         assert gripper.min_opening <= g.width <= gripper.max_opening
         col = checker.collision(g, gripper)
         assert col.free, (name, col)
@@ -90,3 +92,36 @@ def test_without_the_table_plane_the_low_grasps_would_hit_it():
     assert any(checker.collision(g, gripper).below_table > 0 for g in blind.grasps)
     assert all(checker.collision(g, gripper).below_table == 0 for g in aware.grasps)
     assert aware.extra["rejected"].get("gripper_below_table", 0) > 0
+
+
+CORPUS = Path(__file__).resolve().parent.parent / "clouds"
+
+
+def test_corpus_single_views_collision_free_and_mostly_antipodal():
+    """Rendered single views with sensor noise and grazing dropout (the corpus): the best five
+    grasps never collide with the true mesh or the table; antipodal fraction per μ is
+    reported and, at μ = 0.6, at least 0.6 over these objects (the seen width and depth are
+    short of the true ones where the sensor lost the grazing points)."""
+    from grasptool.io.clouds import read_cloud
+    from grasptool.io.meshes import load_sidecar
+
+    gripper = load_gripper("lacquey_fetch")
+    ok = {mu: 0 for mu in MUS}
+    total = 0
+    for name in ("spray_bottle", "mug", "water_bottle", "vase", "golden_cylinder"):
+        path = CORPUS / f"{name}_table.pcd"
+        gt = load_sidecar(path)
+        cloud = read_cloud(path).select(gt.labels > 0)
+        res = plan(cloud, gripper, load_config(), table_plane=gt.table_plane)
+        assert res.status == "ok", (name, res.reason)
+        checker = MeshChecker(gt.mesh(), table_plane=gt.table_plane)
+        for g in res.grasps[:5]:
+            assert checker.collision(g, gripper).free, name
+            anti = checker.antipodal(g)
+            total += 1
+            for mu in MUS:
+                ok[mu] += anti.ok[mu]
+    fraction = {mu: ok[mu] / total for mu in MUS}
+    print("antipodal fraction per mu:", fraction)
+    assert fraction[0.6] >= 0.6
+    assert all(fraction[a] <= fraction[b] for a, b in zip(MUS, MUS[1:]))

@@ -28,9 +28,10 @@ max_side_rms: 0.0015
 max_side_slope: 1.0
 # XOY angles closer than this rank equal; among them the band nearest the centroid wins.
 angle_tie: 0.005
-# Fingertips go this far past the depth of the widest section (the outermost points of the
-# band), capped so the palm stays off the object.
-grasp_depth: 0.005
+# Fingertips go this far past the depth of the widest section seen (the band's outermost
+# points, which a real sensor sees in front of the true outline), but not past half the
+# object's width behind its front, and capped so the palm stays off the object.
+grasp_depth: 0.015
 # Number of grasps written (every accepted candidate with --all-candidates).
 max_grasps: 10
 # Fewer points than this: no principal axis, no grasp.

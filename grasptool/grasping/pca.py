@@ -60,7 +60,7 @@ class PcaConfig(StrictModel):
     max_side_rms: float = Field(0.0015, gt=0, description="largest RMS residual of a side's line fit (m)")
     max_side_slope: float = Field(1.0, gt=0, description="|dx/dy| limit of an outline edge that counts as a grasp side")
     angle_tie: float = Field(0.005, ge=0, description="XOY angles this close rank equal; then nearest the centroid wins (rad)")
-    grasp_depth: float = Field(0.005, ge=0, le=0.1, description="fingertips this far past the widest section (m)")
+    grasp_depth: float = Field(0.015, ge=0, le=0.1, description="fingertips this far past the widest section seen (m)")
     max_grasps: int = Field(10, ge=1, le=1000, description="grasps written (all with --all-candidates)")
     min_points: int = Field(20, ge=3, description="fewer points: no principal axis")
     seed: int = 0

@@ -286,10 +286,14 @@ def scan_views(y: np.ndarray, X: np.ndarray, Z: np.ndarray, p: ScanParams,
         z2 = _window_sum(sum_r, h) / n_r
         dz = np.abs(z1 - z2)
         z_wide = _window_sum(sum_e, h) / _window_sum(cnt_e, h)
-    # Fingertips a little past the depth of the widest section, but never so deep that the
-    # palm (behind the fingers) reaches the front of the object within the palm's band.
+    # Fingertips a little past the depth of the widest section seen. Sensors lose the grazing
+    # points near the true outline, so that depth lies in front of the real widest section;
+    # the fingers may go deeper, but not past half the object's width behind its front (where a
+    # round section is widest), and never so deep that the palm (behind the fingers) reaches
+    # the front of the object within the palm's band.
+    front_band = minimum_filter1d(z_front, size, axis=0, mode="constant", cval=np.inf)
     front = minimum_filter1d(z_front, 2 * hp + 1, axis=0, mode="constant", cval=np.inf)
-    z_tip = np.minimum(z_wide + p.grasp_depth, front + p.finger_reach)
+    z_tip = np.minimum(np.minimum(z_wide + p.grasp_depth, front_band + 0.5 * width), front + p.finger_reach)
 
     status = np.full((n_lines, nv), ACCEPTED, dtype=np.int64)
     with np.errstate(invalid="ignore"):
