@@ -91,10 +91,27 @@ def reconstruct_mesh(points: np.ndarray, normals: np.ndarray | None, method: str
     if len(mesh.triangles) == 0:
         raise InputError(f"mesh reconstruction ({method}) produced no triangles")
     if decimate == "cluster" and cluster_voxel > 0:
-        mesh = mesh.simplify_vertex_clustering(cluster_voxel)
-    elif decimate == "quadric" and len(mesh.triangles) > 2 * int(target_vertices):
+        v, f = clean_mesh(*_arrays(mesh.simplify_vertex_clustering(cluster_voxel)))
+        if _watertight(v, f) or not _watertight(*_arrays(mesh)):
+            return v, f
+        # merging vertices across a wall thinner than the voxel opens holes, and a hole lets
+        # distances run through the solid: decimate that mesh by edge collapses instead
+        decimate, target_vertices = "quadric", len(v)
+    if decimate == "quadric" and len(mesh.triangles) > 2 * int(target_vertices):
         mesh = mesh.simplify_quadric_decimation(2 * int(target_vertices))
-    return clean_mesh(np.asarray(mesh.vertices), np.asarray(mesh.triangles))
+    return clean_mesh(*_arrays(mesh))
+
+
+def _arrays(mesh):
+    return np.asarray(mesh.vertices), np.asarray(mesh.triangles)
+
+
+def _watertight(v, f) -> bool:
+    """Closed: every edge shared by exactly two triangles (open3d's is_watertight also runs a
+    self-intersection test that takes seconds on a Poisson mesh)."""
+    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e[:, 0] * (int(f.max()) + 1) + e[:, 1], return_counts=True)
+    return bool(np.all(counts == 2))
 
 
 def clean_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -220,16 +237,22 @@ def free_space_tetgen(mv, mf, hv, hf, switches: str, extra: np.ndarray | None = 
         raise _TetgenFailed(str(exc)) from None
     nodes = np.asarray(nodes, float)
     elems = np.asarray(elems, np.int64)
-    if len(elems) == 0 or attr is None or np.size(attr) == 0:
-        raise _TetgenFailed("no tetrahedra or no region attributes")
+    if len(elems) == 0:
+        raise _TetgenFailed("no tetrahedra")
     if len(nodes) < len(V) or not np.allclose(nodes[:nm], mv):
         raise _TetgenFailed("input vertices were not kept in order")
-    attr = np.asarray(attr).reshape(len(elems), -1)[:, 0]
-    on_hull = np.zeros(len(nodes), bool)
-    on_hull[nm:nm + len(hv)] = True
-    # the free space = every region bounded by the hull (the object's inside touches none)
-    free_regions = np.unique(attr[on_hull[elems].any(axis=1)])
-    return FreeSpace(nodes, elems[np.isin(attr, free_regions)], nm, "tetgen")
+    # The object's inside is what the ray-parity occupancy of the tetrahedra's centroids says,
+    # not TetGen's region flood fill: a reconstruction with a small hole would let the flood run
+    # into a wall and make paths through the solid (a mug's floor reached from below).
+    return FreeSpace(nodes, elems[~_inside_mesh(mv, mf, nodes[elems].mean(axis=1))], nm, "tetgen")
+
+
+def _inside_mesh(mv, mf, points) -> np.ndarray:
+    import open3d as o3d
+
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(mv.astype(np.float32)), o3d.core.Tensor(mf.astype(np.uint32)))
+    return scene.compute_occupancy(o3d.core.Tensor(np.asarray(points, np.float32)), nsamples=3).numpy() > 0.5
 
 
 class _TetgenFailed(Exception):
@@ -239,16 +262,10 @@ class _TetgenFailed(Exception):
 def free_space_delaunay(mv, mf, hv, extra: np.ndarray | None = None) -> FreeSpace:
     """Unconstrained Delaunay of mesh + hull vertices; tetrahedra whose centroid is inside the
     mesh (open3d ray-casting occupancy) are the object and are dropped."""
-    import open3d as o3d
-
     nm = len(mv)
     nodes = np.vstack([mv, hv] + ([extra] if extra is not None and len(extra) else []))
     tets = Delaunay(nodes).simplices.astype(np.int64)
-    scene = o3d.t.geometry.RaycastingScene()
-    scene.add_triangles(o3d.core.Tensor(mv.astype(np.float32)), o3d.core.Tensor(mf.astype(np.uint32)))
-    cent = nodes[tets].mean(axis=1).astype(np.float32)
-    inside = scene.compute_occupancy(o3d.core.Tensor(cent), nsamples=3).numpy() > 0.5
-    return FreeSpace(nodes, tets[~inside], nm, "delaunay")
+    return FreeSpace(nodes, tets[~_inside_mesh(mv, mf, nodes[tets].mean(axis=1))], nm, "delaunay")
 
 
 # ------------------------------------------------------------------------------ distances
@@ -377,7 +394,7 @@ def eikonal_distance(nodes: np.ndarray, tets: np.ndarray, fixed: np.ndarray, fix
 
 
 def concavity_field(mesh_vertices: np.ndarray, mesh_faces: np.ndarray, *, hull_margin: float,
-                    hull_max_edge: float, free_space: str = "tetgen", tetgen_switches: str = "pYAQ",
+                    hull_max_edge: float, free_space: str = "tetgen", tetgen_switches: str = "pYQ",
                     max_sweeps: int = 200, sample_spacing: float = 0.0, seed: int = 0,
                     timing: dict | None = None) -> ConcavityField:
     """Concavity of every mesh vertex: shortest distance from the convex hull through the free

@@ -261,6 +261,7 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
     Y = -sa * u + ca * v
     Zr = z[None, :] - zc[:, None]  # height above the C centre
     enc = (np.abs(X) <= c.w / 2) & (np.abs(Y) < c.r1) & (Zr >= -h) & (Zr <= c.r1)
+    X, Y, Zr, enc = _compact(enc, X, Y, Zr)
     count = enc.sum(axis=1)
     inf = np.inf
     ymin = np.where(enc, Y, inf).min(axis=1)
@@ -345,6 +346,24 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
         out[key] = full
     out["reason"][alive] = reason
     out["grasps"] = {int(alive[j]): gr for j, gr in enumerate(grasps) if gr is not None}
+
+
+def _compact(mask, *arrays):
+    """Rows of `arrays` keeping only the masked entries, left-aligned and padded to the longest
+    row (the new mask marks the real ones): everything after uses only enclosed points."""
+    rows, cols = np.nonzero(mask)
+    counts = np.bincount(rows, minlength=mask.shape[0])
+    width = max(int(counts.max(initial=0)), 1)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    slot = np.arange(len(rows)) - starts[rows]
+    out = []
+    for a in arrays:
+        packed = np.zeros((mask.shape[0], width))
+        packed[rows, slot] = a[rows, cols]
+        out.append(packed)
+    new_mask = np.zeros((mask.shape[0], width), bool)
+    new_mask[rows, slot] = True
+    return (*out, new_mask)
 
 
 def _fit_circles(y, z, mask):
