@@ -29,8 +29,10 @@ system-deps:
 $(STAMP): pyproject.toml $(wildcard setup.py) scripts/system-packages.txt
 	@bash scripts/install-system-deps.sh
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[test]'
+	@echo "installing grasptool into $(VENV) (log: $(VENV)/install.log)"
+	@$(PY) -m pip install -q --upgrade pip > $(VENV)/install.log 2>&1 && \
+	  $(PY) -m pip install -e '.[test]' >> $(VENV)/install.log 2>&1 || \
+	  { tail -40 $(VENV)/install.log; echo "install failed: see $(VENV)/install.log"; exit 1; }
 	@touch $(STAMP)
 
 install: system-deps $(STAMP)
@@ -38,9 +40,9 @@ install: system-deps $(STAMP)
 demo: install
 	@mkdir -p $(DEMO_OUT)
 	$(GT) segment $(DEMO_CLOUD) -o $(DEMO_OUT)/object.pcd --log $(DEMO_OUT)/segment.mcap
-	@if [ -f grasptool/commands/cshape.py ]; then \
-	  $(GT) cshape $(DEMO_OUT)/object.pcd -o $(DEMO_OUT)/grasps.json --log $(DEMO_OUT)/cshape.mcap; fi
-	@echo "demo outputs:"; ls -1 $(DEMO_OUT) | sed 's|^|  $(DEMO_OUT)/|'
+	$(GT) cshape $(DEMO_OUT)/object.pcd -o $(DEMO_OUT)/grasps.json --log $(DEMO_OUT)/cshape.mcap
+	$(GT) show $(DEMO_OUT)/grasps.json -o $(DEMO_OUT)/grasps.png --top 3
+	@echo "demo outputs (open the .mcap files in Foxglove):"; ls -1 $(DEMO_OUT) | sed 's|^|  $(DEMO_OUT)/|'
 
 # pytest exit 5 = no tests collected: said plainly, not hidden as a failure of set-up.
 test: install
@@ -58,6 +60,10 @@ clean:
 	rm -rf results/demo results/bench .pytest_cache
 
 # ---- reproductions: each adds its target to REPRODUCE_TARGETS above this line ----
+REPRODUCE_TARGETS += reproduce-segment
+# Object kept / table left by `segment` on every bundled table scene, against the sidecars.
+reproduce-segment: install
+	$(PY) -m grasptool.reports.segment_scores --corpus clouds --out results/tables/segment.md
 # Thesis chapter 4 (boundary grasping): examples of Fig 4.3-4.20 -> results/tables/ch4_examples.md
 REPRODUCE_TARGETS += reproduce-ch4
 .PHONY: reproduce-ch4
