@@ -410,7 +410,10 @@ def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gr
             "contact_width": float(chk2.right[j] - chk2.left[j]),
         }
         score = float(1.0 - fit.beta / (np.pi / 2))
-        out.append(Grasp.from_axes(o, X, Z, float(width[j]), score, metrics))
+        # the contacts were found up to line_band behind the fingertips: pull the tips back into
+        # that band so the closing line runs through material, not along an edge (the retreat
+        # only moves the fingers into the palm's checked-free volume)
+        out.append(Grasp.from_axes(o - Z * (band / 2), X, Z, float(width[j]), score, metrics))
     return _dedupe(out)
 
 
