@@ -261,3 +261,16 @@ def test_same_input_same_output(cfg, pr2):
         a, b = plan(c, pr2, cfg), plan(c, pr2, cfg)
         dump = lambda r: json.dumps([[g.to_json() for g in r.grasps], r.reason, r.extra], sort_keys=True)  # noqa: E731
         assert dump(a) == dump(b)
+
+
+def test_a_rescan_that_sees_nothing_leaves_the_move_in_the_result(cfg, pr2):
+    from grasptool.errors import InputError
+
+    def blind(_viewpoint):
+        raise InputError("the moved camera does not see the object")
+
+    res = plan(view(trimesh.creation.box([0.15, 0.05, 0.25]), [0.2, -0.5, 0.2]), pr2, cfg, rescan=blind)
+    assert res.status == "no_grasp"
+    assert res.extra["camera_move"]["rescanned"] is False
+    assert "does not see" in res.extra["camera_move"]["rescan_error"]
+    assert "rescan" in res.timing_s

@@ -26,7 +26,7 @@ from pydantic import Field
 
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel, default_config_path, load_model
-from grasptool.errors import InputError
+from grasptool.errors import GraspToolError, InputError
 from grasptool.grasping import pca_scan
 from grasptool.grasping.pca_move import camera_move
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
@@ -239,9 +239,14 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
             if move is not None:
                 move["rescanned"] = False
                 extra["camera_move"] = move
+                new_cloud = None
                 if rescan is not None and _move < cfg.exception.max_moves:
-                    new_cloud = rescan(np.asarray(move["to"]))
+                    try:
+                        new_cloud = rescan(np.asarray(move["to"]))
+                    except GraspToolError as exc:  # e.g. the moved camera sees nothing
+                        move["rescan_error"] = str(exc)
                     timer.lap("rescan")
+                if new_cloud is not None:
                     sub = plan_single(new_cloud, gripper, cfg, all_candidates=all_candidates,
                                       rescan=rescan, table_plane=table_plane, _move=_move + 1)
                     move["rescanned"] = True
