@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from grasptool.errors import NoResultError
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.segment import SegmentConfig, segment
 
@@ -24,6 +25,13 @@ def open3d_baseline(cloud, cfg: SegmentConfig):
     rest = pcd.select_by_index(inliers, invert=True)
     labels = np.asarray(rest.cluster_dbscan(cfg.cluster.tolerance, 1))
     return labels
+
+
+def _segment_or_none(cloud, cfg):
+    try:
+        return segment(cloud, cfg)
+    except NoResultError:
+        return None
 
 
 def median_time(fn, repeat: int) -> float:
@@ -42,14 +50,15 @@ def main():
     ap.add_argument("--corpus", default="clouds")
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
-    files = sorted(p for p in Path(args.corpus).glob("*table*.pcd"))
+    files = sorted(Path(args.corpus).glob("*_table.pcd"))
     if not files:
-        raise SystemExit(f"no table scenes (*table*.pcd) under {args.corpus}")
+        raise SystemExit(f"no table scenes (*_table.pcd) under {args.corpus}")
     cfg = SegmentConfig()
     rows = []
     for f in files:
         cloud = read_cloud(f)
-        ours = median_time(lambda: segment(cloud, cfg), args.repeat)
+        # a cloud with no object left (a plate thinner than the inlier band) is timed all the same
+        ours = median_time(lambda: _segment_or_none(cloud, cfg), args.repeat)
         base = median_time(lambda: open3d_baseline(cloud, cfg), args.repeat)
         rows.append({"cloud": f.name, "points": len(cloud), "ours_s": ours, "open3d_s": base,
                      "ratio_open3d_over_ours": base / ours, "points_per_s": len(cloud) / ours})

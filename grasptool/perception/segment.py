@@ -122,8 +122,9 @@ def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
 
 def ransac_plane(points: np.ndarray, cfg: TableRemoval, viewpoint: np.ndarray,
                  rng: np.random.Generator) -> Plane | None:
-    """Largest plane by RANSAC, all hypotheses scored at once in chunks (vectorised and
-    deterministic for a seed, unlike a multi-threaded implementation), refined by least squares."""
+    """Largest plane by RANSAC: hypotheses drawn up front and scored in vectorised batches until
+    enough have been tried for the best inlier ratio so far (deterministic for a seed, unlike a
+    multi-threaded implementation), then refined by least squares on all its inliers."""
     n = len(points)
     if n < 3:
         return None
@@ -144,14 +145,26 @@ def ransac_plane(points: np.ndarray, cfg: TableRemoval, viewpoint: np.ndarray,
     # Hypotheses are scored on a fixed random subset (the inlier ratio is what matters),
     # then the winner is refitted on all points.
     score_pts = points if n <= cfg.score_points else points[rng.choice(n, cfg.score_points, replace=False)]
+    m = len(score_pts)
     best_count, best = -1, 0
-    chunk = max(1, 2_000_000 // len(score_pts))
-    for start in range(0, len(normals), chunk):
-        dist = np.abs(score_pts @ normals[start:start + chunk].T + offsets[start:start + chunk])
+    needed = len(normals)
+    batch = 64
+    for start in range(0, len(normals), batch):
+        if start >= needed:
+            break
+        nb = normals[start:start + batch]
+        # element-wise rather than a matrix product: a (m,3)x(3,64) product is too small to
+        # gain from BLAS and pays for its threads on a busy machine
+        dist = np.abs(score_pts[:, 0:1] * nb[:, 0] + score_pts[:, 1:2] * nb[:, 1]
+                      + score_pts[:, 2:3] * nb[:, 2] + offsets[start:start + batch])
         counts = (dist <= cfg.distance_threshold).sum(axis=0)
         i = int(np.argmax(counts))
         if counts[i] > best_count:
             best_count, best = int(counts[i]), start + i
+            # adaptive stop: hypotheses needed to draw 3 inliers with 99.9 % confidence
+            w3 = (best_count / m) ** 3
+            needed = len(normals) if w3 <= 0 else (
+                0 if w3 >= 1 else int(np.ceil(np.log(1e-3) / np.log1p(-w3))))
     inl = np.abs(points @ normals[best] + offsets[best]) <= cfg.distance_threshold
     # least-squares refit on the inliers: the normal is the smallest principal direction
     q = points[inl]
