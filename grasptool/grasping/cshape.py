@@ -27,7 +27,7 @@ from scipy.spatial import cKDTree
 from grasptool.cloud import Cloud
 from grasptool.errors import InputError
 from grasptool.grasping.cshape_config import CShapeConfig
-from grasptool.grasping.cshape_geometry import CShape, centre_height, fit_lines, in_approach_path, inside_cshape, outline
+from grasptool.grasping.cshape_geometry import CShape, fit_lines, in_approach_path, inside_cshape, outline
 from grasptool.grasping.cshape_table import Table, find_table
 from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
@@ -58,7 +58,6 @@ class Scene:
     n_visible: int  # obstacles[:n_visible] are object points
     obstacle_tree: cKDTree
     table: Table | None
-    radius: float  # neighbourhood radius that covers every C-shape of a normal
     angles: np.ndarray  # (K,) δ multiples
     cos: np.ndarray  # cos/sin of the angles
     sin: np.ndarray
@@ -154,14 +153,12 @@ def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, fea
     visible = points[voxel_representatives(local, cfg.collision_voxel)]
     obstacles = np.vstack([visible, manmade])
     c = CShape.from_gripper(gripper)
-    zlim = c.r1 + c.r2
-    radius = float(np.hypot(np.hypot(c.w / 2, c.r2), zlim))
     # The C is symmetric under a half turn about the normal: angles in [0, π) suffice.
     k_angles = max(1, int(round(np.pi / np.radians(cfg.delta_deg))))
     angles = np.arange(k_angles) * np.radians(cfg.delta_deg)
     geometry = points[voxel_representatives(local, cfg.geometry_voxel)]
     scene = Scene(c, gripper, cfg, points, tree, geometry, obstacles, len(visible), cKDTree(obstacles), table,
-                  radius, angles, np.cos(angles), np.sin(angles), outline(c))
+                  angles, np.cos(angles), np.sin(angles), outline(c))
     timing["collision_cloud"] = time.perf_counter() - t
     return scene, (sel, normals, axes), None
 
@@ -211,7 +208,8 @@ def evaluate_normal(scene: Scene, p: np.ndarray, n: np.ndarray, a: np.ndarray) -
     kk, jj = np.nonzero(np.abs(X) <= c.w / 2)
     y = -scene.sin[kk] * u[jj] + scene.cos[kk] * v[jj]
     zz = z[jj]
-    # Step 5: Zc_max (see centre_height); the normal's own point bounds it below by -r1.
+    # Step 5: Zc_max (as cshape_geometry.centre_height); the normal's own point bounds it below
+    # by -r1.
     f = np.where(np.abs(y) <= c.r1, zz - np.sqrt(np.maximum(c.r1**2 - y * y, 0.0)), -np.inf)
     zc = np.full(K, -c.r1)
     np.maximum.at(zc, kk, f)
