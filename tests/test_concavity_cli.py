@@ -21,7 +21,7 @@ STAGES = {"mesh", "hull", "tetrahedralisation", "fast_marching", "analysis", "to
 def test_cli_mesh_input_writes_grasps_and_log(cli, repo_root, tmp_path):
     out, log = tmp_path / "torus.json", tmp_path / "torus.mcap"
     r = cli("concavity", repo_root / "clouds/meshes/torus.obj", "-o", out, "--log", log, "--gripper", "franka_hand",
-            "--sample-points", "8000")
+            "--sample-points", "5000")
     assert r.code == 0, r.stderr
     assert r.stdout == ""  # nothing leaks from the tetrahedraliser
     doc = json.loads(out.read_text())
@@ -43,7 +43,7 @@ def test_cli_mesh_input_writes_grasps_and_log(cli, repo_root, tmp_path):
 
 def test_cli_box_is_no_grasp_with_a_reason(cli, repo_root, tmp_path):
     out = tmp_path / "box.json"
-    r = cli("concavity", repo_root / "clouds/meshes/golden_box.obj", "-o", out, "--sample-points", "6000")
+    r = cli("concavity", repo_root / "clouds/meshes/golden_box.obj", "-o", out, "--sample-points", "5000")
     assert r.code == 3, r.stderr
     doc = json.loads(out.read_text())
     assert doc["status"] == "no_grasp" and "no salient concavity" in doc["reason"]

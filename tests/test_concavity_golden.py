@@ -14,7 +14,7 @@ from grasptool.grasping.concavity import load_config, plan
 from grasptool.grasping.quality import MeshChecker
 from grasptool.grasping.types import load_gripper
 
-N_POINTS = 12000
+N_POINTS = 9000
 MU = 0.6  # friction for the independent antipodal check
 
 

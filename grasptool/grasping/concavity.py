@@ -397,7 +397,9 @@ def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gr
         fit = cg.force_balance_sides(bp[:, :2], qc.side_strip)
         if fit is None or fit.beta > max_beta:
             continue
-        contacts = np.array([o + X * chk2.left[j], o + X * chk2.right[j]])
+        # fingertips end half the contact band back (see below): judge the contacts there
+        tip = o - Z * (band / 2)
+        contacts = np.array([tip + X * chk2.left[j], tip + X * chk2.right[j]])
         ang = cg.contact_normal_angles(pts, normals, tree, contacts, X, qc.contact_radius)
         if np.isfinite(ang).all() and np.any(ang > cone):
             continue
@@ -413,7 +415,7 @@ def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gr
         # the contacts were found up to line_band behind the fingertips: pull the tips back into
         # that band so the closing line runs through material, not along an edge (the retreat
         # only moves the fingers into the palm's checked-free volume)
-        out.append(Grasp.from_axes(o - Z * (band / 2), X, Z, float(width[j]), score, metrics))
+        out.append(Grasp.from_axes(tip, X, Z, float(width[j]), score, metrics))
     return _dedupe(out)
 
 
