@@ -197,7 +197,7 @@ class GroundTruth:
 
     def mesh(self, index: int = 0, frame: str = "cloud"):
         """The object's mesh as trimesh, posed in the cloud frame (or its own with frame='mesh')."""
-        mesh = load_mesh(self.mesh_path(index))
+        mesh = load_mesh(self.mesh_path(index), float(self.data["objects"][index].get("mesh_scale", 1.0)))
         if frame == "cloud":
             mesh.apply_transform(self.object_pose(index))
         elif frame != "mesh":
