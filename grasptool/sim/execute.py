@@ -311,6 +311,7 @@ class GraspSimulator:
         lost = [0.0]
 
         def dropped() -> bool:
+            self._update_fingers()
             rel = self._relative_object()
             state["slip"] = float(np.linalg.norm(rel - state["closed_rel"]))
             if self._contacts():
@@ -431,76 +432,87 @@ class GraspSimulator:
         return self._table_force() > pr.table_contact_force
 
     def _close(self) -> None:
-        """Close the fingers; a finger that touches the object switches to its grip force.
-
-        Free fingers move under force-limited velocity motors. Once a finger touches, its joints
-        get the gripper's force (torque for revolute joints) as an explicit joint torque re-applied
-        every step: bullet's iterative solver lets a velocity motor fall well short of its force
-        limit against contacts (measured: 50 N of 235 N at 30 iterations), an explicit torque is
-        exact at any iteration count.
-
-        Under-actuated fingers: the distal phalanx is held straight (as a tendon-and-spring
-        finger does in free motion) until its proximal phalanx touches the object; then it
-        curls on with half the proximal torque, wrapping the object. A finger that meets the
-        object with its tip only stays straight and pinches (curling then would push the
-        proximal phalanx back open and eject the object)."""
-        p, pr, m = self.p, self.protocol, self.model
+        """Close the fingers until they stall (or `close_time` runs out); see `_update_fingers`."""
+        pr, m = self.protocol, self.model
         n = max(self._steps_for(pr.close_time), 1)
-        under = m.kind != "parallel"
-        speed = pr.close_speed / self.gripper.finger_depth if under else pr.close_speed
-        fingers = (m.left, m.right)
-        drive = list(m.proximal) if under else list(m.joints)
-        p.setJointMotorControlArray(self.grip, drive, p.VELOCITY_CONTROL, targetVelocities=[speed] * len(drive),
-                                    forces=[self._joint_force(j) for j in drive])
-        curling: set[int] = set()
-        if under:
-            self._hold_distal(curling)
-        gripping: set[int] = set()
+        self._curling: set[int] = set()
+        self._gripping: set[int] = set()
+        for finger in (m.left, m.right):
+            self._free(finger)
         stall_needed = self._steps_for(0.1)
         stalled = 0
         for i in range(n):
             self._step()
             if i % 2:
                 continue
-            for finger in fingers:
-                prox = finger[0]
-                touching = bool(self._contacts(set(finger)))
-                if under and prox not in curling and self._contacts({prox}):
-                    curling.add(prox)
-                    if prox in gripping:  # already pressing: the distal joints get their torque too
-                        self._grip(finger, distal=True)
-                    else:
-                        dist = list(finger[1:])
-                        p.setJointMotorControlArray(self.grip, dist, p.VELOCITY_CONTROL,
-                                                    targetVelocities=[speed] * len(dist),
-                                                    forces=[self._joint_force(j) * 0.5 for j in dist])
-                if touching and prox not in gripping:
-                    gripping.add(prox)
-                    self._grip(finger, distal=under and prox in curling)
-            vels = [abs(p.getJointState(self.grip, j)[1]) for j in m.joints]
-            stalled = stalled + 2 if max(vels) < 0.05 * speed else 0
+            self._update_fingers()
+            vels = [abs(self.p.getJointState(self.grip, j)[1]) for j in m.joints]
+            stalled = stalled + 2 if max(vels) < 0.05 * self._finger_speed() else 0
             if i > stall_needed and stalled >= stall_needed:
                 break
         self._step(self._steps_for(0.05))
 
-    def _grip(self, finger: tuple[int, ...], distal: bool) -> None:
-        """Replace the finger's motors by explicit grip torques (applied in every `_step`)."""
-        joints = [finger[0]] + (list(finger[1:]) if distal else [])
-        self.p.setJointMotorControlArray(self.grip, joints, self.p.VELOCITY_CONTROL, forces=[0.0] * len(joints))
-        for k, j in enumerate(joints):
-            self._torques[j] = self._joint_force(j) * (1.0 if k == 0 else 0.5)
+    def _finger_speed(self) -> float:
+        pr = self.protocol
+        return pr.close_speed / self.gripper.finger_depth if self.model.kind != "parallel" else pr.close_speed
 
-    def _hold_distal(self, curling: set) -> None:
-        p, m = self.p, self.model
-        for finger in (m.left, m.right):
-            if finger[0] in curling:
-                continue
-            dist = list(finger[1:])
+    def _update_fingers(self) -> None:
+        """Per finger: free -> force-limited velocity motor; touching -> explicit grip force.
+
+        Free fingers move under velocity motors (speed-limited, as a real drive). A finger that
+        touches the object gets the gripper's force (a torque for revolute joints) as an
+        explicit joint torque re-applied every step: bullet's iterative solver lets a velocity
+        motor fall well short of its force limit against contacts (measured: 50 N of 235 N at
+        30 iterations); an explicit torque is exact at any iteration count. A finger that loses
+        its contact goes back to its velocity motor, so it does not snap shut at full torque.
+
+        Under-actuated fingers: the distal phalanx is held straight (as a tendon-and-spring
+        finger does in free motion) until its proximal phalanx touches the object; then it
+        curls on with half the proximal torque, wrapping the object. A finger that meets the
+        object with its tip only stays straight and pinches (curling then would push the
+        proximal phalanx back open and eject the object)."""
+        under = self.model.kind != "parallel"
+        for finger in (self.model.left, self.model.right):
+            prox = finger[0]
+            if under and prox not in self._curling and self._contacts({prox}):
+                self._curling.add(prox)
+            touching = bool(self._contacts(set(finger)))
+            if touching:
+                self._gripping.add(prox)
+                self._grip(finger, distal=under and prox in self._curling)
+            elif prox in self._gripping:
+                self._gripping.discard(prox)
+                self._free(finger)
+
+    def _free(self, finger: tuple[int, ...]) -> None:
+        """Velocity motors close the finger; the distal joints curl or hold straight."""
+        p, speed = self.p, self._finger_speed()
+        for j in finger:
+            self._torques.pop(j, None)
+        p.setJointMotorControl2(self.grip, finger[0], p.VELOCITY_CONTROL, targetVelocity=speed,
+                                force=self._joint_force(finger[0]))
+        dist = list(finger[1:])
+        if not dist:
+            return
+        if finger[0] in self._curling:
+            p.setJointMotorControlArray(self.grip, dist, p.VELOCITY_CONTROL, targetVelocities=[speed] * len(dist),
+                                        forces=[self._joint_force(j) * 0.5 for j in dist])
+        else:
             # a stiff servo at the straight pose: the finger's mechanical stop (bullet's joint
             # limits give way under the proximal motor's push)
             p.setJointMotorControlArray(self.grip, dist, p.POSITION_CONTROL, targetPositions=[0.0] * len(dist),
                                         forces=[self._joint_force(j) * 2.0 for j in dist],
                                         positionGains=[1.0] * len(dist), velocityGains=[1.0] * len(dist))
+
+    def _grip(self, finger: tuple[int, ...], distal: bool) -> None:
+        """Explicit grip torques on the finger (applied in every `_step`)."""
+        joints = [finger[0]] + (list(finger[1:]) if distal else [])
+        new = [j for j in joints if j not in self._torques]
+        if not new:
+            return
+        self.p.setJointMotorControlArray(self.grip, new, self.p.VELOCITY_CONTROL, forces=[0.0] * len(new))
+        for j in new:
+            self._torques[j] = self._joint_force(j) * (1.0 if j == finger[0] else 0.5)
 
 
 @dataclass
