@@ -1,6 +1,7 @@
 """The reproduction report: self-contained HTML that a real headless browser renders with every
 image loaded and no empty table."""
 
+import json
 import shutil
 from pathlib import Path
 
@@ -29,6 +30,21 @@ def results(tmp_path) -> Path:
     plt.savefig(res / "eval" / "success_rate.png")
     plt.close()
     (res / "eval" / "success.csv").write_text("object,rate\ncup,0.9\n")
+    # the picture grid of `make reproduce-pictures` and the run log of `make reproduce`
+    pics = res / "pictures" / "pca"
+    (pics / "data").mkdir(parents=True)
+    plt.figure(figsize=(2, 2))
+    plt.plot([0, 1], [1, 0])
+    plt.savefig(pics / "cup.png")
+    plt.close()
+    (pics / "data" / "cup.json").write_text("{}")
+    rows = [{"algorithm": "pca", "object": "cup", "picture": "pca/cup.png", "json": "pca/data/cup.json",
+             "log": "pca/data/cup.mcap", "status": "ok", "error": None},
+            {"algorithm": "pca", "object": "box", "picture": None, "json": "pca/data/box.json",
+             "log": "pca/data/box.mcap", "status": None, "error": "box.pcd: file not found"}]
+    (res / "pictures" / "pictures.json").write_text(json.dumps({"quick": True, "pictures": rows}))
+    (res / "reproduce_runs.tsv").write_text("target\tseconds\texit\tquick\tload\n"
+                                            "reproduce-x\t12.5\t0\tyes\t3.1\nreproduce-y\t1.0\t2\tno\t3.0\n")
     return res
 
 
@@ -39,6 +55,9 @@ def test_report_is_self_contained(results):
     assert "data:image/png;base64," in text
     assert "<table>" in text and "<strong>0.12</strong>" in text
     assert "../eval/success.csv" in text  # relative link to the data behind the plot
+    assert "../pictures/pca/data/cup.json" in text and "not drawn" in text and "file not found" in text
+    assert text.count("data:image/png;base64,") == 2  # the picture once (grid), not again as a plot
+    assert "reproduce-x" in text and "<td class='fail'>2</td>" in text and "no quick mode" in text
 
 
 def test_report_renders_in_headless_chromium(results, tmp_path):

@@ -22,7 +22,7 @@ RUNS = {
     "pca": CLOUDS / "spray_bottle_notable.pcd",
     "boundary": CLOUDS / "table_tennis_racket_notable.pcd",
     "cshape": CLOUDS / "mug_notable.pcd",
-    "concavity": CLOUDS / "mug_twocam.pcd",
+    "concavity": CLOUDS / "wine_glass_twocam.pcd",
 }
 # a legend entry each algorithm's picture must have (its key intermediate step)
 KEY_LABEL = {"pca": "principal axis", "boundary": "step points", "cshape": "C-shapes passed",

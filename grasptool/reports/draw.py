@@ -9,6 +9,8 @@ points, concavity colours, C-shapes, frames) or from its JSON's `extra.features`
 
 from __future__ import annotations
 
+import textwrap
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -174,7 +176,7 @@ def draw_grasps(path, grasps: list[Grasp], gripper: Gripper, cloud_points: np.nd
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
     if title:
-        ax.set_title(title, fontsize=10)
+        ax.set_title(textwrap.fill(title, 80), fontsize=9 if len(title) > 80 else 10)
     handles, labels = ax.get_legend_handles_labels()
     unique = dict(zip(labels, handles))  # one entry per name (merged layers, many candidates)
     labels = list(unique)

@@ -36,6 +36,8 @@ strong{color:#a40000}
 figure{display:inline-block;margin:.5em;vertical-align:top;max-width:560px}
 figure img{max-width:100%;border:1px solid #ccc}figcaption{font-size:.8em;color:#555}
 .meta td{text-align:left}.files{font-size:.85em;columns:3}
+figure.pic{max-width:280px}figure.pic img{width:280px}.fail{color:#a40000}
+td.fail{font-weight:bold}
 """
 
 
@@ -43,6 +45,7 @@ def machine_info(root: Path) -> dict:
     info = {
         "date (UTC)": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M"),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores",
+        "load average (1, 5, 15 min)": " ".join(f"{v:.2f}" for v in os.getloadavg()),
         "system": platform.platform(terse=True),
         "python": platform.python_version(),
     }
@@ -60,9 +63,83 @@ def machine_info(root: Path) -> dict:
     return info
 
 
-def _img_tag(path: Path, caption: str) -> str:
+def _runs_section(results: Path) -> list[str]:
+    """The `make reproduce` run log (results/reproduce_runs.tsv): time, exit and quick mode per target."""
+    tsv = results / "reproduce_runs.tsv"
+    if not tsv.is_file():
+        return []
+    lines = [ln.split("\t") for ln in tsv.read_text(encoding="utf-8").splitlines() if ln.strip()]
+    if len(lines) < 2:
+        return []
+    head, rows = lines[0], lines[1:]
+    out = ["<h2>Reproduction runs</h2>", "<table class='runs'><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>"]
+    total = 0.0
+    for r in rows:
+        cells = dict(zip(head, r))
+        try:
+            total += float(cells.get("seconds", 0))
+        except ValueError:
+            pass
+        tds = []
+        for h, v in zip(head, r):
+            cls = " class='fail'" if h == "exit" and v != "0" else ""
+            if h == "quick":
+                v = {"yes": "yes", "no": "no quick mode (same commands)"}.get(v, v)
+            tds.append(f"<td{cls}>{html.escape(v)}</td>")
+        out.append("<tr>" + "".join(tds) + "</tr>")
+    out.append("</table>")
+    out.append(f"<p>{len(rows)} targets, {total / 60:.1f} min in all; load = 1-minute load average at the end of "
+               f"each target, on {os.cpu_count()} cores.</p>")
+    return out
+
+
+def _pictures_section(results: Path, report_dir: Path) -> list[str]:
+    """results/pictures/pictures.json as a grid: one row per object, one column per algorithm."""
+    import json
+
+    index = results / "pictures" / "pictures.json"
+    if not index.is_file():
+        return []
+    doc = json.loads(index.read_text(encoding="utf-8"))
+    rows = doc.get("pictures", [])
+    base = index.parent
+    out = ["<h2>Pictures</h2>", "<p>Top 3 grasps (colour = score, red = closing line) with each algorithm's "
+           "intermediate features read from its MCAP log" + (" (quick run: a few objects per algorithm)" if doc.get("quick") else "")
+           + ".</p>"]
+
+    def figure(r: dict) -> str:
+        links = " · ".join(f"<a href='{html.escape(os.path.relpath(base / r[k], report_dir))}'>{k}</a>"
+                           for k in ("json", "log") if r.get(k) and (base / r[k]).exists())
+        name = html.escape(str(r["object"]))
+        if r.get("picture") and (base / r["picture"]).is_file():
+            data = base64.b64encode((base / r["picture"]).read_bytes()).decode("ascii")
+            return (f"<figure class='pic'><img alt='{html.escape(r['algorithm'])} {name}' "
+                    f"src='data:image/png;base64,{data}'><figcaption>{name}: "
+                    f"{html.escape(str(r.get('status')))} · {links}</figcaption></figure>")
+        return (f"<figure class='pic'><figcaption class='fail'>{name}: not drawn "
+                f"({html.escape(str(r.get('error')))})</figcaption></figure>")
+
+    grasp_rows = [r for r in rows if r.get("algorithm") != "planning"]
+    for alg in dict.fromkeys(r["algorithm"] for r in grasp_rows):
+        mine = [r for r in grasp_rows if r["algorithm"] == alg]
+        drawn = sum(1 for r in mine if r.get("picture"))
+        out.append(f"<h3 id='pictures-{html.escape(alg)}'>{html.escape(alg)} ({drawn} of {len(mine)} objects)</h3>")
+        out.extend(figure(r) for r in mine)
+    motion = [r for r in rows if r.get("algorithm") == "planning"]
+    if motion:
+        out.append("<h3>Planned motions</h3>")
+        for r in motion:
+            if r.get("picture") and (base / r["picture"]).is_file():
+                out.append(_img_tag(base / r["picture"], f"{r['object']}: {r.get('status')}", wide=True))
+            else:
+                out.append(f"<p class='fail'>{html.escape(r['object'])}: {html.escape(str(r.get('error')))}</p>")
+    return out
+
+
+def _img_tag(path: Path, caption: str, wide: bool = False) -> str:
     data = base64.b64encode(path.read_bytes()).decode("ascii")
-    return (f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
+    style = " style='max-width:100%'" if wide else ""
+    return (f'<figure{style}><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
@@ -74,6 +151,7 @@ def build_report(results: Path, out: Path, repo_root: Path | None = None) -> Pat
              "<h1>grasptool — reproduction of <em>Feature-based fast grasping for unknown objects</em></h1>",
              "<p>Every table shows our values beside the thesis's; where they differ, the table's notes "
              "say why. Numbers come from the files linked under each section.</p>"]
+    parts.extend(_runs_section(results))
     tables = sorted((results / "tables").glob("*.md")) if (results / "tables").is_dir() else []
     parts.append("<h2>Tables</h2>" if tables else "<h2>Tables</h2><p>No tables were produced.</p>")
     for t in tables:
@@ -81,7 +159,10 @@ def build_report(results: Path, out: Path, repo_root: Path | None = None) -> Pat
         rel = os.path.relpath(t, report_dir)
         parts.append(f"<section id='{html.escape(t.stem)}'>{body}"
                      f"<p class='src'>source: <a href='{html.escape(rel)}'>{html.escape(t.name)}</a></p></section>")
-    pngs = sorted(p for p in results.rglob("*.png") if report_dir not in p.parents)
+    parts.extend(_pictures_section(results, report_dir))
+    pictures_dir = results / "pictures"  # drawn in the grid above
+    pngs = sorted(p for p in results.rglob("*.png") if report_dir not in p.parents
+                  and not ((pictures_dir / "pictures.json").is_file() and pictures_dir in p.parents))
     by_folder: dict[str, list[Path]] = {}
     for p in pngs:
         by_folder.setdefault(str(p.parent.relative_to(results)), []).append(p)
