@@ -86,6 +86,33 @@ reproduce-table-6.5: install
 
 REPRODUCE_TARGETS ?=
 
-# `make reproduce` runs every reproduction, then writes one browsable report.
-reproduce: install $(REPRODUCE_TARGETS)
-	$(PY) -m grasptool.reports.report --results results --out results/report/index.html
+# One picture per corpus object and algorithm, and trajectory strips (a handful with QUICK=1).
+.PHONY: reproduce-pictures
+reproduce-pictures: install
+	$(PY) -m grasptool.reports.pictures --corpus clouds --out results/pictures $(if $(filter 1,$(QUICK)),--quick)
+
+# Every reproduce-* rule of this Makefile, listed in REPRODUCE_TARGETS or not; pictures last.
+REPRODUCE_FOUND = $(shell sed -n 's/^\(reproduce-[A-Za-z0-9._-]*\):.*/\1/p' $(firstword $(MAKEFILE_LIST)))
+REPRODUCE_ALL = $(filter-out reproduce-pictures,$(REPRODUCE_TARGETS) $(filter-out $(REPRODUCE_TARGETS),$(REPRODUCE_FOUND))) reproduce-pictures
+export QUICK
+
+# `make reproduce [QUICK=1]` runs every reproduction (QUICK passed down; each target decides what
+# quick means), logs time, exit code, quick mode (its commands differ with QUICK=1) and load per
+# target in results/reproduce_runs.tsv, then writes one browsable report. A failing target is
+# recorded and the others still run; the exit status says whether all passed.
+reproduce: install
+	@$(if $(findstring n,$(firstword -$(MAKEFLAGS))),echo "make reproduce would run: $(REPRODUCE_ALL)"; exit 0;) \
+	mkdir -p results; printf 'target\tseconds\texit\tquick\tload\n' > results/reproduce_runs.tsv; fail=0; \
+	dry=$$(mktemp -d); \
+	for t in $(REPRODUCE_ALL); do \
+	  $(MAKE) -s -n $$t QUICK=1 > $$dry/1 2>&1; $(MAKE) -s -n $$t QUICK=0 > $$dry/0 2>&1; \
+	  if cmp -s $$dry/0 $$dry/1; then q=no; else q=yes; fi; \
+	  echo "== $$t (QUICK=$(QUICK))"; s=$$(date +%s.%N); \
+	  $(MAKE) --no-print-directory $$t QUICK=$(QUICK); rc=$$?; \
+	  e=$$(date +%s.%N); load=$$(cut -d' ' -f1 /proc/loadavg); \
+	  printf '%s\t%s\t%s\t%s\t%s\n' $$t $$(awk "BEGIN{printf \"%.1f\", $$e - $$s}") $$rc $$q $$load >> results/reproduce_runs.tsv; \
+	  [ $$rc -eq 0 ] || fail=1; \
+	done; rm -rf $$dry; \
+	$(PY) -m grasptool.reports.report --results results --out results/report/index.html; \
+	column -t -s "$$(printf '\t')" results/reproduce_runs.tsv 2>/dev/null || cat results/reproduce_runs.tsv; \
+	exit $$fail
