@@ -9,26 +9,20 @@ import click
 import numpy as np
 
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import batch_options, input_options, parse_vector
-from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
+from grasptool.commands.common import (batch_options, finish_grasp_job, input_options, parse_vector,
+                                       require_json_output)
 
 
 def _boundary_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts: dict) -> int:
     from grasptool.grasping.boundary import load_config, plan
     from grasptool.grasping.types import load_gripper
     from grasptool.io.clouds import read_cloud
-    from grasptool.io.grasps import write_grasps
 
-    if job.output.suffix.lower() != ".json":
-        raise InputError(f"{job.output}: the grasp output must be a .json file")
+    require_json_output(job.output)
     gripper = load_gripper(gripper_ref)
     cfg = load_config(config_path, overrides)
     cloud = read_cloud(job.input, **read_opts)
-    result = plan(cloud, gripper, cfg)
-    write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
-    if job.log is not None:
-        write_log(job.log, cloud, result, gripper)
-    return EXIT_OK if result.status == "ok" else EXIT_NO_RESULT
+    return finish_grasp_job(job, cloud, plan(cloud, gripper, cfg), gripper, cfg, write_log)
 
 
 def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None:

@@ -38,3 +38,23 @@ def batch_options(f):
     f = click.option("-o", "--output", default=None, type=click.Path(),
                      help="Output file for one input, directory for several.")(f)
     return f
+
+
+def require_json_output(path) -> None:
+    from grasptool.errors import InputError
+
+    if str(path).lower().endswith(".json"):
+        return
+    raise InputError(f"{path}: the grasp output must be a .json file")
+
+
+def finish_grasp_job(job, cloud, result, gripper, cfg, write_log=None) -> int:
+    """The common tail of every grasp command's job: grasp JSON (written even when no grasp was
+    found), the MCAP log when asked, and the exit code (0 grasps found, 3 none)."""
+    from grasptool.errors import EXIT_NO_RESULT, EXIT_OK
+    from grasptool.io.grasps import write_grasps
+
+    write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
+    if job.log is not None and write_log is not None:
+        write_log(job.log, cloud, result, gripper)
+    return EXIT_OK if result.grasps else EXIT_NO_RESULT

@@ -9,8 +9,8 @@ import click
 import numpy as np
 
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import batch_options, input_options, parse_vector
-from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
+from grasptool.commands.common import batch_options, finish_grasp_job, input_options, parse_vector
+from grasptool.errors import InputError
 
 
 def parse_two_camera(value: str | None):
@@ -90,7 +90,6 @@ def _pca_job(job: Job, cfg, gripper, read_opts: dict, two_camera, all_candidates
              rescan_mode: bool | None, do_segment: bool, table_plane) -> int:
     from grasptool.grasping.pca import drawable_features, plan
     from grasptool.io.clouds import read_cloud
-    from grasptool.io.grasps import write_grasps
 
     cloud = read_cloud(job.input, **read_opts)
     if do_segment:
@@ -120,10 +119,7 @@ def _pca_job(job: Job, cfg, gripper, read_opts: dict, two_camera, all_candidates
     if table_plane is not None:
         result.extra["table_plane"] = [float(v) for v in table_plane]
     result.extra["features"] = drawable_features(result)
-    write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
-    if job.log is not None:
-        _write_log(job.log, cloud, result, gripper)
-    return EXIT_OK if result.grasps else EXIT_NO_RESULT
+    return finish_grasp_job(job, cloud, result, gripper, cfg, _write_log)
 
 
 def _write_log(path: Path, cloud, result, gripper) -> None:
