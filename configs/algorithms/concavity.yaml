@@ -5,7 +5,7 @@ max_grasps: 10               # grasps written: the best of each concavity first,
 
 mesh:                        # 5.2.1: meshed model from the full cloud (skipped with --mesh)
   method: poisson            # poisson (watertight; needs normals, estimated when the cloud has none) | ball_pivoting
-  voxel: 0.003               # cloud downsampled to one point per voxel before meshing; 0 = all points
+  voxel: 0.004               # cloud downsampled to one point per voxel before meshing; 0 = all points
   poisson_depth: 6           # octree depth of the Poisson solve (6: 64^3 cells over the object)
   density_quantile: 0.0      # drop Poisson vertices below this density quantile (0 = keep the closed surface)
   bpa_radii: [1.5, 3.0]      # ball pivoting radii as multiples of the median point spacing
@@ -40,7 +40,7 @@ candidates:                  # 5.2.5
   step: 0.01                 # step length r along the ordered boundary (Eq 5.2 / 5.3)
   hand_width_fraction: 0.8   # chord length = this x the gripper's max opening
   approaches: [in_plane, front, back]  # in_plane: the chord's middle perpendicular (Fig 5.16); front/back: through the OBB's faces (5.2.3)
-  depth_step: 0.005          # fingertip depths tried every this along the approach ...
+  depth_step: 0.0075         # fingertip depths tried every this along the approach ...
   advance: 0.02              # ... from this beyond the chord / concavity plane ...
   max_retreat: 0.15          # ... back to the object's near side, at most this far
   max_step_points: 60        # cap on step points per concavity
@@ -48,12 +48,12 @@ candidates:                  # 5.2.5
 quality:                     # 5.2.6: manipulability (collision) and force balance
   collision_margin: 0.002    # clearance kept around the open gripper's palm and fingers
   check_voxel: 0.0025        # cloud voxelised to this for the collision checks
-  screen_voxel: 0.006        # all poses are first screened on this coarser voxel grid (0 = off)
+  screen_voxel: 0.008        # all poses are first screened on this coarser voxel grid (0 = off)
   line_band: 0.003           # contacts: points within this of the fingertips' closing line
   side_strip: 0.002          # grasp sides sampled in strips this wide across the finger pads
   min_points_between: 15     # points between the fingers for a grasp
   max_beta_deg: 25.0         # force balance: reject when the two side lines differ by more than this
-  friction_mu: 0.4           # contact normals within atan(mu) of the closing line (cloud normals)
+  friction_mu: 0.3           # contact normals within atan(mu) of the closing line (cloud normals; estimated ones are smoothed, so stricter than the physical mu)
   contact_radius: 0.004      # a contact's normal is that of the nearest cloud point within this
   clearance: 0.01            # grasp width = contact distance + this
   support_z: null            # table height in the cloud's frame: grippers may not reach below it (null = free-floating object)

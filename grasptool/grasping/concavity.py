@@ -38,7 +38,7 @@ ALGORITHM = "concavity"
 
 class MeshConfig(StrictModel):
     method: Literal["poisson", "ball_pivoting"] = "poisson"
-    voxel: float = Field(0.003, ge=0, description="downsample the cloud before meshing (m); 0 = off")
+    voxel: float = Field(0.004, ge=0, description="downsample the cloud before meshing (m); 0 = off")
     poisson_depth: int = Field(6, ge=4, le=10)
     density_quantile: float = Field(0.0, ge=0, lt=1)
     bpa_radii: tuple[float, ...] = Field((1.5, 3.0), description="ball radii as multiples of the point spacing")
@@ -76,7 +76,7 @@ class CandidateConfig(StrictModel):
     step: float = Field(0.01, gt=0, description="step length r along the boundary (m)")
     hand_width_fraction: float = Field(0.8, gt=0, le=1, description="chord length = this x max opening")
     approaches: tuple[Literal["in_plane", "front", "back"], ...] = ("in_plane", "front", "back")
-    depth_step: float = Field(0.005, gt=0, description="fingertip depths tried every this along the approach (m)")
+    depth_step: float = Field(0.0075, gt=0, description="fingertip depths tried every this along the approach (m)")
     advance: float = Field(0.02, ge=0, description="... from this beyond the chord / concavity plane (m)")
     max_retreat: float = Field(0.15, ge=0, description="... back to the object's near side, at most this far (m)")
     max_step_points: int = Field(60, ge=1)
@@ -86,11 +86,11 @@ class QualityConfig(StrictModel):
     collision_margin: float = Field(0.002, ge=0, description="clearance kept around the open gripper (m)")
     min_points_between: int = Field(15, ge=1)
     check_voxel: float = Field(0.0025, ge=0, description="cloud voxelised to this for the collision checks (m)")
-    screen_voxel: float = Field(0.006, ge=0, description="first, coarser screening of all poses (m); 0 = off")
+    screen_voxel: float = Field(0.008, ge=0, description="first, coarser screening of all poses (m); 0 = off")
     line_band: float = Field(0.003, gt=0, description="contacts: points within this of the closing line (m)")
     side_strip: float = Field(0.002, gt=0, description="grasp sides: outline sampled in strips this wide (m)")
     max_beta_deg: float = Field(25.0, gt=0, le=90, description="force balance: reject sides less parallel")
-    friction_mu: float = Field(0.4, gt=0, description="contact normals within atan(mu) of the closing line")
+    friction_mu: float = Field(0.3, gt=0, description="contact normals within atan(mu) of the closing line")
     contact_radius: float = Field(0.004, gt=0, description="normals averaged within this of a contact (m)")
     clearance: float = Field(0.01, ge=0, description="width = contact distance + this (m)")
     support_z: float | None = Field(None, description="table height: grippers may not reach below it")

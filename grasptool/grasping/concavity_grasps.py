@@ -50,8 +50,10 @@ def chord_frames(P: np.ndarray, Q: np.ndarray, inward: np.ndarray, plane_normal:
 def _local(points: np.ndarray, pose: Pose, k: slice) -> np.ndarray:
     """(K, N, 3) coordinates of the points in the grasp frames of poses k."""
     R = np.stack([pose.x[k], np.cross(pose.z[k], pose.x[k]), pose.z[k]], axis=-1)  # columns x, y, z
-    # batched matmul (BLAS) is ~20x faster than the equivalent einsum here
-    return np.matmul(points[None], R) - np.matmul(pose.origin[k][:, None, :], R)
+    # batched matmul (BLAS) is ~20x faster than the equivalent einsum here; float32 halves the
+    # memory traffic (sub-micrometre rounding on coordinates of a few decimetres)
+    R32 = R.astype(np.float32)
+    return np.matmul(points.astype(np.float32)[None], R32) - np.matmul(pose.origin[k][:, None, :].astype(np.float32), R32)
 
 
 def _masks(L: np.ndarray, gripper: Gripper, margin: float, line_band: float):
