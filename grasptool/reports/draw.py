@@ -180,18 +180,22 @@ def draw_grasps(path, grasps: list[Grasp], gripper: Gripper, cloud_points: np.nd
     handles, labels = ax.get_legend_handles_labels()
     unique = dict(zip(labels, handles))  # one entry per name (merged layers, many candidates)
     labels = list(unique)
-    if labels:
-        ax.legend(unique.values(), labels, loc="upper left", fontsize=8, framealpha=0.85)
+    rows = -(-len(labels) // 3)
+    if labels:  # below the axes, where it hides nothing
+        fig.legend(unique.values(), labels, loc="lower center", ncol=3, fontsize=7, frameon=False)
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.get_major_formatter().set_useOffset(False)
+        axis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
+    ax.tick_params(labelsize=8)
     if len(grasps) > 1 and hi > lo:
         # the colour scale as drawn: cmap(0.25 .. 1.0) over the scores lo .. hi
         sm = ScalarMappable(norm=Normalize(lo - (hi - lo) / 3, hi), cmap=cmap)
         cb = fig.colorbar(sm, ax=ax, shrink=0.45, pad=0.08, boundaries=np.linspace(lo, hi, 65))
         cb.set_label(f"grasp score (top {len(grasps)})", fontsize=8)
+        cb.ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
         cb.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.6g"))
         cb.ax.tick_params(labelsize=7)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, min((13 * rows + 8) / size_px, 0.4), 1, 1))  # room for the legend rows
     fig.canvas.draw()
     info = {"size": fig.canvas.get_width_height(), "labels": labels,
             "grasp_pixels": project(ax, fig, np.array([g.position for g in grasps]).reshape(-1, 3)),
