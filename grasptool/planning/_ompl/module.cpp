@@ -404,6 +404,12 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         py::gil_scoped_release release;
         const auto t0 = std::chrono::steady_clock::now();
         og::PathGeometric p = raw;
+        // Shortcuts are checked at 4x the dense step: at the planning resolution they often cut a
+        // corner between two checks and fail the final dense check; finer costs more checks.
+        auto space = si->getStateSpace();
+        space->setLongestValidSegmentFraction(
+            std::min(lvsf, std::max(1e-6, 4.0 * dense_step / space->getMaximumExtent())));
+        space->setup();
         og::PathSimplifier ps(si, pdef->getGoal());
         ps.simplify(p, simplify_time);
         simplify_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
