@@ -53,7 +53,7 @@ quality:                     # 5.2.6: manipulability (collision) and force balan
   side_strip: 0.002          # grasp sides sampled in strips this wide across the finger pads
   min_points_between: 15     # points between the fingers for a grasp
   max_beta_deg: 25.0         # force balance: reject when the two side lines differ by more than this
-  friction_mu: 0.3           # contact normals within atan(mu) of the closing line (cloud normals; estimated ones are smoothed, so stricter than the physical mu)
+  friction_mu: 0.4           # contact normals (the mesh's, where the closing line hits it) within atan(mu) of the closing line
   contact_radius: 0.004      # a contact's normal is that of the nearest cloud point within this
   clearance: 0.01            # grasp width = contact distance + this
   support_z: null            # table height in the cloud's frame: grippers may not reach below it (null = free-floating object)

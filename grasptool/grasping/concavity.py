@@ -90,7 +90,7 @@ class QualityConfig(StrictModel):
     line_band: float = Field(0.003, gt=0, description="contacts: points within this of the closing line (m)")
     side_strip: float = Field(0.002, gt=0, description="grasp sides: outline sampled in strips this wide (m)")
     max_beta_deg: float = Field(25.0, gt=0, le=90, description="force balance: reject sides less parallel")
-    friction_mu: float = Field(0.3, gt=0, description="contact normals within atan(mu) of the closing line")
+    friction_mu: float = Field(0.4, gt=0, description="contact normals within atan(mu) of the closing line")
     contact_radius: float = Field(0.004, gt=0, description="normals averaged within this of a contact (m)")
     clearance: float = Field(0.01, ge=0, description="width = contact distance + this (m)")
     support_z: float | None = Field(None, description="table height: grippers may not reach below it")
@@ -168,7 +168,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: ConcavityConfig | None = None, *, 
         cloud = cloud.with_points(cloud.points, normals=mesh_normals, colors=cloud.colors)
 
     t0 = time.perf_counter()
-    result = analyse(cloud, values, gripper, cfg)
+    result = analyse(cloud, values, gripper, cfg, mesh=(field.mesh_vertices, field.mesh_faces))
     timing["analysis"] = time.perf_counter() - t0
     timing["total"] = time.perf_counter() - t_all
     result.timing_s = timing
@@ -185,8 +185,10 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: ConcavityConfig | None = None, *, 
     return result
 
 
-def analyse(cloud: Cloud, values: np.ndarray, gripper: Gripper, cfg: ConcavityConfig) -> GraspResult:
-    """Steps 5.2.2 - 5.2.6 on a cloud whose concavity is known."""
+def analyse(cloud: Cloud, values: np.ndarray, gripper: Gripper, cfg: ConcavityConfig, mesh=None) -> GraspResult:
+    """Steps 5.2.2 - 5.2.6 on a cloud whose concavity is known. With the object's `mesh`
+    (vertices, faces), the contacts are found by casting the closing line onto it; without, from
+    the cloud's normals near the contacts."""
     rc, qc = cfg.regions, cfg.quality
     pts = cloud.points
     regions = cr.salient_regions(pts, values, rc.min_concavity, rc.salient_fraction, rc.cluster_tolerance,
@@ -204,10 +206,11 @@ def analyse(cloud: Cloud, values: np.ndarray, gripper: Gripper, cfg: ConcavityCo
     tree = cKDTree(pts)
     normals = cloud.normals
     check_pts = voxel_points(pts, qc.check_voxel)
+    caster = cg.ContactCaster(*mesh) if mesh is not None else None
     best: list[Grasp] = []
     for rid, (idx, thr) in enumerate(regions):
         feats["labels"][idx] = rid
-        g, info, rf = _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper, cfg, check_pts)
+        g, info, rf = _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper, cfg, check_pts, caster)
         feats["regions"].append(rf)
         extra["regions"].append(info)
         best.extend(g)
@@ -225,7 +228,7 @@ def analyse(cloud: Cloud, values: np.ndarray, gripper: Gripper, cfg: ConcavityCo
 
 
 def _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper: Gripper, cfg: ConcavityConfig,
-                    check_pts):
+                    check_pts, caster=None):
     rc, cc, qc = cfg.regions, cfg.candidates, cfg.quality
     P = pts[idx]
     v = values[idx]
@@ -296,7 +299,7 @@ def _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper: Gripper,
     x, zin = cg.chord_frames(Pc, Qc, centre, axes[:, 2])
     mid = (Pc + Qc) / 2
     grasps = _evaluate(rid, mid, x, zin, obb, np.array(kind), pts, normals, tree, gripper, cfg,
-                       check_pts)
+                       check_pts, caster)
     info["n_feasible"] = len(grasps)
     if not grasps:
         info["reason"] = "no candidate passed the collision and force-balance checks"
@@ -333,7 +336,7 @@ def _lift(xy: np.ndarray, z0: float, obb) -> np.ndarray:
 
 
 def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gripper,
-              cfg: ConcavityConfig, check_pts: np.ndarray) -> list[Grasp]:
+              cfg: ConcavityConfig, check_pts: np.ndarray, caster=None) -> list[Grasp]:
     """All approach poses of all chords, checked on `check_pts` (the voxelised cloud); the
     feasible ones become grasps."""
     cc, qc = cfg.candidates, cfg.quality
@@ -400,9 +403,14 @@ def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gr
         # fingertips end half the contact band back (see below): judge the contacts there
         tip = o - Z * (band / 2)
         contacts = np.array([tip + X * chk2.left[j], tip + X * chk2.right[j]])
-        ang = cg.contact_normal_angles(pts, normals, tree, contacts, X, qc.contact_radius)
-        if np.isfinite(ang).all() and np.any(ang > cone):
-            continue
+        if caster is not None:
+            ang = caster.angles(tip, X, float(width[j]))
+            if not np.isfinite(ang).all() or np.any(ang > cone):
+                continue
+        else:
+            ang = cg.contact_normal_angles(pts, normals, tree, contacts, X, qc.contact_radius)
+            if np.isfinite(ang).all() and np.any(ang > cone):
+                continue
         metrics = {
             "region": int(rid), "approach": kinds[k], "candidate": str(chord_kind[chord_id[k]]),
             "chord": int(chord_id[k]), "depth": float(depth[k]),

@@ -151,3 +151,31 @@ def contact_normal_angles(points: np.ndarray, normals: np.ndarray | None, tree: 
             n = normals[i[r]]
             out[r] = float(np.arccos(np.clip(-(n / np.linalg.norm(n)) @ push, -1, 1)))
     return out
+
+
+class ContactCaster:
+    """The fingers' first contacts on the object's mesh: from either end of the opening, a ray
+    along the closing line inwards (the mesh of 5.2.1, so the contact normals are the surface's,
+    not a k-NN estimate)."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray):
+        import open3d as o3d
+
+        self._o3d = o3d
+        self.scene = o3d.t.geometry.RaycastingScene()
+        self.scene.add_triangles(o3d.core.Tensor(np.asarray(vertices, np.float32)),
+                                 o3d.core.Tensor(np.asarray(faces, np.uint32)))
+
+    def angles(self, tip: np.ndarray, closing: np.ndarray, width: float) -> np.ndarray:
+        """Angle between each finger's push and the inward normal at its contact; nan when a
+        ray misses or passes the opening's other end."""
+        starts = np.array([tip - closing * width / 2, tip + closing * width / 2])
+        dirs = np.array([closing, -closing])
+        rays = np.hstack([starts, dirs]).astype(np.float32)
+        hit = self.scene.cast_rays(self._o3d.core.Tensor(rays))
+        t = hit["t_hit"].numpy()
+        n = hit["primitive_normals"].numpy().astype(float)
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+        cosang = np.abs(np.einsum("ij,ij->i", n, dirs))  # winding-independent
+        ang = np.arccos(np.clip(cosang, -1.0, 1.0))
+        return np.where(np.isfinite(t) & (t <= width), ang, np.nan)
