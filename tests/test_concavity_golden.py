@@ -125,3 +125,19 @@ def test_teddy_concavities_at_neck_arms_and_legs(results):
     assert any(near(a) for a in arms), cents
     assert sum(near(leg) for leg in legs) >= 1, cents
     _assert_valid(mesh, gripper, r)
+
+
+@pytest.mark.parametrize("variant", ["ball_pivoting", "no_normals"])
+def test_torus_with_ball_pivoting_or_without_normals(variant):
+    mesh = make("torus")
+    cloud = _full_cloud(mesh, 8000, seed=1)
+    over = {}
+    if variant == "ball_pivoting":
+        over = {"mesh": {"method": "ball_pivoting"}}
+    else:  # normals estimated and oriented on the cloud, the mesh's used for the contacts
+        cloud = Cloud(points=cloud.points, frame="world")
+    gripper = load_gripper("franka_hand")
+    r = plan(cloud, gripper, load_config(None, over))
+    assert len(r.extra["regions"]) == 1
+    assert r.extra["concavity"]["max"] == pytest.approx(0.015, rel=0.1)
+    _assert_valid(mesh, gripper, r)
