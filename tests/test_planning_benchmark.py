@@ -4,7 +4,6 @@ tables and plots."""
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import sqlite3
 
