@@ -30,7 +30,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "execute": ("grasptool.commands.execute", "execute", "Execute grasps in pybullet and report whether they held."),
     "evaluate": ("grasptool.commands.evaluate", "evaluate", "Grasp-success evaluation of an algorithm over a corpus."),
     "compare": ("grasptool.commands.compare", "compare", "Compare two grasp JSON files within tolerances (for CI)."),
-    "show": ("grasptool.commands.show", "show", "Draw grasps on their cloud as a PNG."),
+    "show": ("grasptool.commands.show", "show", "Draw grasps on their cloud, or a planned motion, as a PNG."),
 }
 
 

@@ -80,6 +80,8 @@ def show(json_path, cloud_path, output, top_k, view, size_px, log_path, feature_
     gripper = validate(Gripper, doc.get("gripper"), f"{json_path}: gripper")
     grasps = [Grasp.from_json(g) for g in doc.get("grasps", [])[:top_k]]
     src = cloud_path or (doc.get("input") or {}).get("path")
+    if src and not cloud_path and not Path(src).exists() and (Path(json_path).parent / src).exists():
+        src = str(Path(json_path).parent / src)  # a relative input path written from another folder
     cloud = read_cloud(Path(src)) if src else None
     if cloud is None and not grasps:
         raise InputError(f"{json_path}: no grasps and no cloud to draw")
