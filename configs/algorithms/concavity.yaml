@@ -39,6 +39,7 @@ regions:                     # 5.2.2 - 5.2.4
 candidates:                  # 5.2.5
   step: 0.01                 # step length r along the ordered boundary (Eq 5.2 / 5.3)
   hand_width_fraction: 0.8   # chord length = this x the gripper's max opening
+  planes: [xy, xz, yz]       # OBB planes tried in turn (5.2.3: XOY, i.e. through the front/back faces, first); the next only when none gives a grasp
   approaches: [in_plane, front, back]  # in_plane: the chord's middle perpendicular (Fig 5.16); front/back: through the OBB's faces (5.2.3)
   depth_step: 0.0075         # fingertip depths tried every this along the approach ...
   advance: 0.02              # ... from this beyond the chord / concavity plane ...

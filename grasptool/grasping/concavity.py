@@ -76,6 +76,8 @@ class CandidateConfig(StrictModel):
     step: float = Field(0.01, gt=0, description="step length r along the boundary (m)")
     hand_width_fraction: float = Field(0.8, gt=0, le=1, description="chord length = this x max opening")
     approaches: tuple[Literal["in_plane", "front", "back"], ...] = ("in_plane", "front", "back")
+    planes: tuple[Literal["xy", "xz", "yz"], ...] = Field(("xy", "xz", "yz"), min_length=1,
+                                                       description="OBB face pairs tried in turn")
     depth_step: float = Field(0.0075, gt=0, description="fingertip depths tried every this along the approach (m)")
     advance: float = Field(0.02, ge=0, description="... from this beyond the chord / concavity plane (m)")
     max_retreat: float = Field(0.15, ge=0, description="... back to the object's near side, at most this far (m)")
@@ -227,15 +229,40 @@ def analyse(cloud: Cloud, values: np.ndarray, gripper: Gripper, cfg: ConcavityCo
     return GraspResult(ALGORITHM, grasps, reason=reason, features=feats, extra=extra)
 
 
+PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
+
+
 def _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper: Gripper, cfg: ConcavityConfig,
                     check_pts, caster=None):
+    """5.2.3: the OBB's XOY plane first (its front and back faces are the least likely to
+    collide); when no grasp survives there, the other two face pairs in turn."""
+    box = pca_box(pts[idx])
+    first = None
+    for name in cfg.candidates.planes:
+        p = PLANES[name]
+        rot = box.rotation[:, p]
+        if np.linalg.det(rot) < 0:
+            rot = rot * np.array([1.0, 1.0, -1.0])
+        obb = OrientedBox(box.center, rot, box.extents[list(p)])
+        grasps, info, rf = _analyse_plane(rid, idx, pts, values, thr, normals, tree, gripper, cfg, check_pts,
+                                          caster, obb)
+        info["plane"] = name
+        for g in grasps:
+            g.metrics["plane"] = name
+        if grasps:
+            return grasps, info, rf
+        first = first or (grasps, info, rf)
+    return first
+
+
+def _analyse_plane(rid, idx, pts, values, thr, normals, tree, gripper: Gripper, cfg: ConcavityConfig,
+                   check_pts, caster, obb):
     rc, cc, qc = cfg.regions, cfg.candidates, cfg.quality
     P = pts[idx]
     v = values[idx]
     info = {"id": rid, "n_points": int(len(idx)), "threshold": float(thr), "concavity": _stats(v), "centroid": P.mean(axis=0).tolist(),
             "n_boundary": 0, "n_step_points": 0, "n_candidates": 0, "n_feasible": 0}
     rf: dict = {"id": rid, "indices": idx}
-    obb = pca_box(P)
     axes = obb.rotation
     info["obb"] = {"center": obb.center.tolist(), "extents": obb.extents.tolist(), "rotation": axes.tolist()}
     rf["obb"] = obb
