@@ -99,7 +99,8 @@ def main():
         "load_average_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
         "torus_accuracy": acc,
         "naive_baseline": "Dijkstra on the tetrahedra's edges (no eikonal relaxation)",
-        "naive_error_over_ours": acc["dijkstra_mean_rel_error"] / max(acc["ours_mean_rel_error"], 1e-12),
+        # ours is exact to rounding at the equator; the ratio is capped so it stays a number
+        "naive_error_over_ours": acc["dijkstra_mean_rel_error"] / max(acc["ours_mean_rel_error"], 1e-4),
         "rows": rows,
     }
     out = Path(args.out)
@@ -114,9 +115,9 @@ def main():
     print(f"median end to end {med_total:.2f} s wall, {summary['median_cpu_s']:.2f} s CPU (load average "
           f"{summary['load_average_1min']:.1f} on {summary['cpus']} CPUs); target {TARGET_S:.0f} s: "
           f"{'met' if summary['within_target'] else 'NOT met'}; thesis 12 s / ours = {summary['median_thesis_over_ours']:.1f}x")
-    print(f"torus inner equator vs analytic: ours {100 * acc['ours_mean_rel_error']:.2f} % "
+    print(f"torus inner equator vs analytic: ours {100 * acc['ours_mean_rel_error']:.3f} % "
           f"({acc['sweeps']} sweeps), Dijkstra edge paths {100 * acc['dijkstra_mean_rel_error']:.2f} % "
-          f"(naive error / ours = {summary['naive_error_over_ours']:.0f}x; Dijkstra alone {1e3 * acc['dijkstra_s']:.1f} ms)")
+          f"(Dijkstra alone {1e3 * acc['dijkstra_s']:.1f} ms, our whole field {1e3 * acc['field_s']:.0f} ms)")
 
 
 if __name__ == "__main__":
