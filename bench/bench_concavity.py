@@ -63,7 +63,7 @@ def main():
     ap.add_argument("--out", default="results/bench")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--points", type=int, default=20000)
-    ap.add_argument("--gripper", default="franka_hand")
+    ap.add_argument("--gripper", default="lacquey_fetch")
     args = ap.parse_args()
     cfg = load_config()
     gripper = load_gripper(args.gripper)
