@@ -103,3 +103,19 @@ def test_too_few_points_is_no_grasp(bad):
 
     r = plan(Cloud(points=bad), load_gripper("pr2"), load_config())
     assert r.status == "no_grasp" and "too few points" in r.reason
+
+
+def test_fused_views_of_the_mug_find_its_inside_and_handle():
+    mesh = make("mug")
+    cloud = fuse_views(mesh)  # the default ring of configs/algorithms/concavity.yaml
+    gripper = load_gripper("franka_hand")
+    r = plan(cloud, gripper, load_config())
+    axis_x = mesh.bounds[0][0] + 0.04
+    cents = np.array([rg["centroid"] for rg in r.extra["regions"]])
+    assert (np.hypot(cents[:, 0] - axis_x, cents[:, 1]) < 0.02).any(), cents
+    assert (cents[:, 0] > axis_x + 0.035).any(), cents
+    checker = MeshChecker(mesh)
+    assert r.grasps
+    for g in r.grasps:
+        assert checker.collision(g, gripper).free
+        assert checker.antipodal(g).ok[0.6]
