@@ -153,3 +153,28 @@ def test_bad_json_is_exit_2(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"schema": "other/1"}')
     assert "bad.json" in show_inproc(bad, "-o", tmp_path / "x.png", fails=True)
+
+
+def test_thinning_keeps_connected_runs_whole():
+    from grasptool.reports.mcap_features import _thin
+
+    t = np.linspace(0, np.pi, 31)
+    runs = [np.stack([np.column_stack([np.cos(t[:-1]), np.sin(t[:-1]), np.full(30, z)]),
+                      np.column_stack([np.cos(t[1:]), np.sin(t[1:]), np.full(30, z)])], axis=1)
+            for z in np.arange(10.0)]
+    segs = np.concatenate(runs)  # 10 arcs of 30 joined segments
+    kept = _thin(segs, 100)
+    assert 30 <= len(kept) <= 100 and len(kept) % 30 == 0
+    for arc in kept.reshape(-1, 30, 2, 3):  # each kept arc whole and in order
+        assert np.allclose(arc[1:, 0], arc[:-1, 1]) and len(np.unique(arc[:, 0, 2])) == 1
+    assert len(_thin(segs, 1000)) == 300
+
+
+def test_default_entity_missing_draws_the_topic_whole(runs):
+    if "boundary" not in runs:
+        pytest.fail("boundary command missing")
+    log = runs["boundary"][1]
+    with pytest.raises(InputError, match="no entity nope"):
+        read_layers(log, ["/boundary/obb#nope"])
+    whole = read_layers(log, ["/boundary/obb#nope"], strict=False)
+    assert {ly.kind for ly in whole} == {"lines", "boxes"}  # main plane and the OBB

@@ -91,7 +91,8 @@ def show(json_path, cloud_path, output, top_k, view, size_px, log_path, feature_
 
         chosen = topics or default_topics(str(doc.get("algorithm", "")), log_topics(log_path))
         frame = (doc.get("input") or {}).get("frame") or "world"
-        layers, features = read_layers(log_path, chosen, frame=frame), None  # the log supersedes
+        # the log supersedes the JSON's features; the defaults adapt to what the run logged
+        layers, features = read_layers(log_path, chosen, frame=frame, strict=bool(topics)), None
     title = f"{doc.get('algorithm', '?')} · {Path(src).name if src else ''} · {doc.get('status')}"
     if not grasps:
         title += f" ({doc.get('reason')})"

@@ -49,7 +49,7 @@ LABELS: dict[str, dict[tuple, str]] = {
     "/cshape/candidates": {("segments", _G): "C-shapes passed"},
     "/cshape/boundary": {("points", None): "boundary points"},
 }
-MAX_SEGMENTS = 400      # per layer: a thinned line list stays readable
+MAX_SEGMENTS = 250      # per layer: a thinned line list stays readable
 MAX_BOXES = 15          # per layer (5 grippers of 3 boxes): candidate grippers beyond this only clutter the picture
 
 
@@ -124,9 +124,19 @@ def _cloud_layer(topic: str, msg, world: np.ndarray) -> Layer:
 
 
 def _thin(segs: np.ndarray, limit: int) -> np.ndarray:
+    """At most `limit` segments, keeping connected runs whole (a C-shape drawn as a line list
+    stays a C, not dashes): evenly spaced runs, deterministic."""
+    segs = np.asarray(segs, float).reshape(-1, 2, 3)
     if len(segs) <= limit:
         return segs
-    return segs[np.linspace(0, len(segs) - 1, limit).round().astype(int)]  # even, deterministic
+    joined = np.all(np.isclose(segs[1:, 0], segs[:-1, 1], atol=1e-9), axis=1)
+    starts = np.flatnonzero(np.concatenate([[True], ~joined]))
+    ends = np.append(starts[1:], len(segs))
+    mean_run = len(segs) / len(starts)
+    keep_n = max(1, min(len(starts), int(limit // mean_run)))
+    pick = np.unique(np.linspace(0, len(starts) - 1, keep_n).round().astype(int))
+    idx = np.concatenate([np.arange(starts[k], ends[k]) for k in pick])
+    return segs[idx[:max(limit, ends[pick[0]] - starts[pick[0]])]]
 
 
 def _entity_layers(ent, world: np.ndarray) -> list[Layer]:
@@ -221,10 +231,12 @@ def default_topics(algorithm: str, available: dict[str, str]) -> list[str]:
             and not t.endswith("/input")]
 
 
-def read_layers(path, topics: list[str], frame: str = "world") -> list[Layer]:
+def read_layers(path, topics: list[str], frame: str = "world", strict: bool = True) -> list[Layer]:
     """Layers of the chosen topics (`TOPIC` or `TOPIC#ENTITY`), in `frame` (FrameTransforms of
     the log resolve entities in other frames). The last message of a topic wins for each entity
-    id, as in a viewer at the end of the log. Raises InputError naming unknown topics."""
+    id, as in a viewer at the end of the log. Raises InputError naming unknown topics, and
+    (`strict`) unknown entities; not strict, a topic without the named entities is drawn whole
+    (a run without a grasp has no passing C-shape: its rejected ones say why)."""
     from mcap.reader import make_reader
     from mcap_protobuf.decoder import DecoderFactory
 
@@ -263,6 +275,8 @@ def read_layers(path, topics: list[str], frame: str = "world") -> list[Layer]:
     for topic, ents in sel.items():
         mine: list[Layer] = []
         if available[topic] == "foxglove.FrameTransform":
+            if ents is not None and not ents & set(tf) and not strict:
+                ents = None
             for child in sorted(tf):
                 if ents is None or child in ents:
                     mine.append(Layer(f"{child} frame", "frame", to_frame(child)))
@@ -271,6 +285,8 @@ def read_layers(path, topics: list[str], frame: str = "world") -> list[Layer]:
             mine.append(_cloud_layer(topic, msg, to_frame(msg.frame_id)))
         else:
             found = scene.get(topic, {})
+            if ents is not None and not ents & set(found) and not strict:
+                ents = None
             if ents is not None and not ents & set(found):
                 raise InputError(f"{path}: topic {topic} has no entity {', '.join(sorted(ents))} "
                                  f"(has: {', '.join(sorted(found))})")
