@@ -9,8 +9,9 @@ import click
 import numpy as np
 
 from grasptool.batch import CLOUD_SUFFIXES, Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import batch_options, input_options, parse_vector
-from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
+from grasptool.commands.common import (batch_options, finish_grasp_job, input_options, parse_vector,
+                                       require_json_output)
+from grasptool.errors import InputError
 
 MESH_INPUT_SUFFIXES = (".obj", ".stl", ".off", ".glb", ".gltf")
 
@@ -50,18 +51,11 @@ def _concavity_job(job: Job, gripper_ref: str, config_path: str | None, override
                    mesh_path: str | None, sample_points: int, fuse: bool = False) -> int:
     from grasptool.grasping.concavity import load_config, plan
     from grasptool.grasping.types import load_gripper
-    from grasptool.io.grasps import write_grasps
-
-    if job.output.suffix.lower() != ".json":
-        raise InputError(f"{job.output}: the grasp output must be a .json file")
+    require_json_output(job.output)
     gripper = load_gripper(gripper_ref)
     cfg = load_config(config_path, overrides)
     cloud, mesh = _read_input(job.input, read_opts, mesh_path, sample_points, cfg, fuse)
-    result = plan(cloud, gripper, cfg, mesh=mesh)
-    write_grasps(job.output, result, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg)
-    if job.log is not None:
-        write_log(job.log, cloud, result, gripper)
-    return EXIT_OK if result.status == "ok" else EXIT_NO_RESULT
+    return finish_grasp_job(job, cloud, plan(cloud, gripper, cfg, mesh=mesh), gripper, cfg, write_log)
 
 
 def concavity_colors(values: np.ndarray) -> np.ndarray:
