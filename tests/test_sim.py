@@ -43,7 +43,7 @@ def test_known_good_box_grasp_holds(shapes):
     assert t.success and t.reason is None and t.phase == "end"
     assert t.contact_count >= 2
     assert t.object_lift == pytest.approx(PROTOCOL.lift_height, abs=0.03)
-    assert t.slip_distance < PROTOCOL.drop_slip
+    assert t.slip_distance < 0.02  # a firm grasp: the box barely moves in the hand
     assert t.grip_opening == pytest.approx(0.05, abs=0.005)  # the jaws stopped on the 5 cm box
     assert t.time_held > PROTOCOL.hold_time
 

@@ -36,7 +36,10 @@ approach_track_tolerance: 0.01    # m the gripper may lag its target (blocked) b
 table_contact_force: 1.0          # N normal force between gripper and table on approach that counts as a collision
 approach_contact_force: 5.0       # N normal force between gripper and object on approach that counts as a collision
                                   # (a brushing finger pushes a 0.25 kg object with ~1.5 N; landing on it, far more)
-drop_slip: 0.05                   # m of object motion relative to the gripper (since closing) that counts as dropped
+drop_slip: 0.20                   # m of object motion relative to the gripper (since closing) that counts as dropped.
+                                  # Large on purpose: an object swinging about a fingertip pinch moves its centre
+                                  # 5-10 cm yet stays in the hand (held, as the 30 s criterion asks); losing the
+                                  # contact or touching the table again is what drops it. Slip is reported per trial.
 lost_contact_time: 0.1            # s without any gripper-object contact that counts as dropped
 
 # --- arm mode (--mode arm): the robot carries the gripper ---

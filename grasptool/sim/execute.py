@@ -9,8 +9,8 @@ Verdicts (first that applies):
 - "collision_on_approach": the gripper intersects the object or the table at the pre-grasp, is
   blocked on the way in, pushes the object more than the tolerance, or presses on the table;
 - "missed": after closing, not both fingers touch the object (or the jaws closed fully);
-- "dropped_on_lift": the object slipped out (relative motion > `drop_slip` or no contact) while
-  lifting or during the hold;
+- "dropped_on_lift": the object was lost (no contact, back on the table, or moved more than
+  `drop_slip` in the hand) while lifting or during the hold;
 - "dropped_on_shake": the same during the shakes;
 - "unreachable" (arm mode only): no collision-free motion of the arm to the pre-grasp;
 otherwise success.
@@ -311,6 +311,9 @@ class GraspSimulator:
         lost = [0.0]
 
         def dropped() -> bool:
+            """Lost: no contact with the gripper for `lost_contact_time`, back on the table once
+            lifted, or moved more than `drop_slip` in the hand. An object that only swings
+            about a pinch is still held (its slip is reported)."""
             self._update_fingers()
             rel = self._relative_object()
             state["slip"] = float(np.linalg.norm(rel - state["closed_rel"]))
@@ -318,7 +321,8 @@ class GraspSimulator:
                 lost[0] = 0.0
             else:
                 lost[0] += pr.check_every
-            return state["slip"] > pr.drop_slip or lost[0] >= pr.lost_contact_time - 1e-9
+            on_table = state["phase"] != "lift" and bool(self.p.getContactPoints(self.body, self.table))
+            return state["slip"] > pr.drop_slip or on_table or lost[0] >= pr.lost_contact_time - 1e-9
 
         for i in range(1, lift_n + 1):
             self._move(base + up * (i / lift_n))

@@ -33,7 +33,7 @@ class Protocol(StrictModel):
     approach_track_tolerance: float = Field(0.01, gt=0)
     table_contact_force: float = Field(1.0, ge=0)
     approach_contact_force: float = Field(5.0, ge=0)
-    drop_slip: float = Field(0.05, gt=0)
+    drop_slip: float = Field(0.2, gt=0)
     lost_contact_time: float = Field(0.1, ge=0)
     arm_base_offset: tuple[float, float, float] = (-0.45, 0.0, 0.0)
     arm_planner: str = "RRTConnect"
