@@ -127,6 +127,7 @@ def draw_trajectory(path, doc: dict, robot, scene, n_poses: int = 5, view: str =
         ax.scatter([tip[0]], [tip[1]], [tip[2]], color="tab:blue", s=12, depthshade=False)
         _equal_aspect(ax, extent)
         ax.set_box_aspect((1, 1, 1), zoom=1.5)  # the axes are off: use the panel's margins
+        ax.set_proj_type("ortho")  # obstacles reach past the framed box: no perspective blow-up
         ax.view_init(elev=elev, azim=azim)
         ax.set_axis_off()
         name = "start · " if k == 0 else "goal · " if k == len(qs) - 1 and k else ""
