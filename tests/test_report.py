@@ -77,3 +77,22 @@ def test_report_renders_in_headless_chromium(results, tmp_path):
     assert images and all(done and width > 0 for done, width in images)
     assert rows and all(n >= 2 for n in rows)
     assert shot.stat().st_size > 10_000
+
+
+def test_make_reproduce_runs_every_reproduce_rule_pictures_last():
+    import re
+    import subprocess
+
+    root = Path(__file__).resolve().parent.parent
+    if not shutil.which("make"):
+        pytest.fail("make missing")
+    rules = re.findall(r"^(reproduce-[A-Za-z0-9._-]+):", (root / "Makefile").read_text(), re.M)
+    out = subprocess.run(["make", "-s", "-n", "reproduce", "QUICK=1"], cwd=root, capture_output=True, text=True,
+                         timeout=60).stdout
+    line = next(ln for ln in out.splitlines() if ln.startswith("make reproduce would run:"))
+    listed = line.split(":", 1)[1].split()
+    assert set(listed) == set(rules) and listed[-1] == "reproduce-pictures"
+    # QUICK reaches the pictures target's command
+    q1 = subprocess.run(["make", "-s", "-n", "reproduce-pictures", "QUICK=1"], cwd=root, capture_output=True,
+                        text=True, timeout=60).stdout
+    assert "--quick" in q1
