@@ -84,15 +84,16 @@ def test_outputs_ompl_log_database_csv_tables_plot(mini_run):
     summary = write_outputs(study, records, out)
     log = (out / "S1_ur5_0.5s.log").read_text()
     assert log.startswith("OMPL version") and "geometric_RRTConnect" in log and "3 planners" in log
-    if shutil.which("ompl_benchmark_statistics"):
-        assert (out / "benchmark.db").exists(), summary["database"]
-        db = sqlite3.connect(out / "benchmark.db")
-        rows = db.execute("SELECT p.name, COUNT(*), SUM(r.solved), SUM(r.crashed) FROM runs r "
-                          "JOIN plannerConfigs p ON r.plannerid = p.id GROUP BY p.name").fetchall()
-        got = {name: (n, s, c) for name, n, s, c in rows}
-        assert got == {"geometric_RRTConnect": (2, 2, 0), "geometric_KPIECE": (2, 2, 0), "geometric_LBTRRT": (2, 0, 2)}
-        settings = db.execute("SELECT settings FROM plannerConfigs WHERE name='geometric_KPIECE'").fetchone()[0]
-        assert "range = 0.625" in settings
+    # ompl-demos (scripts/system-packages.txt) ships Planner Arena's converter
+    assert shutil.which("ompl_benchmark_statistics"), "install the Debian package ompl-demos"
+    assert (out / "benchmark.db").exists(), summary["database"]
+    db = sqlite3.connect(out / "benchmark.db")
+    rows = db.execute("SELECT p.name, COUNT(*), SUM(r.solved), SUM(r.crashed) FROM runs r "
+                      "JOIN plannerConfigs p ON r.plannerid = p.id GROUP BY p.name").fetchall()
+    got = {name: (n, s, c) for name, n, s, c in rows}
+    assert got == {"geometric_RRTConnect": (2, 2, 0), "geometric_KPIECE": (2, 2, 0), "geometric_LBTRRT": (2, 0, 2)}
+    settings = db.execute("SELECT settings FROM plannerConfigs WHERE name='geometric_KPIECE'").fetchone()[0]
+    assert "range = 0.625" in settings
     csv_lines = (out / "runs.csv").read_text().splitlines()
     assert len(csv_lines) == 7 and csv_lines[0].startswith("id,benchmark,robot")
     md = (out / "tables.md").read_text()
