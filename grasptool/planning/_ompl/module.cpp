@@ -425,7 +425,9 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
     out["simplify_time"] = simplify_s;
     out["simplified"] = simplified_used;
     if (!simplified_used) dense_ok = denseValid(*c, final_path, dof, dense_step);
-    if (!dense_ok && note.empty()) note = "path failed dense re-validation";
+    if (!dense_ok)
+        note = note.empty() ? "path failed dense re-validation"
+                            : "simplified path failed re-validation and the raw path fails the dense check";
     out["dense_valid"] = dense_ok;
     out["path"] = pathToList(final_path, dof);
     out["length"] = final_path.length();
