@@ -199,3 +199,19 @@ def test_package_imports_without_the_extension(tmp_path):
     blocked = subprocess.run([sys.executable, "-c", code.replace("import grasptool.cli", "import grasptool.cli\nsys.argv=['grasptool','--help']\nimport grasptool.cli as c\ntry:\n    c.main()\nexcept SystemExit as e:\n    print('EXIT', e.code)")],
                              capture_output=True, text=True)
     assert "EXIT 0" in blocked.stdout, blocked.stderr
+
+
+def test_a_crash_inside_the_extension_is_isolated():
+    import faulthandler
+
+    from grasptool.planning.planners import PlannerCrashed, run_isolated
+
+    def crash():
+        faulthandler.disable()  # keep pytest's handler from printing the child's stack
+        ext._abort()
+
+    with pytest.raises(PlannerCrashed, match="exit code -6"):
+        run_isolated(crash)
+    assert run_isolated(lambda x: x + 1, 41) == 42
+    with pytest.raises(InputError, match="unknown planner"):
+        run_isolated(lambda: plan_motion(load_robot("ur5"), load_scene("smoke"), planner="Nope"))

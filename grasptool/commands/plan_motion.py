@@ -72,7 +72,8 @@ def plan_motion(robot_ref, scene_ref, start_text, start_pose, goal_text, goal_po
 
     Exit 3 (the JSON still written, status no_plan) when no plan is found in the time limit."""
     from grasptool.planning.checker import make_checker
-    from grasptool.planning.planners import (PlanResult, check_planner, plan_motion as plan, pose_states)
+    from grasptool.planning.planners import (PlanResult, PlannerCrashed, check_planner, plan_motion as plan,
+                                             pose_states, run_isolated)
     from grasptool.planning.pybullet_check import densify
     from grasptool.planning.scene import load_scene
     from grasptool.planning.trajectory import trajectory_document, write_trajectory, write_trajectory_log
@@ -118,9 +119,17 @@ def plan_motion(robot_ref, scene_ref, start_text, start_pose, goal_text, goal_po
         if isinstance(goal, np.ndarray) and goal.shape == (4, 4):
             ref = start[0] if isinstance(start, np.ndarray) and start.ndim == 2 else start
             goal = pose_states(robot, goal, checker, base=base, seed=seed + 1, reference=ref, max_solutions=4)
-        result: PlanResult = plan(robot, scene, planner=planner, params=params, time_limit=time_limit,
-                                  seed=seed, start=start, goal=goal, longest_valid_segment_fraction=lvsf,
-                                  simplify=not no_simplify, checker=checker)
+        try:  # in a child process: a crash inside OMPL must not lose the JSON
+            result: PlanResult = run_isolated(
+                plan, robot, scene, planner=planner, params=params, time_limit=time_limit, seed=seed, start=start,
+                goal=goal, longest_valid_segment_fraction=lvsf, simplify=not no_simplify, checker=checker)
+        except PlannerCrashed as exc:
+            q0 = start[0] if isinstance(start, np.ndarray) and start.ndim == 2 else start
+            if q0 is None and problem is not None and problem.start.joints is not None:
+                q0 = np.asarray(problem.start.joints, float)
+            result = PlanResult(planner=planner, status="Crash", solved=False, path=np.zeros((0, robot.dof)),
+                                stats={}, reason=f"{planner} crashed: {exc}", start=q0,
+                                goals=goal if isinstance(goal, np.ndarray) else None)
     except NoResultError as exc:  # no IK solution: still write the JSON, then exit 3
         q0 = start[0] if isinstance(start, np.ndarray) and start.ndim == 2 else start
         if q0 is None and problem is not None and problem.start.joints is not None:

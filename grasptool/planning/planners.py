@@ -144,3 +144,47 @@ def time_parametrize(path: np.ndarray, velocity: np.ndarray, scale: float = 0.5)
         return np.zeros(0)
     seg = np.abs(np.diff(path, axis=0)) / (np.asarray(velocity, float) * scale)
     return np.concatenate([[0.0], np.cumsum(seg.max(axis=1) if len(seg) else [])])
+
+
+class PlannerCrashed(RuntimeError):
+    """The planner killed its process (e.g. a segfault inside OMPL)."""
+
+
+def run_isolated(fn, *args, **kwargs):
+    """fn(*args, **kwargs) in a forked child, so a crash inside OMPL (OMPL 1.5.2's BFMT segfaults
+    on some problems) becomes a PlannerCrashed error instead of killing the caller. Errors the
+    child raises are raised again here."""
+    import multiprocessing as mp
+    import pickle
+
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+
+    def target():
+        try:
+            out = ("ok", fn(*args, **kwargs))
+        except BaseException as exc:  # sent back and raised again in the parent
+            out = ("error", exc)
+        try:
+            child.send(out)
+        except (pickle.PicklingError, TypeError, AttributeError) as exc:
+            child.send(("error", RuntimeError(f"{type(exc).__name__}: {exc}")))
+        child.close()
+
+    proc = ctx.Process(target=target, daemon=True)
+    proc.start()
+    child.close()
+    try:
+        kind, payload = parent.recv()
+    except EOFError:
+        proc.join()
+        raise PlannerCrashed(f"the planner process died (exit code {proc.exitcode})") from None
+    finally:
+        parent.close()
+    proc.join(timeout=2)
+    if proc.is_alive():  # freeing a large roadmap can take seconds; the result is already here
+        proc.kill()
+        proc.join()
+    if kind == "error":
+        raise payload
+    return payload
