@@ -84,6 +84,19 @@ REPRODUCE_TARGETS += reproduce-table-6.5
 reproduce-table-6.5: install
 	$(PY) -m grasptool.reports.table_6_5 --out results/tables
 
+# Planner studies of thesis ch. 6, AIM 2017 and ICAR 2017 (OMPL logs, CSV, tables, plots).
+# Full length takes hours (docs/planning.md) and resumes where it stopped; QUICK=1 runs
+# 2 runs per planner of at most 1 s, afresh.
+REPRODUCE_TARGETS += reproduce-planners
+PLANNER_STUDIES ?= thesis-ch6 aim2017 icar2017
+.PHONY: reproduce-planners
+reproduce-planners: install
+	@for s in $(PLANNER_STUDIES); do \
+	  out=results/$$s$(if $(filter 1,$(QUICK)),-quick); \
+	  $(GT) benchmark-planners configs/benchmarks/$$s.yaml -o $$out \
+	    $(if $(filter 1,$(QUICK)),--quick --jobs $(JOBS),--resume) || exit 1; \
+	done
+
 REPRODUCE_TARGETS ?=
 
 # One picture per corpus object and algorithm, and trajectory strips (a handful with QUICK=1).
