@@ -80,7 +80,7 @@ def main() -> None:
     write_json(Path(args.out) / "sim.json", doc)
     for r in fast:
         print(f"{r['object']:9s} {r['gripper']:14s} {r['wall_s']:.3f} s/trial wall, {r['cpu_s']:.3f} s CPU ({r['trials_per_s']:.2f} trials/s, "
-              f"{r['real_time_factor']}x real time, {r['speedup_vs_default_solver']}x vs 50 iterations) "
+              f"{r['real_time_factor']}x real time, {r['speedup_vs_default_solver']}x vs pybullet defaults: 1/240 s, 50 iterations) "
               f"success={r['success']}")
     print(f"worst trial {worst:.3f} s (target {TARGET_S} s)")
 

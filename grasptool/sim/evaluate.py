@@ -236,7 +236,7 @@ def bar_plot(path: Path, rows: list[dict], objects, algorithms) -> None:
 
     algs = [a for a in algorithms if any(r["algorithm"] == a and r.get("status") == "ok" for r in rows)]
     labels = list(objects) + ["ALL"]
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(labels) + 2), 4.0))
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.6 * len(labels) + 2), 4.0))
     width = 0.8 / max(len(algs), 1)
     for i, alg in enumerate(algs):
         vals = []
