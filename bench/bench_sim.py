@@ -6,7 +6,6 @@ naive baseline measured in the same run (the same trial at pybullet's default so
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import tempfile
 import time

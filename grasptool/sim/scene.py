@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 from scipy.spatial.transform import Rotation
 
 from grasptool.errors import InputError
@@ -46,9 +45,3 @@ def _is_mesh_ply(p: Path) -> bool:
         head = f.read(2048)
     return b"element face" in head and b"element face 0" not in head
 
-
-def posed(obj: SimObject, T: np.ndarray) -> SimObject:
-    """The same object placed by the 4x4 `T` instead."""
-    return SimObject(mesh=obj.mesh, position=np.asarray(T[:3, 3], float).copy(),
-                     quaternion=Rotation.from_matrix(np.asarray(T)[:3, :3]).as_quat(), scale=obj.scale,
-                     table_height=obj.table_height, name=obj.name)
