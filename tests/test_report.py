@@ -30,6 +30,7 @@ def results(tmp_path) -> Path:
     plt.savefig(res / "eval" / "success_rate.png")
     plt.close()
     (res / "eval" / "success.csv").write_text("object,rate\ncup,0.9\n")
+    (res / "eval" / "tables.md").write_text("# Study\n\n| planner | rho |\n|---|---|\n| RRT | 0.5 |\n")
     # the picture grid of `make reproduce-pictures` and the run log of `make reproduce`
     pics = res / "pictures" / "pca"
     (pics / "data").mkdir(parents=True)
@@ -54,6 +55,7 @@ def test_report_is_self_contained(results):
     assert "<script" not in text and "http://" not in text and "https://" not in text
     assert "data:image/png;base64," in text
     assert "<table>" in text and "<strong>0.12</strong>" in text
+    assert "id='eval-tables'" in text and "<td>RRT</td>" in text  # a study's own tables.md
     assert "../eval/success.csv" in text  # relative link to the data behind the plot
     assert "../pictures/pca/data/cup.json" in text and "not drawn" in text and "file not found" in text
     assert text.count("data:image/png;base64,") == 2  # the picture once (grid), not again as a plot

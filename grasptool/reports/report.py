@@ -153,12 +153,16 @@ def build_report(results: Path, out: Path, repo_root: Path | None = None) -> Pat
              "say why. Numbers come from the files linked under each section.</p>"]
     parts.extend(_runs_section(results))
     tables = sorted((results / "tables").glob("*.md")) if (results / "tables").is_dir() else []
+    # studies that keep their tables beside their data (e.g. results/<planner study>/tables.md)
+    tables += sorted(p for p in results.rglob("*.md") if p.parent != results / "tables"
+                     and report_dir not in p.parents and p.parent != results)
     parts.append("<h2>Tables</h2>" if tables else "<h2>Tables</h2><p>No tables were produced.</p>")
     for t in tables:
         body = markdown.markdown(t.read_text(encoding="utf-8"), extensions=["tables"])
         rel = os.path.relpath(t, report_dir)
-        parts.append(f"<section id='{html.escape(t.stem)}'>{body}"
-                     f"<p class='src'>source: <a href='{html.escape(rel)}'>{html.escape(t.name)}</a></p></section>")
+        sid = str(t.relative_to(results).with_suffix("")).replace(os.sep, "-")
+        parts.append(f"<section id='{html.escape(sid)}'>{body}"
+                     f"<p class='src'>source: <a href='{html.escape(rel)}'>{html.escape(str(t.relative_to(results)))}</a></p></section>")
     parts.extend(_pictures_section(results, report_dir))
     pictures_dir = results / "pictures"  # drawn in the grid above
     pngs = sorted(p for p in results.rglob("*.png") if report_dir not in p.parents
