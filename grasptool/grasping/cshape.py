@@ -32,6 +32,7 @@ from grasptool.grasping.cshape_table import Table, find_table
 from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import local_pca
+from grasptool.perception.segment import voxel_downsample
 
 ALGORITHM = "cshape"
 
@@ -65,25 +66,9 @@ class Scene:
 
 
 def voxel_representatives(points: np.ndarray, voxel: float) -> np.ndarray:
-    """Sorted indices of one point per voxel: the point nearest its voxel's centroid (step 3:
-    the nearest cloud point to each down-sampled point). Distances are compared after rounding
-    to 1e-9 voxel² so that exact ties (two points about their midpoint) go to the lower index
-    whatever the rounding, which keeps the choice invariant under rigid motions."""
-    if voxel <= 0 or len(points) == 0:
-        return np.arange(len(points))
-    keys = np.floor(points / voxel).astype(np.int64)
-    keys -= keys.min(axis=0)
-    span = keys.max(axis=0) + 1
-    flat = (keys[:, 0] * span[1] + keys[:, 1]) * span[2] + keys[:, 2]
-    _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
-    sums = np.zeros((len(counts), 3))
-    np.add.at(sums, inverse, points)
-    d2 = np.sum((points - (sums / counts[:, None])[inverse]) ** 2, axis=1)
-    d2 = np.round(d2 / (voxel * voxel) * 1e9)
-    order = np.lexsort((np.arange(len(points)), d2, inverse))
-    first = np.ones(len(order), bool)
-    first[1:] = inverse[order][1:] != inverse[order][:-1]
-    return np.sort(order[first])
+    """Sorted indices of one point per voxel, the one nearest its voxel's centroid (step 3:
+    the nearest cloud point to each down-sampled point); ties are invariant under rigid motion."""
+    return voxel_downsample(points, voxel)
 
 
 def downsampled_normals(points: np.ndarray, viewpoint: np.ndarray, voxel: float, k: int,

@@ -113,6 +113,9 @@ def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
     np.add.at(sums, inverse, points)
     centroids = sums / counts[:, None]
     d2 = np.sum((points - centroids[inverse]) ** 2, axis=1)
+    # Exact ties (two points about their midpoint) must go to the lower index whatever the
+    # float rounding, so the choice stays the same when the cloud is moved rigidly.
+    d2 = np.round(d2 / (voxel * voxel) * 1e9)
     # lexsort: by voxel, then distance, then index -> the first of each voxel is the nearest
     order = np.lexsort((np.arange(len(points)), d2, inverse))
     first = np.ones(len(order), bool)
