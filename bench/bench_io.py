@@ -6,9 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -16,20 +14,13 @@ import numpy as np
 from grasptool.cloud import Cloud
 from grasptool.io.clouds import read_cloud, write_cloud
 
+from timing import median_time  # bench/timing.py (scripts run from bench/)
+
 FORMATS = [("pcd", "binary", {}), ("pcd", "binary_compressed", {"compressed": True}),
            ("pcd", "ascii", {"write_ascii": True}), ("ply", "binary_little_endian", {}),
            ("ply", "ascii", {"write_ascii": True})]
 
 
-def best(fn, repeat: int) -> float:
-    """Median of `repeat` runs after a warm-up."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def main() -> None:
@@ -59,10 +50,10 @@ def main() -> None:
             n = args.ascii_points if encoding == "ascii" else args.points
             cloud, pc = clouds(n)
             repeat = 1 if encoding == "ascii" else args.repeat
-            w_ours = best(lambda: write_cloud(ours, cloud, encoding=encoding), repeat)
-            w_o3d = best(lambda: o3d.io.write_point_cloud(str(theirs), pc, **o3d_kwargs), repeat)
-            r_ours = best(lambda: read_cloud(ours), repeat)
-            r_o3d = best(lambda: o3d.io.read_point_cloud(str(ours)), repeat)
+            w_ours = median_time(lambda: write_cloud(ours, cloud, encoding=encoding), repeat)
+            w_o3d = median_time(lambda: o3d.io.write_point_cloud(str(theirs), pc, **o3d_kwargs), repeat)
+            r_ours = median_time(lambda: read_cloud(ours), repeat)
+            r_o3d = median_time(lambda: o3d.io.read_point_cloud(str(ours)), repeat)
             rows.append({"format": ext, "encoding": encoding, "points": n, "bytes": ours.stat().st_size,
                          "read_s": r_ours, "read_points_per_s": n / r_ours, "read_ratio_to_open3d": r_ours / r_o3d,
                          "write_s": w_ours, "write_points_per_s": n / w_ours,

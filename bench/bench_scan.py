@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import time
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +16,8 @@ from grasptool.io.meshes import load_mesh
 from grasptool.perception.scan import (
     SceneObject, Table, _raycasting_scene, load_camera, orbit_pose, place_on_table, render, scene_center,
 )
+
+from timing import median_time  # bench/timing.py (scripts run from bench/)
 
 SENSOR_PERIOD_S = 1 / 30  # Kinect / Xtion depth stream at 30 Hz
 
@@ -44,14 +45,6 @@ def row_by_row(scene, camera, pose) -> int:
     return hits
 
 
-def median_time(fn, repeat: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def main():

@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import time
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +13,8 @@ import numpy as np
 from grasptool.errors import NoResultError
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.segment import SegmentConfig, segment
+
+from timing import median_time  # bench/timing.py (scripts run from bench/)
 
 
 def open3d_baseline(cloud, cfg: SegmentConfig):
@@ -34,14 +35,6 @@ def _segment_or_none(cloud, cfg):
         return None
 
 
-def median_time(fn, repeat: int) -> float:
-    fn()  # warm-up (imports, caches)
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def main():
