@@ -33,8 +33,12 @@ def _cylinder_faces(m: np.ndarray, radius: float, length: float) -> list[np.ndar
     ring = np.column_stack([radius * np.cos(a), radius * np.sin(a), np.zeros(SIDES)])
     bottom = (ring - [0, 0, length / 2]) @ m[:3, :3].T + m[:3, 3]
     top = (ring + [0, 0, length / 2]) @ m[:3, :3].T + m[:3, 3]
-    sides = [np.array([bottom[i], bottom[(i + 1) % SIDES], top[(i + 1) % SIDES], top[i]]) for i in range(SIDES)]
-    return sides + [bottom, top]
+    nxt = np.roll(np.arange(SIDES), -1)
+    sides = np.stack([bottom, bottom[nxt], top[nxt], top], axis=1)
+    # caps as fans of (degenerate) quads: every face has 4 corners, as matplotlib pads mixed
+    # sizes with unset values that overflow in its projection
+    caps = [np.stack([np.repeat(c.mean(0)[None], SIDES, 0), c, c[nxt], c[nxt]], axis=1) for c in (bottom, top)]
+    return list(sides) + list(caps[0]) + list(caps[1])
 
 
 def _sphere_faces(centre, radius: float) -> list[np.ndarray]:
@@ -117,19 +121,22 @@ def draw_trajectory(path, doc: dict, robot, scene, n_poses: int = 5, view: str =
     elev, azim = VIEWS[view]
     for k, (q, t, faces) in enumerate(zip(qs, times, robots)):
         ax = fig.add_subplot(1, len(qs), k + 1, projection="3d")
-        for ofaces, col in obstacles:
-            ax.add_collection3d(Poly3DCollection(ofaces, facecolor=col[:3], alpha=0.45 * col[3],
-                                                 edgecolor=(0, 0, 0, 0.15), linewidths=0.3))
-        ax.add_collection3d(Poly3DCollection(faces, facecolor=ROBOT_COLOUR, edgecolor=(0.3, 0.15, 0, 0.5),
-                                             linewidths=0.3))
-        ax.plot(tool_path[:, 0], tool_path[:, 1], tool_path[:, 2], color="tab:blue", lw=1.2)
-        tip = robot.tool_pose(q, base)[:3, 3]
-        ax.scatter([tip[0]], [tip[1]], [tip[2]], color="tab:blue", s=12, depthshade=False)
+        # frame first, then draw with autoscaling off: the limits stay the robot's box
         _equal_aspect(ax, extent)
         ax.set_box_aspect((1, 1, 1), zoom=1.5)  # the axes are off: use the panel's margins
         ax.set_proj_type("ortho")  # obstacles reach past the framed box: no perspective blow-up
         ax.view_init(elev=elev, azim=azim)
         ax.set_axis_off()
+        ax.set_autoscale_on(False)
+        for ofaces, col in obstacles:
+            ax.add_collection3d(Poly3DCollection(ofaces, facecolor=col[:3], alpha=0.45 * col[3],
+                                                 edgecolor=(0, 0, 0, 0.15), linewidths=0.3), autolim=False)
+        ax.add_collection3d(Poly3DCollection(faces, facecolor=ROBOT_COLOUR, edgecolor=(0.3, 0.15, 0, 0.5),
+                                             linewidths=0.3), autolim=False)
+        ax.plot(tool_path[:, 0], tool_path[:, 1], tool_path[:, 2], color="tab:blue", lw=1.2, scalex=False,
+                scaley=False)
+        tip = robot.tool_pose(q, base)[:3, 3]
+        ax.scatter([tip[0]], [tip[1]], [tip[2]], color="tab:blue", s=12, depthshade=False)
         name = "start · " if k == 0 else "goal · " if k == len(qs) - 1 and k else ""
         ax.set_title(f"{name}t = {t:.2f} s", fontsize=9)
     fig.text(0.5, 0.015, title or f"{doc.get('robot')} · {doc.get('scene')} · {doc.get('planner')} · {doc.get('status')}",
