@@ -97,6 +97,14 @@ reproduce-planners: install
 	    $(if $(filter 1,$(QUICK)),--quick --jobs $(JOBS),--resume) || exit 1; \
 	done
 
+# Grasp success in pybullet (what the thesis could not measure), every algorithm + the random
+# antipodal baseline; about 12 min in full, QUICK=1: 3 objects, 2 poses, top 1, 5 s hold.
+REPRODUCE_TARGETS += reproduce-eval
+.PHONY: reproduce-eval
+reproduce-eval: install
+	$(GT) evaluate --algorithm cshape,pca,boundary,concavity --corpus clouds --jobs $(JOBS) \
+	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-quick,--poses 5 --top 1 -o results/eval)
+
 REPRODUCE_TARGETS ?=
 
 # One picture per corpus object and algorithm, and trajectory strips (a handful with QUICK=1).
