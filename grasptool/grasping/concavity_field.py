@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import tempfile
 from dataclasses import dataclass
 
 import numpy as np
@@ -223,6 +224,19 @@ def _quiet_stdout():
         os.close(devnull)
 
 
+@contextlib.contextmanager
+def _scratch_cwd():
+    """TetGen dumps the faces it rejects as tetgen-tmpfile_skipped.* into the working directory:
+    run it in a throw-away one (commands run jobs in processes, not threads, so this is safe)."""
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory(prefix="grasptool-tetgen-") as scratch:
+        os.chdir(scratch)
+        try:
+            yield
+        finally:
+            os.chdir(here)
+
+
 def free_space_tetgen(mv, mf, hv, hf, switches: str, extra: np.ndarray | None = None) -> FreeSpace:
     import tetgen
 
@@ -231,7 +245,7 @@ def free_space_tetgen(mv, mf, hv, hf, switches: str, extra: np.ndarray | None = 
     F = np.vstack([mf, hf + nm]).astype(np.int32)
     tg = tetgen.TetGen(V, F)
     try:
-        with _quiet_stdout():
+        with _quiet_stdout(), _scratch_cwd():
             nodes, elems, attr, _ = tg.tetrahedralize(switches=switches)
     except RuntimeError as exc:
         raise _TetgenFailed(str(exc)) from None
