@@ -9,8 +9,8 @@ import click
 import numpy as np
 
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import (batch_options, finish_grasp_job, input_options, parse_vector,
-                                       require_json_output)
+from grasptool.commands.common import (batch_options, finish_grasp_job, gripper_config_options, input_options,
+                                       log_grasps, parse_vector, require_json_output)
 
 
 def _boundary_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts: dict) -> int:
@@ -58,20 +58,14 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
                     entity("directions", line_list(dirs, BLUE, 0.001), frame=frame)], t=0.5)
             log.scene("/boundary/gravity_center", [entity("gravity", sphere(f["gravity_center"], 0.004, YELLOW),
                                                           frame=frame)], t=0.6)
-        for k, g in enumerate(result.grasps[:max_grippers]):
-            log.gripper(f"/boundary/grasps/{k}", g, gripper, color=BLUE if k else RED, frame=frame, t=1.0, id=f"grasp{k}")
-        log.log("info" if result.grasps else "warning",
-                f"boundary: {len(result.grasps)} grasps" + (f" ({result.reason})" if result.reason else ""), t=1.0)
+        log_grasps(log, "/boundary", result, gripper, frame, max_grippers)
 
 
 @click.command("boundary")
 @click.argument("inputs", nargs=-1, required=True)
 @batch_options
 @input_options
-@click.option("--gripper", "gripper_ref", default="lacquey_fetch", show_default=True,
-              help="Gripper config: a bundled name (lacquey_fetch, pr2, ...) or a YAML path.")
-@click.option("--config", "config_path", type=click.Path(), default=None,
-              help="YAML config (default configs/algorithms/boundary.yaml).")
+@gripper_config_options("boundary")
 @click.option("--all-candidates", is_flag=True, default=False,
               help="Write every feasible candidate, ranked, not only the best few.")
 @click.option("--include-rejected", is_flag=True, default=False,

@@ -58,3 +58,25 @@ def finish_grasp_job(job, cloud, result, gripper, cfg, write_log=None) -> int:
     if job.log is not None and write_log is not None:
         write_log(job.log, cloud, result, gripper)
     return EXIT_OK if result.grasps else EXIT_NO_RESULT
+
+
+def gripper_config_options(algorithm: str):
+    """--gripper and --config of a grasp command (config default: configs/algorithms/<algorithm>.yaml)."""
+    def decorate(f):
+        f = click.option("--config", "config_path", type=click.Path(), default=None,
+                         help=f"YAML config (default configs/algorithms/{algorithm}.yaml).")(f)
+        f = click.option("--gripper", "gripper_ref", default="lacquey_fetch", show_default=True,
+                         help="Gripper config: a bundled name (lacquey_fetch, pr2, ...) or a YAML path.")(f)
+        return f
+    return decorate
+
+
+def log_grasps(log, prefix: str, result, gripper, frame: str, max_grippers: int = 5, note: str = "") -> None:
+    """The best grasps as grippers (the best in red) and a one-line summary, at t = 1 s."""
+    from grasptool.io.mcaplog import BLUE, RED
+
+    for k, g in enumerate(result.grasps[:max_grippers]):
+        log.gripper(f"{prefix}/grasps/{k}", g, gripper, color=BLUE if k else RED, frame=frame, t=1.0, id=f"grasp{k}")
+    log.log("info" if result.grasps else "warning",
+            f"{result.algorithm}: {len(result.grasps)} grasps" + (f" ({result.reason})" if result.reason else "")
+            + note, t=1.0)

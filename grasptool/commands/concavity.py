@@ -9,8 +9,8 @@ import click
 import numpy as np
 
 from grasptool.batch import CLOUD_SUFFIXES, Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import (batch_options, finish_grasp_job, input_options, parse_vector,
-                                       require_json_output)
+from grasptool.commands.common import (batch_options, finish_grasp_job, gripper_config_options, input_options,
+                                       log_grasps, parse_vector, require_json_output)
 from grasptool.errors import InputError
 
 MESH_INPUT_SUFFIXES = (".obj", ".stl", ".off", ".glb", ".gltf")
@@ -72,7 +72,7 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
     """Input cloud, mesh, hull, concavity per point (colour), salient concavities, per concavity
     its OBB, hulls, boundary, step points and chords, and the best grasps."""
     from grasptool.grasping.types import Box
-    from grasptool.io.mcaplog import BLUE, GREEN, GREY, RED, YELLOW, McapLog, box, entity, line_list, line_strip
+    from grasptool.io.mcaplog import GREEN, GREY, RED, YELLOW, McapLog, box, entity, line_list, line_strip
     from grasptool.io.mcaplog import mesh as mesh_prim
     from grasptool.io.mcaplog import sphere
 
@@ -110,21 +110,14 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
             ents.append(entity(f"concavity{rid}", *prims, frame=frame))
         if ents:
             log.scene("/concavity/regions", ents, t=0.4)
-        for k, g in enumerate(result.grasps[:max_grippers]):
-            log.gripper(f"/concavity/grasps/{k}", g, gripper, color=BLUE if k else RED, frame=frame, t=1.0,
-                        id=f"grasp{k}")
-        log.log("info" if result.grasps else "warning",
-                f"concavity: {len(result.grasps)} grasps" + (f" ({result.reason})" if result.reason else ""), t=1.0)
+        log_grasps(log, "/concavity", result, gripper, frame, max_grippers)
 
 
 @click.command("concavity")
 @click.argument("inputs", nargs=-1, required=True)
 @batch_options
 @input_options
-@click.option("--gripper", "gripper_ref", default="lacquey_fetch", show_default=True,
-              help="Gripper config: a bundled name (lacquey_fetch, pr2, ...) or a YAML path.")
-@click.option("--config", "config_path", type=click.Path(), default=None,
-              help="YAML config (default configs/algorithms/concavity.yaml).")
+@gripper_config_options("concavity")
 @click.option("--mesh", "mesh_path", type=click.Path(), default=None,
               help="Use this mesh (OBJ/STL/PLY) as the object's model instead of reconstructing one.")
 @click.option("--sample-points", type=click.IntRange(min=100, max=2_000_000), default=20000, show_default=True,

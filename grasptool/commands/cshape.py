@@ -9,10 +9,9 @@ import click
 import numpy as np
 
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import (batch_options, finish_grasp_job, input_options, parse_vector,
-                                       require_json_output)
+from grasptool.commands.common import (batch_options, finish_grasp_job, gripper_config_options, input_options,
+                                       log_grasps, parse_vector, require_json_output)
 
-DEFAULT_CONFIG = "configs/algorithms/cshape.yaml"
 
 # colour of each rejection reason in the log (grasptool.grasping.cshape.REASONS)
 REASON_COLORS = {
@@ -47,7 +46,7 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
     tested C-shape coloured by the reason it was rejected (one entity per reason), and the
     chosen grasps as gripper boxes."""
     from grasptool.grasping.cshape_geometry import CShape, c_polygon
-    from grasptool.io.mcaplog import BLUE, GREY, RED, McapLog, entity, line_list, line_strip, text
+    from grasptool.io.mcaplog import GREY, RED, McapLog, entity, line_list, line_strip, text
 
     frame = cloud.frame
     f = result.features
@@ -87,27 +86,20 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
                 seg = np.stack([pts, np.roll(pts, -1, axis=1)], axis=2).reshape(-1, 2, 3)
                 ents.append(entity(f"cshape_{name}", line_list(seg, REASON_COLORS.get(name, GREY), 0.0007), frame=frame))
             log.scene("/cshape/candidates", ents, t=0.5)
-        for k, g in enumerate(result.grasps[:max_grippers]):
-            log.gripper(f"/cshape/grasps/{k}", g, gripper, color=RED if k == 0 else BLUE, frame=frame, t=1.0,
-                        id=f"grasp{k}")
         if result.grasps:
             g = result.grasps[0]
             log.scene("/cshape/label", [entity("label", text(g.position + 0.03 * -g.approach,
                                                              f"σ={g.metrics.get('sigma', 0):.3f} w={g.width:.3f}"),
                                                frame=frame)], t=1.0)
-        log.log("info" if result.grasps else "warning",
-                f"cshape: {len(result.grasps)} grasps" + (f" ({result.reason})" if result.reason else "")
-                + f"; rejected {result.extra.get('rejected', {})}", t=1.0)
+        log_grasps(log, "/cshape", result, gripper, frame, max_grippers,
+                   note=f"; rejected {result.extra.get('rejected', {})}")
 
 
 @click.command("cshape")
 @click.argument("inputs", nargs=-1, required=True)
 @batch_options
 @input_options
-@click.option("--gripper", "gripper_ref", default="lacquey_fetch", show_default=True,
-              help="Gripper config: a bundled name (lacquey_fetch, pr2, ...) or a YAML path.")
-@click.option("--config", "config_path", type=click.Path(), default=None,
-              help=f"YAML config (default {DEFAULT_CONFIG}).")
+@gripper_config_options("cshape")
 @click.option("--mode", type=click.Choice(["first", "best"]), default=None,
               help="first: the thesis's random search until a normal yields a grasp; best: rank every candidate.")
 @click.option("--top-k", type=click.IntRange(min=1), default=None, help="Grasps written (best first).")

@@ -80,8 +80,6 @@ def scan(mesh, output, camera, pose, look_from, look_at, up, distance, azimuth, 
 
     The table top is the plane z = 0; the cloud's viewpoint is the camera position. The sidecar
     holds the object's mesh path and pose, the camera(s) and which points are object or table."""
-    from dataclasses import replace
-
     from grasptool.config import load_model
     from grasptool.io.meshes import load_mesh
     from grasptool.perception import scan as sc
