@@ -9,7 +9,6 @@ import argparse
 import json
 import os
 import statistics
-import time
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +17,8 @@ from grasptool.grasping.boundary import build_contour, gravity_centre, limits_fo
 from grasptool.grasping.boundary_pairs import evaluate_pairs, evaluate_pairs_naive
 from grasptool.grasping.types import load_gripper
 from grasptool.io.clouds import read_cloud
+
+from timing import timed  # bench/timing.py (scripts run from bench/)
 
 THESIS_S = 1.0  # chapter 4: "grasping computation for the tested objects can finish within one second"
 TARGET_S = 0.050
@@ -34,17 +35,6 @@ def naive_plan(cloud, gripper, cfg):
     return table.ranking()
 
 
-def timed(fn, repeat: int, cpu: list | None = None) -> list[float]:
-    """Wall-clock times of `repeat` calls (after a warm-up); CPU times appended to `cpu`."""
-    fn()  # warm-up (imports, caches)
-    out = []
-    for _ in range(repeat):
-        t, c = time.perf_counter(), time.process_time()
-        fn()
-        out.append(time.perf_counter() - t)
-        if cpu is not None:
-            cpu.append(time.process_time() - c)
-    return out
 
 
 def main():

@@ -15,16 +15,16 @@ import argparse
 import json
 import os
 import statistics
-import time
 from pathlib import Path
 
 import numpy as np
 
-from grasptool.cloud import Cloud
 from grasptool.grasping.pca import load_config, object_axes, plan, scan_params, virtual_viewpoints
 from grasptool.grasping.types import load_gripper
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.features import concave_hull_2d, pca_frame
+
+from timing import timed  # bench/timing.py (scripts run from bench/)
 
 THESIS_SINGLE_S = 1.0  # 3.3.2: "time spent to process a single-view partial point cloud is within one second"
 # Table 3.4 (thesis text line ~826): points and seconds of the two-camera "big" clouds.
@@ -147,18 +147,6 @@ def dense_clouds(corpus: Path, n: int, seed: int = 0):
     return out
 
 
-def timed(fn, repeat: int, cpu: list | None = None) -> list[float]:
-    """Wall times of `repeat` runs after a warm-up; the process CPU times go to `cpu` (on a
-    shared machine CPU time is what the code costs, wall time what a user waits)."""
-    fn()  # warm-up
-    out = []
-    for _ in range(repeat):
-        t, c = time.perf_counter(), time.process_time()
-        fn()
-        out.append(time.perf_counter() - t)
-        if cpu is not None:
-            cpu.append(time.process_time() - c)
-    return out
 
 
 def _agree(ours, naive) -> bool | None:

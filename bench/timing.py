@@ -15,3 +15,17 @@ def median_time(fn, repeat: int) -> float:
         fn()
         times.append(time.perf_counter() - t)
     return statistics.median(times)
+
+
+def timed(fn, repeat: int, cpu: list | None = None) -> list[float]:
+    """Wall times of `repeat` calls after a warm-up; the process CPU times go to `cpu` (on a
+    shared machine CPU time is what the code costs, wall time what a user waits)."""
+    fn()
+    out = []
+    for _ in range(repeat):
+        t, c = time.perf_counter(), time.process_time()
+        fn()
+        out.append(time.perf_counter() - t)
+        if cpu is not None:
+            cpu.append(time.process_time() - c)
+    return out
