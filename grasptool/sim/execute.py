@@ -168,6 +168,7 @@ class GraspSimulator:
             p.changeDynamics(self.grip, j, lateralFriction=pr.finger_friction, jointDamping=0.0)
             p.setJointMotorControl2(self.grip, j, p.VELOCITY_CONTROL, targetVelocity=0, force=self._joint_force(j))
         p.changeDynamics(self.grip, -1, lateralFriction=pr.finger_friction)
+        self._couple_fingers()
         if self.robot is not None:
             from grasptool.sim.arm import ArmDriver, arm_base_pose
 
@@ -178,6 +179,14 @@ class GraspSimulator:
         self.cid = p.createConstraint(self.grip, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pre.tolist(),
                                       childFrameOrientation=self.orn)
         p.changeConstraint(self.cid, pre.tolist(), self.orn, maxForce=pr.base_max_force)
+
+    def _couple_fingers(self) -> None:
+        """Gear the two fingers' drive joints together (ratio 1:1), as the linkage of a
+        single-motor gripper does: they close symmetrically, so the grip centres an object
+        instead of one finger shoving it out when its contact has the shorter lever."""
+        p, (a, b) = self.p, self.model.proximal
+        cid = p.createConstraint(self.grip, a, self.grip, b, p.JOINT_GEAR, [0, 1, 0], [0, 0, 0], [0, 0, 0])
+        p.changeConstraint(cid, gearRatio=-1.0, maxForce=10 * self._joint_force(a), erp=0.8)
 
     def _joint_force(self, j: int) -> float:
         g = self.gripper
@@ -463,12 +472,12 @@ class GraspSimulator:
     def _update_fingers(self) -> None:
         """Per finger: free -> force-limited velocity motor; touching -> explicit grip force.
 
-        Free fingers move under velocity motors (speed-limited, as a real drive). A finger that
-        touches the object gets the gripper's force (a torque for revolute joints) as an
-        explicit joint torque re-applied every step: bullet's iterative solver lets a velocity
+        Free fingers move under velocity motors (speed-limited, as a real drive). Once both
+        fingers touch the object, each gets the gripper's force (a torque for revolute joints)
+        as an explicit joint torque re-applied every step: bullet's iterative solver lets a velocity
         motor fall well short of its force limit against contacts (measured: 50 N of 235 N at
-        30 iterations); an explicit torque is exact at any iteration count. A finger that loses
-        its contact goes back to its velocity motor, so it does not snap shut at full torque.
+        30 iterations); an explicit torque is exact at any iteration count. When a finger loses
+        its contact both go back to their velocity motors, so nothing snaps shut at full torque.
 
         Under-actuated fingers: the distal phalanx is held straight (as a tendon-and-spring
         finger does in free motion) until its proximal phalanx touches the object; then it
@@ -476,12 +485,16 @@ class GraspSimulator:
         object with its tip only stays straight and pinches (curling then would push the
         proximal phalanx back open and eject the object)."""
         under = self.model.kind != "parallel"
-        for finger in (self.model.left, self.model.right):
+        fingers = (self.model.left, self.model.right)
+        touching = [bool(self._contacts(set(f))) for f in fingers]
+        for finger, touches in zip(fingers, touching):
             prox = finger[0]
             if under and prox not in self._curling and self._contacts({prox}):
                 self._curling.add(prox)
-            touching = bool(self._contacts(set(finger)))
-            if touching:
+            # the grip force only once the object is between both fingers: a lone finger at
+            # full force would fling a standing object before the other one arrives (a real
+            # drive pushes it at its closing speed, as the velocity motor does)
+            if all(touching):
                 self._gripping.add(prox)
                 self._grip(finger, distal=under and prox in self._curling)
             elif prox in self._gripping:
