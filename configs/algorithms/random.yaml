@@ -12,3 +12,4 @@ clearance: 0.005             # opening kept beyond the pair's distance (m)
 from_viewpoint: true         # only approaches coming from the sensor's side (the side that was seen)
 check_collision: true        # drop grasps whose fingers or palm (fully open) contain cloud points
 n_grasps: 20                 # grasps returned, best antipodal score first
+table_plane: null            # [a, b, c, d] of the table (normal up) when known: no gripper box below it

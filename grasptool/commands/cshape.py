@@ -23,10 +23,9 @@ REASON_COLORS = {
 
 
 def load_config(path: str | None, overrides: dict):
-    from grasptool.config import CONFIG_ROOT, load_model
-    from grasptool.grasping.cshape_config import CShapeConfig
+    from grasptool.grasping.cshape_config import load_config
 
-    return load_model(CShapeConfig, path or (CONFIG_ROOT / "algorithms" / "cshape.yaml"), overrides)
+    return load_config(path, overrides)
 
 
 def _cshape_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts: dict) -> int:

@@ -32,6 +32,8 @@ class RandomConfig(StrictModel):
     from_viewpoint: bool = True
     check_collision: bool = True
     n_grasps: int = Field(20, ge=1)
+    # [a, b, c, d] of the table (normal up) when known: no gripper box may reach below it
+    table_plane: tuple[float, float, float, float] | None = None
 
 
 def load_config(path: str | Path | None = None, overrides: dict | None = None) -> RandomConfig:
@@ -87,6 +89,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: RandomConfig | None = None) -> Gra
         keep = np.einsum("ij,ij->i", approach, mid - cloud.viewpoint) > 0
         mid, line, width, score, approach = mid[keep], line[keep], width[keep], score[keep], approach[keep]
     order = np.argsort(-score, kind="stable")
+    table = None if cfg.table_plane is None else np.asarray(cfg.table_plane, float)
     grasps: list[Grasp] = []
     n_checked = 0
     for k in order:
@@ -96,7 +99,10 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: RandomConfig | None = None) -> Gra
                             {"antipodal_cos": float(score[k])})
         n_checked += 1
         # one vectorised point-in-box test per candidate (not per point)
-        if cfg.check_collision and any(b.contains(pts).any() for b in g.gripper_boxes(gripper)):
+        boxes = g.gripper_boxes(gripper)
+        if cfg.check_collision and any(b.contains(pts).any() for b in boxes):
+            continue
+        if table is not None and min(float((b.corners() @ table[:3]).min()) for b in boxes) + table[3] < 0:
             continue
         grasps.append(g)
     t_end = time.perf_counter()

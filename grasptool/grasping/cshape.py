@@ -26,7 +26,7 @@ from scipy.spatial import cKDTree
 
 from grasptool.cloud import Cloud
 from grasptool.errors import InputError
-from grasptool.grasping.cshape_config import CShapeConfig
+from grasptool.grasping.cshape_config import CShapeConfig, load_config  # noqa: F401 - the algorithm's config entry point
 from grasptool.grasping.cshape_geometry import CShape, fit_lines, in_approach_path, inside_cshape, outline
 from grasptool.grasping.cshape_table import Table, find_table
 from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis

@@ -53,3 +53,10 @@ class CShapeConfig(StrictModel):
     all_candidates: bool = False
     unseen: UnseenConfig = UnseenConfig()
     table: TableConfig = TableConfig()
+
+
+def load_config(path=None, overrides: dict | None = None) -> CShapeConfig:
+    """configs/algorithms/cshape.yaml (or `path`) with optional dotted-key overrides."""
+    from grasptool.config import default_config_path, load_model
+
+    return load_model(CShapeConfig, path or default_config_path("algorithms", "cshape"), overrides)

@@ -6,6 +6,10 @@ placements (yaw and a small shift on the table), the object is rendered by the v
 measure the grasp algorithm, not the segmentation), every algorithm plans on the same cloud and
 its top-k grasps are executed in pybullet. The random antipodal sampler runs on the same cloud
 as the baseline.
+
+The table plane is what `grasptool segment` would hand on: segment's RANSAC plane fitted to the
+whole scan (table included). Every algorithm that can use a support plane gets it (cshape,
+pca, concavity, the random baseline); boundary has no table input.
 """
 
 from __future__ import annotations
@@ -75,6 +79,8 @@ def _render(job: PoseJob):
     """The object's cloud at this job's random pose, and where the object stands."""
     from grasptool.io.meshes import load_mesh, load_sidecar
     from grasptool.perception.scan import CameraPose, SceneObject, Table, load_camera, place_on_table, render
+    from grasptool.sim.protocol import load_object_physics
+    from grasptool.sim.rest import rest_pose
 
     gt = load_sidecar(job.sidecar)
     o = gt.objects[0]
@@ -86,6 +92,8 @@ def _render(job: PoseJob):
     yaw = float(rng.uniform(0.0, 360.0))
     xy = np.asarray(table.center) + rng.uniform(-job.shift, job.shift, 2)
     T = place_on_table(mesh, xy=tuple(xy), yaw_deg=yaw, top_z=table.top_z)
+    # scan the object where it comes to rest, not where it was put (it may not stand there)
+    T = rest_pose(gt.mesh_path(0), float(o.get("mesh_scale", 1.0)), T, table.top_z, load_object_physics())
     obj = SceneObject(job.object_name, mesh, T, gt.mesh_path(0), float(o.get("mesh_scale", 1.0)))
     cam = gt.cameras[0]
     # the sidecar's camera looked at the object's old place: aim it at the new one
@@ -97,7 +105,34 @@ def _render(job: PoseJob):
     scan = render([obj], load_camera(cam["model"]), pose, table=table, noise=bool(gt.data.get("noise", True)),
                   seed=pose_seed(job.seed, job.object_name, job.pose_index))
     cloud = scan.cloud.select(scan.labels > 0)
-    return cloud, obj, table, yaw, xy
+    return cloud, obj, table, yaw, xy, scan_table_plane(scan.cloud, job.seed)
+
+
+def scan_table_plane(scan_cloud, seed: int) -> list[float] | None:
+    """[a, b, c, d] of the table as segmentation finds it in the whole scan (normal towards
+    the camera side, i.e. up), or None when there is no plane."""
+    from grasptool.perception.segment import TableRemoval, ransac_plane
+
+    plane = ransac_plane(scan_cloud.points, TableRemoval(), scan_cloud.viewpoint, np.random.default_rng(seed))
+    if plane is None:
+        return None
+    return [float(v) for v in plane.normal] + [float(plane.offset)]
+
+
+def algorithm_config(name: str, mod, table_plane: list[float] | None):
+    """The algorithm's default config, told where the table is (when it has a key for that)."""
+    if not hasattr(mod, "load_config"):
+        return None
+    if table_plane is None:
+        return mod.load_config()
+    a, b, c, d = table_plane
+    overrides = {
+        "cshape": {"table.mode": "plane", "table.plane": list(table_plane)},
+        "random": {"table_plane": list(table_plane)},
+        # concavity takes a table height (its clouds are in a z-up world frame)
+        "concavity": {"quality.support_z": -d / c} if abs(c) > 0.99 else {},
+    }.get(name, {})
+    return mod.load_config(None, overrides)
 
 
 def run_pose(job: PoseJob) -> list[dict]:
@@ -111,7 +146,7 @@ def run_pose(job: PoseJob) -> list[dict]:
     physics = load_object_physics()
     base = {"object": job.object_name, "pose": job.pose_index}
     try:
-        cloud, obj, table, yaw, xy = _render(job)
+        cloud, obj, table, yaw, xy, table_plane = _render(job)
     except Exception as exc:  # noqa: BLE001 - a pose that cannot be rendered is reported, not fatal
         return [{**base, "algorithm": a, "status": "error", "reason": f"render: {exc}"} for a in job.algorithms]
     base.update({"yaw_deg": round(yaw, 6), "xy": [round(float(v), 6) for v in xy], "n_points": len(cloud)})
@@ -127,8 +162,9 @@ def run_pose(job: PoseJob) -> list[dict]:
             continue
         t0 = time.perf_counter()
         try:
-            cfg = mod.load_config() if hasattr(mod, "load_config") else None
-            result = mod.plan(cloud, gripper, cfg)
+            cfg = algorithm_config(name, mod, table_plane)
+            kwargs = {"table_plane": table_plane} if name == "pca" else {}
+            result = mod.plan(cloud, gripper, cfg, **kwargs)
         except Exception as exc:  # noqa: BLE001 - one algorithm failing must not stop the others
             records.append({**rec, "status": "error", "reason": f"{exc.__class__.__name__}: {exc}",
                             "plan_s": time.perf_counter() - t0})
