@@ -26,7 +26,8 @@ if Path(OMPL_INCLUDE, "ompl/config.h").exists() and Path(EIGEN_INCLUDE, "Eigen/G
             include_dirs=[OMPL_INCLUDE, EIGEN_INCLUDE, str(SRC)],
             libraries=["ompl"],
             cxx_std=17,
-            extra_compile_args=["-O2"],
+            # -O3 but no -march=native: the extension is built and run on different machines.
+            extra_compile_args=["-O3"],
             depends=[str(SRC / "robot_checker.hpp")],
         )
     )

@@ -33,7 +33,7 @@ def checks_per_second(robot, scene, n: int, n_py: int, seed: int = 0) -> dict:
     pb = PybulletChecker(robot, scene, base=base)
     q = np.random.default_rng(seed).uniform(robot.lower, robot.upper, size=(n, robot.dof))
     c0 = time.process_time()
-    secs, valid = chk.timed_checks(q)          # C++ loop: the planner's cost per check
+    secs, valid, _ = chk.timed_checks(q)       # C++ loop: the planner's cost per check
     cpu = time.process_time() - c0
     t = time.perf_counter()
     chk.check_many(q)                          # one Python call for all states

@@ -160,6 +160,50 @@ def test_cpp_checker_agrees_with_pybullet_away_from_contact(name, capsys):
     assert not np.any(ours & ~theirs), "spheres said free where pybullet finds contact"
 
 
+AGREE_SCENE = {"name": "agree", "obstacles": [
+    {"name": "table", "type": "box", "size": [1.2, 1.2, 0.04], "pose": [0.5, 0, -0.03, 0, 0, 0, 1]},
+    {"name": "post", "type": "cylinder", "radius": 0.05, "length": 0.6, "pose": [0.4, 0.2, 0.3, 0, 0, 0, 1]},
+    {"name": "tilted post", "type": "cylinder", "radius": 0.04, "length": 0.5,
+     "pose": [-0.3, 0.3, 0.35, 0.2588190, 0, 0, 0.9659258]},
+    {"name": "ball", "type": "sphere", "radius": 0.08, "pose": [0.3, -0.3, 0.4, 0, 0, 0, 1]},
+    {"name": "wall", "type": "box", "size": [0.05, 0.8, 0.8], "pose": [-0.5, 0, 0.4, 0, 0.1986693, 0, 0.9800666]}]}
+
+
+def boundary_states(chk, lo, hi, n, rng, steps=40):
+    """States within ~1e-12 rad of the free/contact boundary (both sides), found by bisecting
+    segments between a free and a colliding random state with the brute-force verdict."""
+    qs = rng.uniform(lo, hi, size=(20 * n, len(lo)))
+    free = qs[chk.classify_many(qs, broad_phase=False) == 0]
+    hit = qs[chk.classify_many(qs, broad_phase=False) & 6 > 0]
+    k = min(n, len(free), len(hit))
+    a, b = free[:k].copy(), hit[:k].copy()
+    for _ in range(steps):
+        m = (a + b) / 2
+        ok = chk.classify_many(m, broad_phase=False) == 0
+        a[ok], b[~ok] = m[ok], m[~ok]
+    return np.vstack([a, b])
+
+
+@pytest.mark.parametrize("name", ["ur5", "lwr4", "jaco"])
+@pytest.mark.parametrize("padding", [0.0, 0.03])
+def test_broad_phase_gives_the_brute_force_verdict(name, padding):
+    """The planners' checker skips spheres whose link or group bound misses an obstacle or the
+    other link; that must never change a verdict, on random states and on states at the
+    boundary of contact (where a wrongly tight bound would show first)."""
+    robot = load_robot(name)
+    chk = make_checker(robot, Scene.model_validate(AGREE_SCENE), padding=padding)
+    assert chk.num_groups < chk.num_spheres
+    rng = np.random.default_rng(11)
+    lo, hi = robot.lower * 1.05, robot.upper * 1.05  # some states outside the limits as well
+    qs = np.vstack([rng.uniform(lo, hi, size=(20000, robot.dof)), boundary_states(chk, lo, hi, 300, rng)])
+    brute = chk.classify_many(qs, broad_phase=False)
+    broad = chk.classify_many(qs)
+    assert set(np.unique(brute)) == {0, 1, 2, 4}, "every verdict should occur"
+    mismatch = np.flatnonzero(broad != brute)
+    assert len(mismatch) == 0, f"{len(mismatch)} verdicts differ, e.g. state {qs[mismatch[0]].tolist()}"
+    np.testing.assert_array_equal(chk.check_many(qs), brute == 0)
+
+
 def test_orientation_constraint_rejects_tilted_tool(ur5, smoke):
     from grasptool.planning.scene import Constraint
 

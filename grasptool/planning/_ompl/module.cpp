@@ -44,6 +44,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <functional>
 #include <map>
 #include <memory>
@@ -95,6 +96,14 @@ static const Factory &factory(const std::string &name) {
     for (const auto &p : registry())
         if (p.first == name) return p.second;
     throw std::invalid_argument("unknown planner '" + name + "' (known: " + join(plannerNames()) + ")");
+}
+
+// CPU time of the calling thread: on a shared machine it is what the code costs, while wall
+// time also counts the other processes' turns.
+static double threadCpuSeconds() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -175,13 +184,14 @@ static py::array_t<bool> checkMany(const PyChecker &c, const Arr &q) {
     return out;
 }
 
-static py::array_t<int> classifyMany(const PyChecker &c, const Arr &q) {
+static py::array_t<int> classifyMany(const PyChecker &c, const Arr &q, bool broad_phase) {
     const int dof = c.impl->dof();
     requireShape(q, {-1, dof}, "states");
     const auto n = q.shape(0);
     py::array_t<int> out(n);
     auto o = out.mutable_unchecked<1>();
-    for (py::ssize_t i = 0; i < n; ++i) o(i) = c.impl->classify(q.data() + i * dof);
+    for (py::ssize_t i = 0; i < n; ++i)
+        o(i) = broad_phase ? c.impl->classify(q.data() + i * dof) : c.impl->classifyBrute(q.data() + i * dof);
     return out;
 }
 
@@ -454,6 +464,7 @@ PYBIND11_MODULE(_ompl, m) {
              py::arg("base"))
         .def_property_readonly("dof", [](const PyChecker &c) { return c.impl->dof(); })
         .def_property_readonly("num_spheres", [](const PyChecker &c) { return c.impl->numSpheres(); })
+        .def_property_readonly("num_groups", [](const PyChecker &c) { return c.impl->numGroups(); })
         .def_property_readonly("num_self_sphere_pairs", [](const PyChecker &c) { return c.impl->numSelfSpherePairs(); })
         .def_property_readonly("checks", [](const PyChecker &c) { return c.impl->checks(); })
         .def("set_limits", [](PyChecker &c, const std::vector<double> &lo, const std::vector<double> &hi) {
@@ -512,7 +523,9 @@ PYBIND11_MODULE(_ompl, m) {
             return c.impl->classify(v.data());
         })
         .def("check_many", &checkMany, "Validity of each row of an (N, dof) array")
-        .def("classify_many", &classifyMany, "Reason flags (0 valid, 1 limits, 2 environment, 4 self, 8 constraint)")
+        .def("classify_many", &classifyMany, py::arg("states"), py::arg("broad_phase") = true,
+             "Reason flags (0 valid, 1 limits, 2 environment, 4 self, 8 constraint); broad_phase=False tests "
+             "every sphere without the bounding spheres (the reference the planners' checker must match)")
         .def("forward", &forwardFrames, "World frames of every link, (L, 4, 4)")
         .def("sphere_centers", &sphereCenters, "World centres of the collision spheres, (S, 3)")
         .def("timed_checks", [](const PyChecker &c, const Arr &q) {
@@ -521,11 +534,12 @@ PYBIND11_MODULE(_ompl, m) {
             requireShape(q, {-1, dof}, "states");
             const auto n = q.shape(0);
             int valid = 0;
+            const double c0 = threadCpuSeconds();
             const auto t0 = std::chrono::steady_clock::now();
             for (py::ssize_t i = 0; i < n; ++i) valid += c.impl->isValid(q.data() + i * dof);
             const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            return py::make_tuple(s, valid);
-        });
+            return py::make_tuple(s, valid, threadCpuSeconds() - c0);
+        }, "(wall seconds, number valid, CPU seconds of this thread) for checking every row");
 
     m.def("planner_names", &plannerNames, "The 23 planners, in the thesis's order");
     m.def("planner_params", &defaultParams, py::arg("planner"),
