@@ -106,6 +106,21 @@ static double threadCpuSeconds() {
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+// When path simplification stops. OMPL's simplifier repeats its rounds while the path still
+// improves or until this condition fires; a wall-clock limit made the result depend on the
+// machine's load (a round cut short leaves other waypoints), so the condition counts how often
+// it is asked, which the same path and seed repeat: about 50-250 times for the study's paths,
+// the cap only ends a simplification that never settles. The time budget stays as a backstop,
+// in this thread's CPU time, which other processes do not use up.
+static ob::PlannerTerminationCondition simplifyCondition(double cpu_budget) {
+    constexpr long max_polls = 20000;
+    auto polls = std::make_shared<long>(0);
+    const double start = threadCpuSeconds();
+    return ob::PlannerTerminationCondition([polls, start, cpu_budget] {
+        return ++*polls > max_polls || threadCpuSeconds() - start > cpu_budget;
+    });
+}
+
 // ---------------------------------------------------------------------------------------------
 // numpy helpers
 static gt::Iso isoFrom(const py::array_t<double, py::array::c_style | py::array::forcecast> &a) {
@@ -421,7 +436,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
             std::min(lvsf, std::max(1e-6, 4.0 * dense_step / space->getMaximumExtent())));
         space->setup();
         og::PathSimplifier ps(si, pdef->getGoal());
-        ps.simplify(p, simplify_time);
+        ps.simplify(p, simplifyCondition(simplify_time));
         simplify_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         // OMPL 1.5's simplifier can return a path failing its own check: keep the raw path then.
         if (p.check() && denseValid(*c, p, dof, dense_step)) {
