@@ -12,6 +12,7 @@ pytest.importorskip("grasptool.planning._ompl", reason="OMPL extension not built
 
 from grasptool.planning.pybullet_check import PybulletChecker  # noqa: E402
 from grasptool.planning.scene import load_scene  # noqa: E402
+from grasptool.planning.trajectory import TIMING_KEYS, validation_errors  # noqa: E402
 from grasptool.robots.robot import load_robot, matrix_to_pose, pose_to_matrix  # noqa: E402
 
 
@@ -32,6 +33,25 @@ def run(capsys):
         return _Run(exc.value.code, capsys.readouterr().err)
 
     return _run
+
+
+@pytest.fixture(autouse=True)
+def _every_trajectory_matches_its_schema(tmp_path):
+    """Whatever a test here made plan-motion write must pass the trajectory schema."""
+    yield
+    for path in sorted(tmp_path.glob("*.json")):
+        doc = json.loads(path.read_text())
+        if doc.get("schema") == "grasptool.trajectory/1":
+            assert validation_errors(doc) == [], path.name
+
+
+def _without_timing(doc):
+    """The document minus its wall-clock fields, which are the only ones allowed to differ."""
+    if isinstance(doc, dict):
+        return {k: _without_timing(v) for k, v in doc.items() if k not in TIMING_KEYS}
+    if isinstance(doc, list):
+        return [_without_timing(v) for v in doc]
+    return doc
 
 
 def _read_mcap(path):
@@ -79,6 +99,22 @@ def test_same_seed_same_trajectory(run, tmp_path):
         assert run("plan-motion", "--scene", "smoke", "--planner", "KPIECE", "--seed", "5", "-o", out).code == 0
         docs.append(json.loads(out.read_text())["waypoints"])
     assert docs[0] == docs[1]
+
+
+def test_rrtconnect_with_a_seed_repeats_byte_for_byte_apart_from_timing(run, tmp_path):
+    # thesis B1 with Table 6.2's range: a long raw path, so the simplifier has many rounds to do
+    args = ["plan-motion", "--scene", "thesis_b1", "--planner", "RRTConnect", "--param", "range=0.3125",
+            "--time-limit", "10"]
+    texts = {}
+    for name, seed in (("a", 2), ("b", 2), ("other", 3)):
+        out = tmp_path / f"{name}.json"
+        assert run(*args, "--seed", seed, "-o", out).code == 0
+        texts[name] = json.dumps(_without_timing(json.loads(out.read_text())), indent=2)
+    docs = {k: json.loads(t) for k, t in texts.items()}
+    assert docs["a"]["waypoints"] == docs["b"]["waypoints"]  # exactly, not approximately
+    assert texts["a"] == texts["b"]
+    assert docs["other"]["waypoints"] != docs["a"]["waypoints"]
+    assert docs["other"]["stats"]["checks_total"] != docs["a"]["stats"]["checks_total"]
 
 
 def test_goal_pose_is_solved_by_ik(run, tmp_path):

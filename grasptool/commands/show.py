@@ -27,6 +27,10 @@ def load_doc(path: Path) -> dict:
     if not schema.startswith(("grasptool.grasps/", "grasptool.trajectory/")):
         raise InputError(f"{path}: not a grasp or trajectory JSON file (no 'schema': 'grasptool.grasps/...' "
                          "or 'grasptool.trajectory/...')")
+    if schema.startswith("grasptool.trajectory/"):
+        from grasptool.planning.trajectory import check_trajectory
+
+        check_trajectory(doc, str(path))  # a clear message instead of a failure while drawing
     return doc
 
 
