@@ -106,21 +106,6 @@ static double threadCpuSeconds() {
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-// When path simplification stops. OMPL's simplifier repeats its rounds while the path still
-// improves or until this condition fires; a wall-clock limit made the result depend on the
-// machine's load (a round cut short leaves other waypoints), so the condition counts how often
-// it is asked, which the same path and seed repeat: about 50-250 times for the study's paths,
-// the cap only ends a simplification that never settles. The time budget stays as a backstop,
-// in this thread's CPU time, which other processes do not use up.
-static ob::PlannerTerminationCondition simplifyCondition(double cpu_budget) {
-    constexpr long max_polls = 20000;
-    auto polls = std::make_shared<long>(0);
-    const double start = threadCpuSeconds();
-    return ob::PlannerTerminationCondition([polls, start, cpu_budget] {
-        return ++*polls > max_polls || threadCpuSeconds() - start > cpu_budget;
-    });
-}
-
 // ---------------------------------------------------------------------------------------------
 // numpy helpers
 static gt::Iso isoFrom(const py::array_t<double, py::array::c_style | py::array::forcecast> &a) {
@@ -326,9 +311,76 @@ static bool denseValid(const gt::RobotChecker &c, const og::PathGeometric &p, in
     return true;
 }
 
+// Wall time and validity checks of each named stage of a planning call, for the breakdown.
+class StageLog {
+public:
+    explicit StageLog(const gt::RobotChecker &c) : c_(c) {}
+    void begin(const std::string &name) {
+        name_ = name;
+        t0_ = std::chrono::steady_clock::now();
+        k0_ = c_.checks();
+    }
+    void end() { add(name_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(), c_.checks() - k0_); }
+    void add(const std::string &name, double seconds, unsigned long long checks) {
+        auto &e = entries_[name];
+        e.first += seconds;
+        e.second += checks;
+    }
+    py::dict toDict() const {
+        py::dict d;
+        for (const auto &kv : entries_) {
+            py::dict e;
+            e["seconds"] = kv.second.first;
+            e["checks"] = kv.second.second;
+            d[py::str(kv.first)] = e;
+        }
+        return d;
+    }
+
+private:
+    const gt::RobotChecker &c_;
+    std::string name_;
+    std::chrono::steady_clock::time_point t0_;
+    unsigned long long k0_ = 0;
+    std::map<std::string, std::pair<double, unsigned long long>> entries_;
+};
+
+// Path simplification from OMPL's PathSimplifier steps, bounded in passes like MoveIt's and
+// by `ptc` in time: vertex reduction first (it often removes most of an RRT path at once), then
+// shortcut passes with the goal set's closer goals, then vertex reduction of what is left.
+// OMPL 1.5's simplify() also B-spline smooths and repairs and then reduces vertices again, which
+// straightens most of the smoothing back out: on the UR5 thesis scenes it cost about twice the
+// checks for paths of about the same length, so it is left out.
+static void simplifyPath(const ob::SpaceInformationPtr &si, const ob::GoalPtr &goal, og::PathGeometric &p,
+                         const ob::PlannerTerminationCondition &ptc, StageLog &log) {
+    constexpr int kMaxPasses = 5;
+    if (p.getStateCount() < 3) return;
+    og::PathSimplifier ps(si, goal);
+    log.begin("reduce_vertices");
+    bool more = ps.reduceVertices(p);
+    ps.collapseCloseVertices(p);
+    for (int pass = 0; more && !ptc && ++pass <= kMaxPasses;) more = ps.reduceVertices(p);
+    log.end();
+    log.begin("shortcut");
+    more = true;
+    for (int pass = 0; more && !ptc && ++pass <= kMaxPasses;) {
+        const bool shortcut = ps.shortcutPath(p);
+        const bool better_goal = ps.findBetterGoal(p, ptc);
+        more = shortcut || better_goal;
+    }
+    log.end();
+    log.begin("reduce_vertices");
+    more = ps.reduceVertices(p);
+    for (int pass = 0; more && !ptc && ++pass <= kMaxPasses;) more = ps.reduceVertices(p);
+    log.end();
+}
+
+constexpr double kShortcutStepFactor = 2.0;
+
 static py::dict plan(const PyChecker &checker, const std::string &name, const Arr &start_a, const Arr &goals_a,
                      const std::map<std::string, std::string> &params, double time_limit, long long seed,
                      double lvsf, bool simplify, double simplify_time, double dense_step, double goal_threshold) {
+    const auto call_start = std::chrono::steady_clock::now();
     const auto &c = checker.impl;
     const int dof = c->dof();
     auto start = toVec(start_a, dof, "start");
@@ -364,6 +416,8 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         ompl::msg::setLogLevel(level);
     }
     c->resetChecks();
+    StageLog stages(*c);
+    stages.begin("setup");
     auto si = makeSpace(c, lvsf);
     auto pdef = std::make_shared<ob::ProblemDefinition>(si);
     ob::ScopedState<> s(si->getStateSpace());
@@ -389,7 +443,10 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         py::gil_scoped_release release;
         const auto t0 = std::chrono::steady_clock::now();
         planner->setup();
+        stages.end();
+        stages.begin("solve");
         status = planner->solve(ob::timedPlannerTerminationCondition(time_limit));
+        stages.end();
         solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     out["status"] = status.asString();
@@ -429,16 +486,18 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         py::gil_scoped_release release;
         const auto t0 = std::chrono::steady_clock::now();
         og::PathGeometric p = raw;
-        // Shortcuts are checked at 4x the dense step: at the planning resolution they often cut a
-        // corner between two checks and fail the final dense check; finer costs more checks.
+        // Shortcuts are checked at twice the dense step: at the planning resolution they often
+        // cut a corner between two checks and fail the final dense check, and at 4x the dense step
+        // 1 in 15 simplified B2 paths still did (then the longer raw path is kept); at 2x none of
+        // 60 did, for about 1.5x the checks.
         auto space = si->getStateSpace();
         space->setLongestValidSegmentFraction(
-            std::min(lvsf, std::max(1e-6, 4.0 * dense_step / space->getMaximumExtent())));
+            std::min(lvsf, std::max(1e-6, kShortcutStepFactor * dense_step / space->getMaximumExtent())));
         space->setup();
-        og::PathSimplifier ps(si, pdef->getGoal());
-        ps.simplify(p, simplifyCondition(simplify_time));
+        simplifyPath(si, pdef->getGoal(), p, ob::timedPlannerTerminationCondition(simplify_time), stages);
         simplify_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         // OMPL 1.5's simplifier can return a path failing its own check: keep the raw path then.
+        stages.begin("final_check");
         if (p.check() && denseValid(*c, p, dof, dense_step)) {
             final_path = p;
             simplified_used = true;
@@ -446,10 +505,15 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         } else {
             note = "simplified path failed re-validation; raw path kept";
         }
+        stages.end();
+    }
+    if (!simplified_used) {
+        stages.begin("final_check_raw");
+        dense_ok = denseValid(*c, final_path, dof, dense_step);
+        stages.end();
     }
     out["simplify_time"] = simplify_s;
     out["simplified"] = simplified_used;
-    if (!simplified_used) dense_ok = denseValid(*c, final_path, dof, dense_step);
     if (!dense_ok)
         note = note.empty() ? "path failed dense re-validation"
                             : "simplified path failed re-validation and the raw path fails the dense check";
@@ -463,6 +527,10 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         out["solved"] = false;
         out["reason"] = note;
     }
+    // The whole call: setup, solve, simplification, dense check and the conversion to Python.
+    stages.add("call", std::chrono::duration<double>(std::chrono::steady_clock::now() - call_start).count(),
+               c->checks());
+    out["stages"] = stages.toDict();
     return out;
 }
 
