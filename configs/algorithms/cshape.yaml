@@ -4,6 +4,11 @@
 # Search order. "first": normals in a seeded random order until one yields a grasp (the
 # thesis's search); "best": every normal, all passing candidates ranked by force balance.
 mode: first
+# Order of the passing candidates. "sigma": force balance σ, then side variance (the thesis's
+# criteria). "gravity" (not in the thesis): the grasp whose closing line passes closest to the
+# object's centre (visible + manmade points) first, so the object does not swing out of a
+# pinch under its own weight; σ still has to pass max_sigma.
+rank: sigma
 # Grasps written to the JSON (best first).
 top_k: 5
 # Seed of the random normal order (and of RANSAC in the table search).

@@ -42,7 +42,7 @@ def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold
 
     from grasptool.grasping.types import load_gripper
     from grasptool.io.atomic import write_json, write_text
-    from grasptool.sim.evaluate import (ALGORITHMS, BASELINE, PoseJob, aggregate, bar_plot, corpus_sidecars,
+    from grasptool.sim.evaluate import (ALGORITHMS, BASELINE, FITS, PoseJob, aggregate, bar_plot, corpus_sidecars,
                                         csv_table, markdown_table)
 
     names = [a.strip() for a in algorithms.split(",") if a.strip()]
@@ -81,9 +81,10 @@ def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold
     write_text(out / "success.csv", csv_table(rows, top_k))
     bar_plot(out / "success.png", rows, objects, names)
     for r in rows:
-        if r["object"] == "ALL":
+        if r["object"] in ("ALL", FITS):
             rate = "not available" if r.get("status") != "ok" else f"{100 * (r['top1_success'] or 0):.0f}% top-1"
-            click.echo(f"{r['algorithm']}: {rate}", err=True)
+            where = "" if r["object"] == "ALL" else f" ({r['object']})"
+            click.echo(f"{r['algorithm']}: {rate}{where}", err=True)
     click.echo(f"{n_trials} trials in {wall:.1f} s -> {out}/", err=True)
     return 0
 

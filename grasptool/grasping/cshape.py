@@ -13,7 +13,8 @@
             docs/cshape.md on the thesis's wording), then the gripper's palm/finger boxes at the
             emitted pose must be free of cloud, manmade points and table.
 mode "first": normals in a seeded random order until one yields a grasp (the thesis's search);
-mode "best": every normal, all passing candidates ranked by σ.
+mode "best": every normal, all passing candidates ranked by σ (rank "sigma") or by the lever of
+the object's weight about the closing line (rank "gravity", not in the thesis).
 """
 
 from __future__ import annotations
@@ -437,8 +438,14 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
     timing["search"] = time.perf_counter() - t
 
     # rank by σ, then variance (rounded so float noise cannot reorder equal candidates), then
-    # search order
-    found.sort(key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
+    # search order; or by the gravity arm first
+    if cfg.rank == "gravity":
+        centre = scene.obstacles.mean(axis=0)  # visible and manmade points: the whole object's estimate
+        for f in found:
+            f[4].metrics["gravity_arm"] = gravity_arm(f[4], centre)
+        found.sort(key=lambda f: (round(f[4].metrics["gravity_arm"], 6), round(f[0], 9), f[2], f[3]))
+    else:
+        found.sort(key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
     grasps = [f[4] for f in found[: cfg.top_k]]
     features["cshapes"] = _candidate_table(log_rows, scene)
     counts = {name: int((features["cshapes"]["reason"] == i).sum()) for i, name in enumerate(REASONS)}
@@ -459,6 +466,13 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
     timing["total"] = time.perf_counter() - t_all
     reason = None if grasps else f"no collision-free, balanced C-shape over {tested} normals"
     return GraspResult(ALGORITHM, grasps, timing, reason, features, extra)
+
+
+def gravity_arm(grasp: Grasp, centre: np.ndarray) -> float:
+    """Distance (m) from `centre` to the grasp's closing line: the lever of the object's weight
+    about the axis a two-finger pinch can turn on."""
+    d = np.asarray(centre, float) - grasp.position
+    return float(np.linalg.norm(d - np.dot(d, grasp.closing) * grasp.closing))
 
 
 def _candidate_table(rows, scene: Scene) -> dict:

@@ -31,6 +31,7 @@ class TableConfig(StrictModel):
 
 class CShapeConfig(StrictModel):
     mode: Literal["first", "best"] = "first"
+    rank: Literal["sigma", "gravity"] = "sigma"
     top_k: int = Field(5, ge=1)
     seed: int = 0
     delta_deg: float = Field(15.0, gt=0, le=180)

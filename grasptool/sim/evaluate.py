@@ -24,8 +24,13 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-ALGORITHMS = ("cshape", "pca", "boundary", "concavity", "random")
+ALGORITHMS = ("cshape", "cshape-best", "pca", "boundary", "concavity", "random")
 BASELINE = "random"
+FITS = "ALL that fit the gripper"  # the aggregate row over poses where `fits_gripper` holds
+# Variants: an algorithm under another config (module name, dotted-key overrides).
+# cshape-best: every normal searched and the grasp nearest the object's centre taken (--mode best
+# --set rank=gravity), beside the thesis's first-found grasp of plain "cshape".
+VARIANTS = {"cshape-best": ("cshape", {"mode": "best", "rank": "gravity"})}
 
 
 @dataclass(frozen=True)
@@ -43,6 +48,7 @@ class PoseJob:
 
 def algorithm_module(name: str):
     """The module exposing `plan(cloud, gripper, cfg)`, or None when it is not available."""
+    name = VARIANTS.get(name, (name, {}))[0]
     mod_name = "grasptool.grasping.baseline" if name == BASELINE else f"grasptool.grasping.{name}"
     try:
         mod = importlib.import_module(mod_name)
@@ -123,16 +129,50 @@ def algorithm_config(name: str, mod, table_plane: list[float] | None):
     """The algorithm's default config, told where the table is (when it has a key for that)."""
     if not hasattr(mod, "load_config"):
         return None
+    name, overrides = VARIANTS.get(name, (name, {}))
     if table_plane is None:
-        return mod.load_config()
+        return mod.load_config(None, dict(overrides))
     a, b, c, d = table_plane
-    overrides = {
+    overrides = dict(overrides) | {
         "cshape": {"table.mode": "plane", "table.plane": list(table_plane)},
         "random": {"table_plane": list(table_plane)},
         # concavity takes a table height (its clouds are in a z-up world frame)
         "concavity": {"quality.support_z": -d / c} if abs(c) > 0.99 else {},
     }.get(name, {})
     return mod.load_config(None, overrides)
+
+
+def fits_gripper(mesh, pose: np.ndarray, table_z: float, gripper, clearance: float = 0.003,
+                 margin: float = 0.004, samples: int = 40000) -> bool:
+    """Whether the object, as it rests, has a part the gripper can close across from the side:
+    some horizontal band of the finger's width, wholly above the table by `clearance`, whose
+    narrowest width (over all horizontal directions) is within the opening less `margin` on each
+    side. Flat-lying objects and objects wider than the hand everywhere are not what a
+    two-finger side grasp is for; the evaluation reports them apart (they stay in "ALL")."""
+    import trimesh
+    from scipy.spatial import ConvexHull
+
+    m = mesh.copy()
+    m.apply_transform(pose)
+    pts, _ = trimesh.sample.sample_surface(m, samples, seed=0)
+    z = pts[:, 2] - table_z
+    half = gripper.finger_width / 2
+    limit = gripper.max_opening - 2 * margin
+    for centre in np.arange(clearance + half, z.max() - half + 1e-9, 0.005):
+        band = pts[np.abs(z - centre) <= half][:, :2]
+        if len(band) < 10:
+            continue
+        try:
+            hull = band[ConvexHull(band).vertices]
+        except Exception:  # noqa: BLE001 - degenerate (collinear) band
+            continue
+        edges = np.diff(np.vstack([hull, hull[:1]]), axis=0)
+        edges /= np.maximum(np.linalg.norm(edges, axis=1, keepdims=True), 1e-12)
+        normals = np.c_[-edges[:, 1], edges[:, 0]]
+        # rotating calipers: the narrowest width of a convex polygon is across one of its edges
+        if float(np.ptp(hull @ normals.T, axis=0).min()) <= limit:
+            return True
+    return False
 
 
 def run_pose(job: PoseJob) -> list[dict]:
@@ -149,7 +189,8 @@ def run_pose(job: PoseJob) -> list[dict]:
         cloud, obj, table, yaw, xy, table_plane = _render(job)
     except Exception as exc:  # noqa: BLE001 - a pose that cannot be rendered is reported, not fatal
         return [{**base, "algorithm": a, "status": "error", "reason": f"render: {exc}"} for a in job.algorithms]
-    base.update({"yaw_deg": round(yaw, 6), "xy": [round(float(v), 6) for v in xy], "n_points": len(cloud)})
+    base.update({"yaw_deg": round(yaw, 6), "xy": [round(float(v), 6) for v in xy], "n_points": len(cloud),
+                 "fits_gripper": fits_gripper(obj.mesh, obj.pose, table.top_z, gripper)})
     sim_obj = SimObject(mesh=Path(obj.mesh_path), position=obj.pose[:3, 3].copy(),
                         quaternion=Rotation.from_matrix(obj.pose[:3, :3]).as_quat(), scale=obj.mesh_scale,
                         table_height=table.top_z, name=obj.name)
@@ -196,8 +237,8 @@ def aggregate(records: list[dict], algorithms, objects, top_k: int) -> list[dict
         if mine and all(r["status"] == "not_available" for r in mine):
             rows.append({"algorithm": alg, "object": "ALL", "status": "not available"})
             continue
-        for obj in list(objects) + ["ALL"]:
-            rs = [r for r in mine if obj == "ALL" or r["object"] == obj]
+        for obj in list(objects) + ["ALL", FITS]:
+            rs = [r for r in mine if obj == "ALL" or r["object"] == obj or (obj == FITS and r.get("fits_gripper"))]
             if not rs:
                 continue
             poses = len(rs)
@@ -271,7 +312,7 @@ def bar_plot(path: Path, rows: list[dict], objects, algorithms) -> None:
     from grasptool.io.atomic import atomic_path
 
     algs = [a for a in algorithms if any(r["algorithm"] == a and r.get("status") == "ok" for r in rows)]
-    labels = list(objects) + ["ALL"]
+    labels = list(objects) + ["ALL", FITS]
     fig, ax = plt.subplots(figsize=(max(6.0, 0.6 * len(labels) + 2), 4.0))
     width = 0.8 / max(len(algs), 1)
     for i, alg in enumerate(algs):
