@@ -1,40 +1,51 @@
 """Benchmark motion planning: validity checks per second of the C++ sphere checker against the
-Python-callable pybullet checker (the same states), and RRTConnect's median planning time on the
-UR5 scenes of thesis benchmarks 1 and 2, as a ratio to the thesis's MoveIt times (Table 6.3/6.4:
-0.09-0.11 s for RRTConnect). VAMP is not built here (see the note in the output)."""
+Python-callable pybullet checker (the same states), and RRTConnect's time on the UR5 scenes of
+thesis benchmarks 1 and 2 (Table 6.2's range 0.3125, longest valid segment fraction 0.005) as a
+ratio to the thesis's MoveIt times (Table 6.3/6.4), with where the time goes. Every solved path is
+also checked by pybullet. VAMP is not built here (see the note in the output)."""
 
 from __future__ import annotations
 
-import argparse
-import json
-import statistics
-import time
-from pathlib import Path
+import os
 
-import numpy as np
+# numpy's BLAS threads spin while idle; on a small shared machine they take CPU from the planner.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from grasptool.planning.checker import make_checker
-from grasptool.planning.planners import plan_motion, resolve_states
-from grasptool.planning.pybullet_check import PybulletChecker
-from grasptool.planning.scene import load_scene
-from grasptool.robots.robot import load_robot, pose_to_matrix
+import argparse  # noqa: E402
+import json  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from grasptool.planning.checker import make_checker  # noqa: E402
+from grasptool.planning.planners import plan_motion, resolve_states  # noqa: E402
+from grasptool.planning.pybullet_check import PybulletChecker, densify  # noqa: E402
+from grasptool.planning.scene import load_scene  # noqa: E402
+from grasptool.robots.robot import load_robot, pose_to_matrix  # noqa: E402
 
 # Table 6.3 (B1) and 6.4 (B2), RRTConnect mean time (s) at the 3 s and 10 s limits
 THESIS_RRTCONNECT = {"thesis_b1": (0.11, 0.09), "thesis_b2": (0.09, 0.06)}
 TARGET_SPEEDUP = 10.0
+RANGE = 0.3125               # Table 6.2
+LVSF = 0.005                 # longest valid segment fraction (planning resolution)
+PYBULLET_STEP = 0.01         # joint step (rad) of the independent pybullet path check
+STAGES = ("setup", "solve", "reduce_vertices", "shortcut", "final_check", "final_check_raw", "call")
 VAMP_NOTE = ("vamp-planner 0.6.4 is a source distribution whose CMake downloads CPM.cmake, nigh, pdqsort, "
              "SIMDxorshift and nanobind at build time; without network access it does not build here, "
              "so no VAMP ratio is reported")
 
 
 def checks_per_second(robot, scene, n: int, n_py: int, seed: int = 0) -> dict:
+    """C++ checks/s (wall and CPU, on random states and on the free ones among them, which cost
+    the most: nothing stops the test early) against pybullet's on the first n_py states."""
     base = pose_to_matrix(scene.problem(robot.name).base)
     chk = make_checker(robot, scene, base=base)
     pb = PybulletChecker(robot, scene, base=base)
     q = np.random.default_rng(seed).uniform(robot.lower, robot.upper, size=(n, robot.dof))
-    c0 = time.process_time()
-    secs, valid, _ = chk.timed_checks(q)       # C++ loop: the planner's cost per check
-    cpu = time.process_time() - c0
+    secs, valid, cpu = chk.timed_checks(q)     # C++ loop: the planner's cost per check
+    free = q[chk.check_many(q)]
+    free_secs, _, free_cpu = chk.timed_checks(free)
     t = time.perf_counter()
     chk.check_many(q)                          # one Python call for all states
     batch = time.perf_counter() - t
@@ -48,76 +59,153 @@ def checks_per_second(robot, scene, n: int, n_py: int, seed: int = 0) -> dict:
     py, py_cpu = time.perf_counter() - t, time.process_time() - c0
     pb.close()
     return {"states": n, "valid_fraction": valid / n, "cpp_checks_per_s": n / secs, "cpp_checks_per_cpu_s": n / cpu,
-            "pybullet_checks_per_cpu_s": n_py / py_cpu, "ratio_cpu": (n / cpu) / (n_py / py_cpu),
+            "cpp_free_checks_per_s": len(free) / free_secs, "cpp_free_checks_per_cpu_s": len(free) / free_cpu,
+            "pybullet_states": n_py, "pybullet_checks_per_s": n_py / py, "pybullet_checks_per_cpu_s": n_py / py_cpu,
+            "ratio_cpp_to_pybullet": (n / secs) / (n_py / py), "ratio_cpu": (n / cpu) / (n_py / py_cpu),
             "cpp_batch_checks_per_s": n / batch, "cpp_python_call_checks_per_s": n_py / per_call,
-            "pybullet_checks_per_s": n_py / py, "ratio_cpp_to_pybullet": (n / secs) / (n_py / py)}
+            "spheres": chk.num_spheres, "sphere_groups": chk.num_groups}
 
 
-def rrtconnect_times(robot, scene, runs: int, time_limit: float) -> dict:
+def pybullet_verdict(pb, path) -> dict:
+    """pybullet's check of a path at PYBULLET_STEP; for a path it rejects, its deepest penetration."""
+    ok, where = pb.path_valid(path, step=PYBULLET_STEP)
+    if ok:
+        return {"ok": True}
+    pts = densify(np.asarray(path, float), PYBULLET_STEP)
+    deepest = min(min(pb.distances(q, margin=0.01)) for q in pts)
+    return {"ok": False, "first_bad_sample": where, "deepest_m": deepest}
+
+
+def percentiles(xs) -> dict:
+    a = np.asarray(xs, float)
+    if len(a) == 0:
+        return {}
+    return {"median": float(np.median(a)), "p10": float(np.percentile(a, 10)), "p25": float(np.percentile(a, 25)),
+            "p75": float(np.percentile(a, 75)), "p90": float(np.percentile(a, 90)), "max": float(a.max()),
+            "mean": float(a.mean())}
+
+
+def rrtconnect_runs(robot, scene, runs: int, time_limit: float) -> dict:
+    """`runs` seeded RRTConnect plans of the scene's problem, timed per stage (the C++ call's own
+    clock) and as the Python call around it; every solved path re-checked by pybullet."""
     base = pose_to_matrix(scene.problem(robot.name).base)
     pr = scene.problem(robot.name)
     chk = make_checker(robot, scene, base=base)
+    pb = PybulletChecker(robot, scene, base=base)
     start = resolve_states(robot, pr.start, chk, base=base, seed=0, max_solutions=1, what="start")
     goals = resolve_states(robot, pr.goal, chk, base=base, seed=1, reference=start[0], what="goal")
-    times, cpu, solved, lengths = [], [], 0, []
+    rows = []
     for k in range(runs):
-        c0 = time.process_time()
-        res = plan_motion(robot, scene, planner="RRTConnect", params={"range": 0.3125}, time_limit=time_limit,
-                          seed=k + 1, start=start, goal=goals, checker=chk)
-        c1 = time.process_time() - c0
+        t, c0 = time.perf_counter(), time.process_time()
+        res = plan_motion(robot, scene, planner="RRTConnect", params={"range": RANGE}, time_limit=time_limit,
+                          seed=k + 1, start=start, goal=goals, checker=chk, longest_valid_segment_fraction=LVSF)
+        wall, cpu = time.perf_counter() - t, time.process_time() - c0
+        st = res.stats
+        stages = st.get("stages", {})
+        row = {"seed": k + 1, "solved": res.solved, "simplified": bool(st.get("simplified")),
+               "python_wall_s": wall, "python_cpu_s": cpu, "solve_s": st.get("solve_time", 0.0),
+               "simplify_s": st.get("simplify_time", 0.0), "length": st.get("length"),
+               "raw_length": st.get("raw_length"), "raw_states": st.get("raw_states"), "states": len(res.path),
+               "stages": stages}
         if res.solved:
-            solved += 1
-            cpu.append(c1)
-            times.append(res.stats["solve_time"] + res.stats["simplify_time"])
-            lengths.append(res.stats["length"])
-    return {"runs": runs, "solved": solved, "median_s": statistics.median(times) if times else None,
-            "mean_s": statistics.fmean(times) if times else None,
-            "median_cpu_s": statistics.median(cpu) if cpu else None,
-            "median_length": statistics.median(lengths) if lengths else None}
+            row["pybullet"] = pybullet_verdict(pb, res.path)
+        rows.append(row)
+    pb.close()
+    solved = [r for r in rows if r["solved"]]
+
+    def stage(r, name, key="seconds"):
+        return r["stages"].get(name, {}).get(key, 0)
+
+    out = {"runs": runs, "solved": len(solved), "simplified": sum(r["simplified"] for r in solved),
+           "pybullet_ok": sum(r["pybullet"]["ok"] for r in solved),
+           "pybullet_rejections": [{"seed": r["seed"], **r["pybullet"]} for r in solved if not r["pybullet"]["ok"]],
+           # the headline: the whole C++ call (setup, plan, simplify, dense check, conversion)
+           "call_s": percentiles([stage(r, "call") for r in solved]),
+           "solve_plus_simplify_s": percentiles([r["solve_s"] + r["simplify_s"] for r in solved]),
+           "python_wall_s": percentiles([r["python_wall_s"] for r in solved]),
+           "python_cpu_s": percentiles([r["python_cpu_s"] for r in solved]),
+           "median_length": float(np.median([r["length"] for r in solved])) if solved else None,
+           "median_raw_length": float(np.median([r["raw_length"] for r in solved])) if solved else None,
+           "breakdown_median_ms": {s: 1e3 * float(np.median([stage(r, s) for r in solved])) for s in STAGES}
+           if solved else {},
+           "breakdown_median_checks": {s: int(np.median([stage(r, s, "checks") for r in solved])) for s in STAGES}
+           if solved else {},
+           "python_overhead_median_ms": 1e3 * float(np.median([r["python_wall_s"] - stage(r, "call") for r in solved]))
+           if solved else None,
+           "per_run": rows}
+    return out
+
+
+def ratios(name: str, r: dict) -> None:
+    if not r["call_s"]:
+        return
+    lo, hi = min(THESIS_RRTCONNECT[name]), max(THESIS_RRTCONNECT[name])
+    med, cpu = r["call_s"]["median"], r["python_cpu_s"]["median"]
+    r["thesis_s"] = [lo, hi]
+    r["speedup_vs_thesis"] = [lo / med, hi / med]
+    r["speedup_vs_thesis_python_cpu"] = [lo / cpu, hi / cpu]
+    r["meets_target"] = lo / med >= TARGET_SPEEDUP   # against the thesis's faster time
+
+
+def report_lines(report: dict) -> list[str]:
+    lines = []
+    for name, c in report["checker"].items():
+        lines.append(f"{name}: C++ checker {c['cpp_checks_per_s']:,.0f} checks/s on random states "
+                     f"({c['cpp_checks_per_cpu_s']:,.0f} per CPU s; free states {c['cpp_free_checks_per_s']:,.0f}/s), "
+                     f"pybullet {c['pybullet_checks_per_s']:,.0f}/s -> {c['ratio_cpp_to_pybullet']:.0f}x "
+                     f"(per CPU s {c['ratio_cpu']:.0f}x); from Python: batch {c['cpp_batch_checks_per_s']:,.0f}/s, "
+                     f"one call per state {c['cpp_python_call_checks_per_s']:,.0f}/s")
+    for name, r in report["rrtconnect"].items():
+        if not r["call_s"]:
+            lines.append(f"{name}: RRTConnect solved none of {r['runs']} runs")
+            continue
+        c, b, k = r["call_s"], r["breakdown_median_ms"], r["breakdown_median_checks"]
+        lines.append(
+            f"{name}: RRTConnect {r['solved']}/{r['runs']} solved ({r['simplified']} simplified, pybullet accepts "
+            f"{r['pybullet_ok']}); whole call median {c['median'] * 1e3:.1f} ms (p10 {c['p10'] * 1e3:.1f}, p25 "
+            f"{c['p25'] * 1e3:.1f}, p75 {c['p75'] * 1e3:.1f}, p90 {c['p90'] * 1e3:.1f}, max {c['max'] * 1e3:.1f}); "
+            f"thesis {r['thesis_s'][0]:.2f}-{r['thesis_s'][1]:.2f} s -> {r['speedup_vs_thesis'][0]:.0f}-"
+            f"{r['speedup_vs_thesis'][1]:.0f}x faster (target {TARGET_SPEEDUP:.0f}x: "
+            f"{'met' if r['meets_target'] else 'NOT met'})")
+        lines.append(
+            f"    median ms (checks): setup {b['setup']:.2f} ({k['setup']}), plan {b['solve']:.2f} ({k['solve']}), "
+            f"simplify: reduce vertices {b['reduce_vertices']:.2f} ({k['reduce_vertices']}) + shortcuts "
+            f"{b['shortcut']:.2f} ({k['shortcut']}), dense final check {b['final_check']:.2f} ({k['final_check']}); "
+            f"solve+simplify {r['solve_plus_simplify_s']['median'] * 1e3:.1f}; Python call "
+            f"{r['python_wall_s']['median'] * 1e3:.1f} (overhead {r['python_overhead_median_ms']:.2f}), its CPU "
+            f"{r['python_cpu_s']['median'] * 1e3:.1f}; path {r['median_raw_length']:.2f} -> {r['median_length']:.2f} rad")
+        for x in r["pybullet_rejections"]:
+            lines.append(f"    pybullet rejects seed {x['seed']}: deepest penetration {-x['deepest_m'] * 1e3:.2f} mm")
+    la = report["load_average_before"], report["load_average_after"]
+    lines.append(f"load average {la[0][0]:.1f} before, {la[1][0]:.1f} after, on {report['cpus']} CPUs")
+    lines.append(f"VAMP: {VAMP_NOTE}")
+    return lines
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", default="results/bench")
     ap.add_argument("--runs", type=int, default=30)
+    ap.add_argument("--time-limit", type=float, default=3.0, help="the thesis's shorter limit")
     ap.add_argument("--states", type=int, default=200_000)
     ap.add_argument("--python-states", type=int, default=2_000)
     args = ap.parse_args()
     robot = load_robot("ur5")
-    import os
-
     report = {"checker": {}, "rrtconnect": {}, "vamp": VAMP_NOTE, "target_speedup": TARGET_SPEEDUP,
-              "load_average": os.getloadavg(), "cpus": os.cpu_count(),
+              "range": RANGE, "longest_valid_segment_fraction": LVSF, "time_limit": args.time_limit,
+              "load_average_before": os.getloadavg(), "cpus": os.cpu_count(),
               "note": "wall-clock rates shrink when the machine is shared; CPU-time rates are given beside them"}
     for name in ("thesis_b1", "thesis_b2"):
         scene = load_scene(name)
         report["checker"][name] = checks_per_second(robot, scene, args.states, args.python_states)
-        r = rrtconnect_times(robot, scene, args.runs, 3.0)
-        lo, hi = min(THESIS_RRTCONNECT[name]), max(THESIS_RRTCONNECT[name])
-        if r["median_s"]:
-            r["thesis_s"] = [lo, hi]
-            r["speedup_vs_thesis"] = [lo / r["median_s"], hi / r["median_s"]]
-            r["speedup_vs_thesis_cpu"] = [lo / r["median_cpu_s"], hi / r["median_cpu_s"]]
-            r["meets_target"] = lo / r["median_s"] >= TARGET_SPEEDUP
+        r = rrtconnect_runs(robot, scene, args.runs, args.time_limit)
+        ratios(name, r)
         report["rrtconnect"][name] = r
+    report["load_average_after"] = os.getloadavg()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "planning.json").write_text(json.dumps(report, indent=2) + "\n")
-    for name, c in report["checker"].items():
-        print(f"{name}: C++ checker {c['cpp_checks_per_s']:,.0f} checks/s (batch from Python "
-              f"{c['cpp_batch_checks_per_s']:,.0f}/s, per Python call {c['cpp_python_call_checks_per_s']:,.0f}/s); "
-              f"pybullet {c['pybullet_checks_per_s']:,.0f}/s -> {c['ratio_cpp_to_pybullet']:.0f}x; per CPU second "
-              f"{c['cpp_checks_per_cpu_s']:,.0f} vs {c['pybullet_checks_per_cpu_s']:,.0f} -> {c['ratio_cpu']:.0f}x")
-    for name, r in report["rrtconnect"].items():
-        if r["median_s"] is None:
-            print(f"{name}: RRTConnect solved none of {r['runs']} runs")
-            continue
-        print(f"{name}: RRTConnect median {r['median_s'] * 1e3:.1f} ms ({r['solved']}/{r['runs']} solved); thesis "
-              f"{r['thesis_s'][0]:.2f}-{r['thesis_s'][1]:.2f} s -> {r['speedup_vs_thesis'][0]:.0f}-"
-              f"{r['speedup_vs_thesis'][1]:.0f}x faster (target {TARGET_SPEEDUP:.0f}x); median CPU time "
-              f"{r['median_cpu_s'] * 1e3:.1f} ms -> {r['speedup_vs_thesis_cpu'][0]:.0f}-{r['speedup_vs_thesis_cpu'][1]:.0f}x")
-    print(f"load average {report['load_average'][0]:.1f} on {report['cpus']} CPUs")
-    print(f"VAMP: {VAMP_NOTE}")
+    print("\n".join(report_lines(report)))
 
 
 if __name__ == "__main__":

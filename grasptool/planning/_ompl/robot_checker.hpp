@@ -14,7 +14,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -240,7 +239,7 @@ public:
     bool isValid(const double *q) const { return classify(q) == OK; }
 
     const std::vector<Sphere> &spheres() const { return spheres_; }
-    unsigned long long checks() const { return checks_.load(); }
+    unsigned long long checks() const { return checks_; }
     void resetChecks() { checks_ = 0; }
 
 private:
@@ -254,12 +253,13 @@ private:
     // Slack on bounding radii so that rounding can never make a bound miss what its members hit.
     static constexpr double kSlack = 1e-9;
 
-    static bool spheresTouch(const Vec3 &a, double ra, const Vec3 &b, double rb) {
+    __attribute__((always_inline)) static inline bool spheresTouch(const Vec3 &a, double ra, const Vec3 &b, double rb) {
         const double r = ra + rb;
         return (a - b).squaredNorm() < r * r;
     }
 
-    static bool sphereHits(const Obstacle &o, const Vec3 &c, double r) {
+    // Inlined: it is the innermost test of every check.
+    __attribute__((always_inline)) static inline bool sphereHits(const Obstacle &o, const Vec3 &c, double r) {
         for (int k = 0; k < 3; ++k)
             if (c[k] + r < o.lo[k] || c[k] - r > o.hi[k]) return false;
         switch (o.kind) {
@@ -466,7 +466,8 @@ private:
     mutable std::vector<Vec3> world_, gworld_, bound_w_;
     mutable std::vector<unsigned long long> stamp_, gstamp_;
     mutable unsigned long long epoch_ = 0;
-    mutable std::atomic<unsigned long long> checks_{0};
+    // Counted like the scratch buffers are used: one planning thread per checker.
+    mutable unsigned long long checks_ = 0;
 };
 
 }  // namespace gt
