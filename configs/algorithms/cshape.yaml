@@ -53,6 +53,9 @@ round_tolerance: 0.0015
 # Also require the gripper's palm/finger boxes at the emitted pose to hold no cloud or manmade
 # point and to stay above the table (the C models the fingers, not the palm).
 check_gripper_boxes: true
+# ... and, coming in along the approach from this far back (the pre-grasp of `grasptool
+# execute`), the boxes must stay above the table the whole way (not in the thesis).
+approach_distance: 0.10
 # Also list every passing candidate (not only top_k) in the JSON's "extra".
 all_candidates: false
 

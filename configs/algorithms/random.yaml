@@ -13,3 +13,4 @@ from_viewpoint: true         # only approaches coming from the sensor's side (th
 check_collision: true        # drop grasps whose fingers or palm (fully open) contain cloud points
 n_grasps: 20                 # grasps returned, best antipodal score first
 table_plane: null            # [a, b, c, d] of the table (normal up) when known: no gripper box below it
+approach_distance: 0.10      # m: the gripper must clear the table from this far back along the approach

@@ -34,6 +34,7 @@ class RandomConfig(StrictModel):
     n_grasps: int = Field(20, ge=1)
     # [a, b, c, d] of the table (normal up) when known: no gripper box may reach below it
     table_plane: tuple[float, float, float, float] | None = None
+    approach_distance: float = Field(0.10, ge=0)  # ... from the pre-grasp this far back
 
 
 def load_config(path: str | Path | None = None, overrides: dict | None = None) -> RandomConfig:
@@ -102,7 +103,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: RandomConfig | None = None) -> Gra
         boxes = g.gripper_boxes(gripper)
         if cfg.check_collision and any(b.contains(pts).any() for b in boxes):
             continue
-        if table is not None and min(float((b.corners() @ table[:3]).min()) for b in boxes) + table[3] < 0:
+        if table is not None and g.lowest_on_approach(gripper, table, cfg.approach_distance) < 0:
             continue
         grasps.append(g)
     t_end = time.perf_counter()

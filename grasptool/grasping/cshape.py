@@ -378,14 +378,16 @@ def _fit_circles(y, z, mask):
 
 def _boxes_blocked(grasp: Grasp, scene: Scene) -> bool:
     """The gripper's palm and fingers (open, on approach) must hold no cloud or manmade point
-    and stay above the table."""
+    and stay above the table all the way in from `approach_distance` back."""
     boxes = grasp.gripper_boxes(scene.gripper)
     for box in boxes:
         r = float(np.linalg.norm(box.half_extents))
         near = scene.obstacle_tree.query_ball_point(box.center, r)
         if near and box.contains(scene.obstacles[np.asarray(near)]).any():
             return True
-        if scene.table is not None and scene.table.height(box.corners()).min() < scene.cfg.table.clearance:
+    if scene.table is not None:
+        plane = np.r_[scene.table.normal, scene.table.offset]
+        if grasp.lowest_on_approach(scene.gripper, plane, scene.cfg.approach_distance) < scene.cfg.table.clearance:
             return True
     return False
 

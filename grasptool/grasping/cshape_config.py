@@ -51,6 +51,7 @@ class CShapeConfig(StrictModel):
     min_grasp_depth: float = Field(0.003, ge=0)
     round_tolerance: float = Field(0.0015, ge=0)
     check_gripper_boxes: bool = True
+    approach_distance: float = Field(0.10, ge=0)
     all_candidates: bool = False
     unseen: UnseenConfig = UnseenConfig()
     table: TableConfig = TableConfig()

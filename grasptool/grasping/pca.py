@@ -155,10 +155,11 @@ def _positions(scan, idx, axes, centroid) -> np.ndarray:
     return centroid + local @ axes.T
 
 
-def reject_below_table(scan, axes, centroid, gripper: Gripper, table_plane) -> None:
+def reject_below_table(scan, axes, centroid, gripper: Gripper, table_plane, approach_distance: float = 0.10) -> None:
     """Mark accepted candidates whose open gripper (palm and finger boxes) would reach below
-    the table plane [a, b, c, d] (a x + b y + c z + d >= 0 above). All candidates of one view
-    share the orientation, so the lowest box corner is one offset for all."""
+    the table plane [a, b, c, d] (a x + b y + c z + d >= 0 above) at the grasp or on the way in
+    from `approach_distance` back. All candidates of one view share the orientation, so the
+    lowest box corner is one offset for all."""
     if table_plane is None:
         return
     idx = scan.accepted
@@ -168,7 +169,7 @@ def reject_below_table(scan, axes, centroid, gripper: Gripper, table_plane) -> N
     norm = np.linalg.norm(plane[:3])
     n, d = plane[:3] / norm, plane[3] / norm
     probe = Grasp.from_axes(np.zeros(3), axes[:, 0], axes[:, 2], gripper.max_opening, 0.0)
-    lowest = min(float((b.corners() @ n).min()) for b in probe.gripper_boxes(gripper))
+    lowest = probe.lowest_on_approach(gripper, np.r_[n, 0.0], approach_distance)
     height = _positions(scan, idx, axes, centroid) @ n + d + lowest
     scan.status[idx[height < 0]] = pca_scan.BELOW_TABLE
 

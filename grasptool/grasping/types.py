@@ -129,6 +129,16 @@ class Grasp:
             Box(self.position + rot @ np.array(c), rot, np.array(h), name) for name, c, h in local
         ]
 
+    def lowest_on_approach(self, gripper: Gripper, plane, distance: float) -> float:
+        """Least signed height above `plane` [a, b, c, d] of the open gripper's boxes while
+        it comes in along the approach from `distance` back (the pre-grasp) to this pose.
+        Heights change linearly along the straight approach, so the two ends bound it."""
+        plane = np.asarray(plane, float)
+        norm = np.linalg.norm(plane[:3])
+        n, d = plane[:3] / norm, plane[3] / norm
+        lowest = min(float((b.corners() @ n).min()) for b in self.gripper_boxes(gripper)) + d
+        return lowest + min(0.0, -distance * float(n @ self.approach))
+
     def to_json(self) -> dict:
         return {
             "position": [float(v) for v in self.position],
