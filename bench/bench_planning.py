@@ -66,14 +66,68 @@ def checks_per_second(robot, scene, n: int, n_py: int, seed: int = 0) -> dict:
             "spheres": chk.num_spheres, "sphere_groups": chk.num_groups}
 
 
-def pybullet_verdict(pb, path) -> dict:
-    """pybullet's check of a path at PYBULLET_STEP; for a path it rejects, its deepest penetration."""
+def project(kind: str, pose: np.ndarray, size, p: np.ndarray) -> np.ndarray:
+    """The point of a solid box / cylinder (axis local z) / sphere closest to p."""
+    local = pose[:3, :3].T @ (p - pose[:3, 3])
+    if kind == "box":
+        local = np.clip(local, -np.asarray(size) / 2, np.asarray(size) / 2)
+    elif kind == "cylinder":
+        radius, length = size
+        local[2] = np.clip(local[2], -length / 2, length / 2)
+        rho = np.hypot(local[0], local[1])
+        if rho > radius:
+            local[:2] *= radius / rho
+    else:
+        n = np.linalg.norm(local)
+        if n > size[0]:
+            local *= size[0] / n
+    return pose[:3, :3] @ local + pose[:3, 3]
+
+
+def convex_distance(a, b, iters: int = 3000) -> float:
+    """Distance between two convex solids (kind, pose, size) by alternating projections, which
+    converge to the closest pair (0 when they overlap)."""
+    p = a[1][:3, 3].copy()
+    for _ in range(iters):
+        q = project(*b, p)
+        p_new = project(*a, q)
+        if np.linalg.norm(p_new - p) < 1e-12:
+            break
+        p = p_new
+    return float(np.linalg.norm(project(*b, p) - p))
+
+
+def exact_clearance(robot, scene, base, q) -> float:
+    """Smallest distance between the robot's own collision primitives (the cylinders and boxes
+    the spheres cover, not the spheres) of the moving links and the scene's obstacles."""
+    frames = robot.forward(q, base)
+    shapes = [(p.kind, frames[i] @ p.origin, p.size) for i, prims in enumerate(robot.model.collision)
+              if _moves(robot, i) for p in prims]
+    obstacles = [(o.type, o.matrix, o.size if o.type == "box" else (o.radius, o.length) if o.type == "cylinder"
+                  else (o.radius,)) for o in scene.obstacles]
+    return min(convex_distance(a, b) for a in shapes for b in obstacles)
+
+
+def _moves(robot, i: int) -> bool:
+    """Whether link i moves with a joint (fixed links stand on the scene and are not checked)."""
+    while i >= 0:
+        if robot.model.q_index[i] >= 0:
+            return True
+        i = robot.model.parents[i]
+    return False
+
+
+def pybullet_verdict(pb, path, robot, scene, base) -> dict:
+    """pybullet's check of a path at PYBULLET_STEP; for a path it rejects, its deepest penetration
+    and the exact clearance of the robot's primitives at that state."""
     ok, where = pb.path_valid(path, step=PYBULLET_STEP)
     if ok:
         return {"ok": True}
     pts = densify(np.asarray(path, float), PYBULLET_STEP)
-    deepest = min(min(pb.distances(q, margin=0.01)) for q in pts)
-    return {"ok": False, "first_bad_sample": where, "deepest_m": deepest}
+    d = [min(pb.distances(q, margin=0.01)) for q in pts]
+    k = int(np.argmin(d))
+    return {"ok": False, "first_bad_sample": where, "deepest_m": d[k],
+            "exact_clearance_there_m": exact_clearance(robot, scene, base, pts[k])}
 
 
 def percentiles(xs) -> dict:
@@ -108,7 +162,7 @@ def rrtconnect_runs(robot, scene, runs: int, time_limit: float) -> dict:
                "raw_length": st.get("raw_length"), "raw_states": st.get("raw_states"), "states": len(res.path),
                "stages": stages}
         if res.solved:
-            row["pybullet"] = pybullet_verdict(pb, res.path)
+            row["pybullet"] = pybullet_verdict(pb, res.path, robot, scene, base)
         rows.append(row)
     pb.close()
     solved = [r for r in rows if r["solved"]]
@@ -175,7 +229,8 @@ def report_lines(report: dict) -> list[str]:
             f"{r['python_wall_s']['median'] * 1e3:.1f} (overhead {r['python_overhead_median_ms']:.2f}), its CPU "
             f"{r['python_cpu_s']['median'] * 1e3:.1f}; path {r['median_raw_length']:.2f} -> {r['median_length']:.2f} rad")
         for x in r["pybullet_rejections"]:
-            lines.append(f"    pybullet rejects seed {x['seed']}: deepest penetration {-x['deepest_m'] * 1e3:.2f} mm")
+            lines.append(f"    pybullet rejects seed {x['seed']}: deepest penetration {-x['deepest_m'] * 1e3:.2f} mm; there "
+                         f"the robot's exact primitives are {x['exact_clearance_there_m'] * 1e3:.2f} mm from the scene")
     la = report["load_average_before"], report["load_average_after"]
     lines.append(f"load average {la[0][0]:.1f} before, {la[1][0]:.1f} after, on {report['cpus']} CPUs")
     lines.append(f"VAMP: {VAMP_NOTE}")

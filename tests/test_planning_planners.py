@@ -204,6 +204,21 @@ def test_broad_phase_gives_the_brute_force_verdict(name, padding):
     np.testing.assert_array_equal(chk.check_many(qs), brute == 0)
 
 
+def test_stage_breakdown_accounts_for_the_whole_call(ur5):
+    """stats['stages'] splits one plan into setup, planning, simplification and the dense final
+    check: the parts fit inside the whole call and their checks add up to every check made."""
+    res = plan_motion(ur5, load_scene("thesis_b2"), planner="RRTConnect", params={"range": 0.3125}, time_limit=3.0,
+                      seed=1)
+    assert res.solved and res.stats["simplified"] and res.stats["dense_valid"]
+    st = res.stats["stages"]
+    assert {"setup", "solve", "reduce_vertices", "shortcut", "final_check", "call"} <= set(st)
+    parts = {k: v for k, v in st.items() if k != "call"}
+    assert 0 < sum(v["seconds"] for v in parts.values()) <= st["call"]["seconds"]
+    assert sum(v["checks"] for v in parts.values()) == st["call"]["checks"] == res.stats["checks_total"]
+    assert st["setup"]["checks"] + st["solve"]["checks"] == res.stats["checks_solve"]  # goal checks in setup
+    assert res.stats["length"] <= res.stats["raw_length"] and len(res.path) <= res.stats["raw_states"]
+
+
 def test_orientation_constraint_rejects_tilted_tool(ur5, smoke):
     from grasptool.planning.scene import Constraint
 
