@@ -19,6 +19,7 @@ REASON_COLORS = {
     "collision_unseen": (1.0, 0.55, 0.1, 1.0), "table": (0.5, 0.35, 0.2, 1.0), "empty": (0.6, 0.6, 0.6, 1.0),
     "too_narrow": (0.3, 0.9, 0.9, 1.0), "few_side_points": (0.8, 0.8, 0.8, 1.0), "variance": (0.95, 0.8, 0.1, 1.0),
     "unbalanced": (0.9, 0.3, 0.7, 1.0), "gripper_collision": (0.2, 0.3, 0.9, 1.0),
+    "too_wide": (0.6, 0.2, 0.1, 1.0),
 }
 
 

@@ -39,7 +39,7 @@ ALGORITHM = "cshape"
 
 # Rejection reasons, in the order the tests run (codes are stored per candidate).
 REASONS = ("ok", "overhang", "collision", "collision_unseen", "table", "empty", "too_narrow",
-           "few_side_points", "variance", "unbalanced", "gripper_collision")
+           "few_side_points", "variance", "unbalanced", "gripper_collision", "too_wide")
 R = {name: i for i, name in enumerate(REASONS)}
 
 __all__ = ["plan", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "voxel_representatives",
@@ -306,6 +306,9 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
     reason = np.zeros(len(alive), int)
     reason = np.where(count < cfg.min_enclosed, R["empty"], reason)
     reason = np.where((reason == 0) & (contact_width < g.min_opening), R["too_narrow"], reason)
+    # the open fingers need width_margin of room over what they must clear (not in the thesis:
+    # its C only has to hold the seen points, and the unseen side is often wider)
+    reason = np.where((reason == 0) & (extent + cfg.width_margin > g.max_opening), R["too_wide"], reason)
     reason = np.where((reason == 0) & ~(ok_l & ok_r), R["few_side_points"], reason)
     reason = np.where((reason == 0) & (variance > cfg.variance_threshold), R["variance"], reason)
     reason = np.where((reason == 0) & (sigma > cfg.max_sigma), R["unbalanced"], reason)
