@@ -106,6 +106,21 @@ static double threadCpuSeconds() {
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+// When path simplification stops. Its passes repeat while the path still improves (a bounded
+// number of them) or until this condition fires; a wall-clock limit made the result depend on
+// the machine's load (a pass cut short leaves other waypoints: thesis B1, one seed, a 3 ms budget
+// and three busy processes gave 7 or 8 waypoints), so the condition counts how often it is asked,
+// which the same path and seed repeat, and keeps the time budget only as a backstop in this
+// thread's CPU time, which other processes do not use up.
+static ob::PlannerTerminationCondition simplifyCondition(double cpu_budget) {
+    constexpr long max_polls = 20000;
+    auto polls = std::make_shared<long>(0);
+    const double start = threadCpuSeconds();
+    return ob::PlannerTerminationCondition([polls, start, cpu_budget] {
+        return ++*polls > max_polls || threadCpuSeconds() - start > cpu_budget;
+    });
+}
+
 // ---------------------------------------------------------------------------------------------
 // numpy helpers
 static gt::Iso isoFrom(const py::array_t<double, py::array::c_style | py::array::forcecast> &a) {
@@ -494,7 +509,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         space->setLongestValidSegmentFraction(
             std::min(lvsf, std::max(1e-6, kShortcutStepFactor * dense_step / space->getMaximumExtent())));
         space->setup();
-        simplifyPath(si, pdef->getGoal(), p, ob::timedPlannerTerminationCondition(simplify_time), stages);
+        simplifyPath(si, pdef->getGoal(), p, simplifyCondition(simplify_time), stages);
         simplify_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         // OMPL 1.5's simplifier can return a path failing its own check: keep the raw path then.
         stages.begin("final_check");
