@@ -102,8 +102,8 @@ reproduce-planners: install
 REPRODUCE_TARGETS += reproduce-eval
 .PHONY: reproduce-eval
 reproduce-eval: install
-	$(GT) evaluate --algorithm cshape,pca,boundary,concavity --corpus clouds --jobs $(JOBS) \
-	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-quick,--poses 5 --top 1 -o results/eval)
+	$(GT) evaluate --algorithm cshape,cshape-best,pca,boundary,concavity --corpus clouds --jobs $(JOBS) \
+	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-quick,--poses 5 --top 3 -o results/eval)
 
 REPRODUCE_TARGETS ?=
 
