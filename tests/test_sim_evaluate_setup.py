@@ -165,13 +165,13 @@ def test_objects_filling_the_opening_are_too_wide(size):
 # ---- geared fingers ---------------------------------------------------------------------------
 
 def test_off_centre_grasp_of_a_standing_cylinder_is_centred_by_the_geared_fingers(tmp_path, monkeypatch):
-    """Grasp line 10 mm off the axis, near the top of a standing cylinder: one finger arrives
+    """Grasp line 20 mm off the axis, near the top of a standing cylinder: one finger arrives
     before the other. Geared fingers centre and hold it; ungeared ones (each finger on its own
     torque) push it out of the hand."""
     cyl = trimesh.creation.cylinder(radius=0.03, height=0.15, sections=48)
     cyl.apply_translation([0, 0, 0.075])
     obj = SimObject(mesh=_export(tmp_path, "cyl", cyl), name="cyl")
-    g = Grasp.from_axes([0.0, 0.01, 0.135], [0, 1, 0], [1, 0, 0], 0.064, 1.0)
+    g = Grasp.from_axes([0.0, 0.02, 0.135], [0, 1, 0], [1, 0, 0], 0.064, 1.0)
     protocol = load_protocol(overrides={"hold_time": 2.0, "shake_cycles": 1})
     (t,) = execute_grasps([g], obj, FETCH, protocol, PHYSICS).trials
     assert t.success, t
@@ -181,3 +181,21 @@ def test_off_centre_grasp_of_a_standing_cylinder_is_centred_by_the_geared_finger
     monkeypatch.setattr(GraspSimulator, "_couple_fingers", lambda self: None)
     (loose,) = execute_grasps([g], obj, FETCH, protocol, PHYSICS).trials
     assert not loose.success
+
+
+def test_revolute_fingertips_close_at_the_grasp_origin(tmp_path, monkeypatch):
+    """A 12 mm square rod grasped across at its axis: the under-actuated fingers'
+    tips swing 1.5 cm back as they close that far, so the executor brings the hand in by that
+    much and the tips meet the rod; placed with the open tips at the origin, they miss."""
+    plank = trimesh.creation.box([0.012, 0.012, 0.12])  # a square rod: nothing to touch behind its axis
+    plank.apply_translation([0, 0, 0.06])
+    obj = SimObject(mesh=_export(tmp_path, "plank", plank), name="plank")
+    g = Grasp.from_axes([0.0, 0.0, 0.09], [1, 0, 0], [0, 1, 0], 0.016, 1.0)  # from the side, along y
+    protocol = load_protocol(overrides={"hold_time": 1.0, "shake_cycles": 0})
+    (t,) = execute_grasps([g], obj, FETCH, protocol, PHYSICS).trials
+    assert t.reason != "missed" and t.contact_count >= 2, t  # (a fingertip pinch of a rod may still slip)
+    from grasptool.sim.execute import GraspSimulator
+
+    monkeypatch.setattr(GraspSimulator, "_fingertips_at_origin", lambda self, grasp: grasp)
+    (shallow,) = execute_grasps([g], obj, FETCH, protocol, PHYSICS).trials
+    assert shallow.reason == "missed", shallow

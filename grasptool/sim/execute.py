@@ -248,7 +248,7 @@ class GraspSimulator:
         wall0 = time.perf_counter()
         pr = self.protocol
         self.arm_plan = None
-        g = self._perturb(grasp, index)
+        g = self._fingertips_at_origin(self._perturb(grasp, index))
         self._build(g)
         state = {"phase": "approach", "contacts": 0, "opening": None, "rest": None, "closed_rel": None,
                  "t_closed": None, "slip": 0.0}
@@ -422,6 +422,21 @@ class GraspSimulator:
         return [{"name": "table", "type": "box", "pose": [*map(float, table_pos), 0, 0, 0, 1], "size": size.tolist()},
                 {"name": "object", "type": "box", "pose": [*map(float, (lo + hi) / 2), 0, 0, 0, 1],
                  "size": (hi - lo + 0.01).tolist()}]
+
+    def _fingertips_at_origin(self, grasp: Grasp) -> Grasp:
+        """The grasp frame's origin is the midpoint between the fingertips *at closing*
+        (DESIGN.md). Prismatic fingers keep their depth; revolute fingers swing their tips back
+        towards the palm as they close, by L (1 - cos θ) with sin θ = (max_opening - width) / 2L
+        for straight fingers of length L closing to `width`. The gripper goes in that much
+        further, so its tips close where the grasp says."""
+        if self.model.kind == "parallel":
+            return grasp
+        g = self.gripper
+        length = g.finger_depth
+        s = np.clip((g.max_opening - grasp.width) / (2 * length), 0.0, 1.0)
+        back = length * (1.0 - math.sqrt(1.0 - s * s))
+        return Grasp(grasp.position + grasp.approach * back, grasp.quaternion, grasp.width, grasp.score,
+                     grasp.metrics)
 
     def _perturb(self, grasp: Grasp, index: int) -> Grasp:
         pr = self.protocol
