@@ -88,3 +88,29 @@ def test_evaluate_quick_on_a_tiny_corpus(cli, tmp_path):
     for name in ("success.md", "success.csv", "success.png"):
         assert (out / name).stat().st_size > 0
     assert "random" in (out / "success.md").read_text()
+
+
+def test_evaluate_cshape_variants_and_the_fits_row(cli, tmp_path):
+    from grasptool.perception.scan import SceneObject, Table, View, place_on_table, render_view, write_scan
+
+    corpus = tmp_path / "corpus"
+    corpus.mkdir()
+    m = trimesh.creation.box([0.05, 0.06, 0.09])
+    m.export(corpus / "block.obj")
+    obj = SceneObject("block", m, place_on_table(m), corpus / "block.obj", 1.0)
+    write_scan(corpus / "block.pcd", render_view([obj], View(camera="kinect_qvga"), table=Table(), seed=0))
+    out = tmp_path / "eval"
+    r = cli("evaluate", "--algorithm", "cshape,cshape-best", "--corpus", corpus, "-o", out, "--quick",
+            "--no-baseline", "--hold", "0.5", "--poses", "1")
+    assert r.code == 0, r.stderr
+    doc = json.loads((out / "results.json").read_text())
+    assert {rec["algorithm"] for rec in doc["records"]} == {"cshape", "cshape-best"}
+    assert all(rec["fits_gripper"] for rec in doc["records"])  # a 5 cm block fits the 115 mm hand
+    best = [rec for rec in doc["records"] if rec["algorithm"] == "cshape-best"][0]
+    assert best["status"] == "ok"
+    assert "gravity_arm" in best["trials"][0]["grasp"]["metrics"]  # ranked by the weight's lever
+    rows = {(row["algorithm"], row["object"]) for row in doc["table"]}
+    assert ("cshape-best", "ALL that fit the gripper") in rows
+    assert "ALL that fit the gripper" in (out / "success.md").read_text()
+    r = cli("evaluate", "--algorithm", "cshape-worst", "--corpus", corpus, "-o", out)
+    assert r.code == 2 and "cshape-best" in r.stderr  # the known names are listed
