@@ -67,7 +67,8 @@ def test_execute_arm_mode_reaches_and_holds(cli, box_case):
     assert doc["trials"][0]["success"], doc["trials"][0]
 
 
-def test_evaluate_quick_on_a_tiny_corpus(cli, tmp_path):
+def _block_corpus(tmp_path):
+    """A one-cloud corpus: a 5 x 6 x 9 cm block scanned on the table, with its sidecar."""
     from grasptool.perception.scan import SceneObject, Table, View, place_on_table, render_view, write_scan
 
     corpus = tmp_path / "corpus"
@@ -76,6 +77,11 @@ def test_evaluate_quick_on_a_tiny_corpus(cli, tmp_path):
     m.export(corpus / "block.obj")
     obj = SceneObject("block", m, place_on_table(m), corpus / "block.obj", 1.0)
     write_scan(corpus / "block.pcd", render_view([obj], View(camera="kinect_qvga"), table=Table(), seed=0))
+    return corpus
+
+
+def test_evaluate_quick_on_a_tiny_corpus(cli, tmp_path):
+    corpus = _block_corpus(tmp_path)
     out = tmp_path / "eval"
     r = cli("evaluate", "--algorithm", "concavity,random", "--corpus", corpus, "-o", out, "--quick",
             "--gripper", "robotiq_2f85", "--hold", "0.5", "--poses", "1")
@@ -91,14 +97,7 @@ def test_evaluate_quick_on_a_tiny_corpus(cli, tmp_path):
 
 
 def test_evaluate_cshape_variants_and_the_fits_row(cli, tmp_path):
-    from grasptool.perception.scan import SceneObject, Table, View, place_on_table, render_view, write_scan
-
-    corpus = tmp_path / "corpus"
-    corpus.mkdir()
-    m = trimesh.creation.box([0.05, 0.06, 0.09])
-    m.export(corpus / "block.obj")
-    obj = SceneObject("block", m, place_on_table(m), corpus / "block.obj", 1.0)
-    write_scan(corpus / "block.pcd", render_view([obj], View(camera="kinect_qvga"), table=Table(), seed=0))
+    corpus = _block_corpus(tmp_path)
     out = tmp_path / "eval"
     r = cli("evaluate", "--algorithm", "cshape,cshape-best", "--corpus", corpus, "-o", out, "--quick",
             "--no-baseline", "--hold", "0.5", "--poses", "1")
