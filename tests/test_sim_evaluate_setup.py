@@ -199,3 +199,18 @@ def test_revolute_fingertips_close_at_the_grasp_origin(tmp_path, monkeypatch):
     monkeypatch.setattr(GraspSimulator, "_fingertips_at_origin", lambda self, grasp: grasp)
     (shallow,) = execute_grasps([g], obj, FETCH, protocol, PHYSICS).trials
     assert shallow.reason == "missed", shallow
+
+
+def test_boundary_with_the_table_plane_keeps_the_gripper_above_it(repo_root):
+    """Corpus telephone, evaluation pose 0: without the table, boundary's grasps put a finger
+    under the handset (closing almost vertical, 1 cm above the table); with it, none is left
+    that would go below the table on the way in."""
+    sidecar = repo_root / "clouds" / "telephone_handset_table.gt.json"
+    job = PoseJob(sidecar, "telephone_handset", 0, 0, ("boundary",), "lacquey_fetch", 1)
+    cloud, _, _, _, _, plane = _render(job)
+    mod = algorithm_module("boundary")
+    blind = mod.plan(cloud, FETCH, mod.load_config())
+    assert any(g.lowest_on_approach(FETCH, plane, 0.10) < 0 for g in blind.grasps)
+    told = mod.plan(cloud, FETCH, algorithm_config("boundary", mod, plane))
+    assert told.extra["below_table"] > 0
+    assert all(g.lowest_on_approach(FETCH, plane, 0.10) >= 0 for g in told.grasps)

@@ -85,3 +85,9 @@ include_rejected: false
 
 # Fewer points than this: no grasp (status no_grasp).
 min_points: 20
+
+# The table [a, b, c, d] (a x + b y + c z + d = 0, normal up) when known, e.g. from `grasptool
+# segment`: the open gripper must stay above it all the way in from approach_distance back along
+# the approach (not in the thesis). null: no table check.
+table_plane: null
+approach_distance: 0.10

@@ -64,6 +64,10 @@ class BoundaryConfig(StrictModel):
     all_candidates: bool = False
     include_rejected: bool = False
     min_points: int = Field(20, ge=3)
+    # [a, b, c, d] of the table (normal up) when known: the open gripper must stay above it all
+    # the way in from approach_distance back (not in the thesis)
+    table_plane: tuple[float, float, float, float] | None = None
+    approach_distance: float = Field(0.10, ge=0)
 
 
 def load_config(path=None, overrides: dict | None = None) -> BoundaryConfig:
@@ -290,6 +294,11 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None) -> G
     extra["candidates"] = {"pairs": int(len(table.i)), "after": passed}
     order = table.ranking()
     extent_scale = max(float(contour.plane.extents[0]) / 2, 1e-6)
+    if cfg.table_plane is not None and len(order):
+        clear = [g.lowest_on_approach(gripper, cfg.table_plane, cfg.approach_distance) >= 0
+                 for g in _grasps(table, [int(p) for p in order], contour, gripper, cfg, extent_scale)]
+        extra["below_table"] = int(len(order) - sum(clear))
+        order = order[np.asarray(clear, bool)]
     if cfg.all_candidates:  # every feasible pair, ranked, no de-duplication or cap
         picks = [int(p) for p in order]
     else:

@@ -8,8 +8,8 @@ its top-k grasps are executed in pybullet. The random antipodal sampler runs on 
 as the baseline.
 
 The table plane is what `grasptool segment` would hand on: segment's RANSAC plane fitted to the
-whole scan (table included). Every algorithm that can use a support plane gets it (cshape,
-pca, concavity, the random baseline); boundary has no table input.
+whole scan (table included). Every algorithm gets it (cshape, pca, boundary, concavity, the
+random baseline).
 """
 
 from __future__ import annotations
@@ -136,6 +136,7 @@ def algorithm_config(name: str, mod, table_plane: list[float] | None):
     overrides = dict(overrides) | {
         "cshape": {"table.mode": "plane", "table.plane": list(table_plane)},
         "random": {"table_plane": list(table_plane)},
+        "boundary": {"table_plane": list(table_plane)},
         # concavity takes a table height (its clouds are in a z-up world frame)
         "concavity": {"quality.support_z": -d / c} if abs(c) > 0.99 else {},
     }.get(name, {})
