@@ -30,7 +30,7 @@ from scipy.spatial.transform import Rotation
 
 from grasptool.grasping.types import Grasp, Gripper
 from grasptool.sim.gripper_urdf import GripperModel, gripper_model
-from grasptool.sim.objects import CollisionMesh, collision_mesh, quiet_stdout
+from grasptool.sim.objects import CollisionMesh, add_object, add_table, collision_mesh, quiet_stdout
 from grasptool.sim.protocol import ObjectPhysics, Protocol
 
 REASONS = ("collision_on_approach", "missed", "dropped_on_lift", "dropped_on_shake", "unreachable")
@@ -143,24 +143,8 @@ class GraspSimulator:
                                     deterministicOverlappingPairs=1)
         self.t, self.steps, self._next_frame = 0.0, 0, 0.0
         self._torques: dict[int, float] = {}
-        size = np.asarray(ph.table_size, float)
-        tpos = [self.obj.position[0], self.obj.position[1], self.table_height - size[2] / 2]
-        tcol = p.createCollisionShape(p.GEOM_BOX, halfExtents=(size / 2).tolist())
-        tvis = p.createVisualShape(p.GEOM_BOX, halfExtents=(size / 2).tolist(), rgbaColor=[0.6, 0.5, 0.4, 1]) \
-            if self.visuals else -1
-        self.table = p.createMultiBody(0, tcol, tvis, basePosition=tpos)
-        p.changeDynamics(self.table, -1, lateralFriction=ph.table_friction)
-        m = self.mesh
-        ocol = p.createCollisionShape(p.GEOM_MESH, fileName=str(m.collision_file))
-        ovis = p.createVisualShape(p.GEOM_MESH, fileName=str(m.visual_file), rgbaColor=[0.2, 0.5, 0.8, 1]) \
-            if self.visuals else -1
-        self.body = p.createMultiBody(m.mass, ocol, ovis, basePosition=self.obj.position.tolist(),
-                                      baseOrientation=self.obj.quaternion.tolist(),
-                                      baseInertialFramePosition=m.center_mass.tolist(),
-                                      baseInertialFrameOrientation=m.inertia_frame.tolist())
-        p.changeDynamics(self.body, -1, lateralFriction=ph.lateral_friction, spinningFriction=ph.spinning_friction,
-                         rollingFriction=ph.rolling_friction, restitution=ph.restitution,
-                         localInertiaDiagonal=m.inertia_diagonal.tolist())
+        self.table = add_table(p, ph, self.obj.position[:2], self.table_height, visual=self.visuals)
+        self.body = add_object(p, self.mesh, ph, self.obj.position, self.obj.quaternion, visual=self.visuals)
         pre = grasp.position - grasp.approach * pr.pregrasp_offset
         self.orn = grasp.quaternion.tolist()
         self.grip = p.loadURDF(str(self.urdf), pre.tolist(), self.orn, flags=p.URDF_USE_INERTIA_FROM_FILE)

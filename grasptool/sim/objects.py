@@ -130,3 +130,30 @@ def _mass_properties(mesh, physics: ObjectPhysics):
         vecs[:, 0] = -vecs[:, 0]
     vals = np.maximum(vals, 1e-8)
     return float(mass), com, Rotation.from_matrix(vecs).as_quat(), vals
+
+
+def add_table(p, physics: ObjectPhysics, xy, top_z: float, visual: bool = False) -> int:
+    """The table box (top face at `top_z`, centred under `xy`) in pybullet client `p`."""
+    size = np.asarray(physics.table_size, float)
+    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=(size / 2).tolist())
+    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=(size / 2).tolist(), rgbaColor=[0.6, 0.5, 0.4, 1]) \
+        if visual else -1
+    table = p.createMultiBody(0, col, vis, basePosition=[float(xy[0]), float(xy[1]), top_z - size[2] / 2])
+    p.changeDynamics(table, -1, lateralFriction=physics.table_friction)
+    return table
+
+
+def add_object(p, m: CollisionMesh, physics: ObjectPhysics, position, quaternion, visual: bool = False) -> int:
+    """The object as a rigid body whose mesh frame is at `position`/`quaternion` (xyzw), with its
+    mass properties and friction. pybullet then reports the body's pose as its inertial frame."""
+    col = p.createCollisionShape(p.GEOM_MESH, fileName=str(m.collision_file))
+    vis = p.createVisualShape(p.GEOM_MESH, fileName=str(m.visual_file), rgbaColor=[0.2, 0.5, 0.8, 1]) \
+        if visual else -1
+    body = p.createMultiBody(m.mass, col, vis, basePosition=[float(v) for v in position],
+                             baseOrientation=[float(v) for v in quaternion],
+                             baseInertialFramePosition=m.center_mass.tolist(),
+                             baseInertialFrameOrientation=m.inertia_frame.tolist())
+    p.changeDynamics(body, -1, lateralFriction=physics.lateral_friction, spinningFriction=physics.spinning_friction,
+                     rollingFriction=physics.rolling_friction, restitution=physics.restitution,
+                     localInertiaDiagonal=m.inertia_diagonal.tolist())
+    return body

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from grasptool.sim.objects import collision_mesh, quiet_stdout
+from grasptool.sim.objects import add_object, add_table, collision_mesh, quiet_stdout
 from grasptool.sim.protocol import ObjectPhysics
 
 
@@ -29,20 +29,8 @@ def rest_pose(mesh_path, scale: float, pose: np.ndarray, table_z: float, physics
     try:
         p.setGravity(0, 0, -9.81)
         p.setPhysicsEngineParameter(fixedTimeStep=time_step, deterministicOverlappingPairs=1)
-        size = np.asarray(physics.table_size, float)
-        tcol = p.createCollisionShape(p.GEOM_BOX, halfExtents=(size / 2).tolist())
-        table = p.createMultiBody(0, tcol, -1, basePosition=[pose[0, 3], pose[1, 3], table_z - size[2] / 2])
-        p.changeDynamics(table, -1, lateralFriction=physics.table_friction)
-        # the body's frame in pybullet is its inertial frame: place that where the mesh pose puts it
-        rot = Rotation.from_matrix(pose[:3, :3])
-        ocol = p.createCollisionShape(p.GEOM_MESH, fileName=str(m.collision_file))
-        body = p.createMultiBody(m.mass, ocol, -1, basePosition=pose[:3, 3].tolist(),
-                                 baseOrientation=rot.as_quat().tolist(),
-                                 baseInertialFramePosition=m.center_mass.tolist(),
-                                 baseInertialFrameOrientation=m.inertia_frame.tolist())
-        p.changeDynamics(body, -1, lateralFriction=physics.lateral_friction,
-                         spinningFriction=physics.spinning_friction, rollingFriction=physics.rolling_friction,
-                         restitution=physics.restitution, localInertiaDiagonal=m.inertia_diagonal.tolist())
+        add_table(p, physics, pose[:2, 3], table_z)
+        body = add_object(p, m, physics, pose[:3, 3], Rotation.from_matrix(pose[:3, :3]).as_quat())
         rim = float(np.linalg.norm(m.extents)) / 2  # turns count at the object's rim speed
         still_needed = max(int(round(0.1 / time_step)), 1)
         still = 0
