@@ -132,7 +132,7 @@ def algorithm_config(name: str, mod, table_plane: list[float] | None):
     name, overrides = VARIANTS.get(name, (name, {}))
     if table_plane is None:
         return mod.load_config(None, dict(overrides))
-    a, b, c, d = table_plane
+    c, d = table_plane[2], table_plane[3]
     overrides = dict(overrides) | {
         "cshape": {"table.mode": "plane", "table.plane": list(table_plane)},
         "random": {"table_plane": list(table_plane)},
