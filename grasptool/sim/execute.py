@@ -30,7 +30,7 @@ from scipy.spatial.transform import Rotation
 
 from grasptool.grasping.types import Grasp, Gripper
 from grasptool.sim.gripper_urdf import GripperModel, gripper_model
-from grasptool.sim.objects import CollisionMesh, add_object, add_table, collision_mesh, quiet_stdout
+from grasptool.sim.objects import CollisionMesh, add_object, add_table, collision_mesh, mesh_pose, quiet_stdout
 from grasptool.sim.protocol import ObjectPhysics, Protocol
 
 REASONS = ("collision_on_approach", "missed", "dropped_on_lift", "dropped_on_shake", "unreachable")
@@ -398,9 +398,7 @@ class GraspSimulator:
 
         size = np.asarray(self.physics.table_size, float)
         table_pos = [self.obj.position[0], self.obj.position[1], self.table_height - size[2] / 2]
-        op, oq = self.p.getBasePositionAndOrientation(self.body)
-        inv_p, inv_q = self.p.invertTransform(self.mesh.center_mass.tolist(), self.mesh.inertia_frame.tolist())
-        mp, mq = self.p.multiplyTransforms(op, oq, inv_p, inv_q)
+        mp, mq = mesh_pose(self.p, self.body, self.mesh)
         verts = Rotation.from_quat(mq).apply(trimesh.load(self.mesh.visual_file, force="mesh").vertices) + mp
         lo, hi = verts.min(axis=0), verts.max(axis=0)
         return [{"name": "table", "type": "box", "pose": [*map(float, table_pos), 0, 0, 0, 1], "size": size.tolist()},
@@ -486,7 +484,7 @@ class GraspSimulator:
         under = self.model.kind != "parallel"
         fingers = (self.model.left, self.model.right)
         touching = [bool(self._contacts(set(f))) for f in fingers]
-        for finger, touches in zip(fingers, touching):
+        for finger in fingers:
             prox = finger[0]
             if under and prox not in self._curling and self._contacts({prox}):
                 self._curling.add(prox)

@@ -157,3 +157,10 @@ def add_object(p, m: CollisionMesh, physics: ObjectPhysics, position, quaternion
                      rollingFriction=physics.rolling_friction, restitution=physics.restitution,
                      localInertiaDiagonal=m.inertia_diagonal.tolist())
     return body
+
+
+def mesh_pose(p, body: int, m: CollisionMesh):
+    """The body's mesh-frame pose (position, xyzw): pybullet reports a body's inertial frame."""
+    pos, orn = p.getBasePositionAndOrientation(body)
+    inv_p, inv_q = p.invertTransform(m.center_mass.tolist(), m.inertia_frame.tolist())
+    return p.multiplyTransforms(pos, orn, inv_p, inv_q)

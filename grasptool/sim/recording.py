@@ -10,6 +10,7 @@ import numpy as np
 
 from grasptool.errors import InputError
 from grasptool.io.atomic import atomic_path
+from grasptool.sim.objects import mesh_pose
 
 
 class Recorder:
@@ -48,11 +49,7 @@ class Recorder:
         now = self._offset + t
         if self.log is not None:
             p = sim.p
-            op, oq = p.getBasePositionAndOrientation(sim.body)
-            com = sim.mesh.center_mass
-            # the body pose is its inertial frame; the mesh frame is what the shape is drawn in
-            inv_p, inv_q = p.invertTransform(com.tolist(), sim.mesh.inertia_frame.tolist())
-            mp, mq = p.multiplyTransforms(op, oq, inv_p, inv_q)
+            mp, mq = mesh_pose(p, sim.body, sim.mesh)  # the frame the shape is drawn in
             self.log.transform("world", "object", mp, mq, t=now)
             gp, gq = p.getBasePositionAndOrientation(sim.grip)
             self.log.transform("world", "gripper/palm", gp, gq, t=now)

@@ -3,7 +3,8 @@
 An object put down in its designed pose may not stand (a sitting teddy bear leans past its
 support). Rendering a cloud of that pose and then grasping in a simulation where the object
 topples while the gripper approaches measures nothing; so the evaluation lets the object settle
-first, in the same physics the trials use, and scans it where it stopped.
+first, with the object and table physics of the trials (mass, inertia, friction; at a finer
+1/240 s step than the trials' 1/120 s), and scans it where it stopped.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from grasptool.sim.objects import add_object, add_table, collision_mesh, quiet_stdout
+from grasptool.sim.objects import add_object, add_table, collision_mesh, mesh_pose, quiet_stdout
 from grasptool.sim.protocol import ObjectPhysics
 
 
@@ -41,10 +42,7 @@ def rest_pose(mesh_path, scale: float, pose: np.ndarray, table_z: float, physics
             still = still + 1 if speed < speed_at_rest else 0
             if still >= still_needed:
                 break
-        pos, orn = p.getBasePositionAndOrientation(body)
-        # back from the inertial frame (what pybullet reports) to the mesh frame
-        inv_p, inv_q = p.invertTransform(m.center_mass.tolist(), m.inertia_frame.tolist())
-        mp, mq = p.multiplyTransforms(pos, orn, inv_p, inv_q)
+        mp, mq = mesh_pose(p, body, m)
     finally:
         p.disconnect()
     out = np.eye(4)
