@@ -19,6 +19,8 @@ otherwise success.
 from __future__ import annotations
 
 import math
+import os
+import sys
 import tempfile
 import time
 from dataclasses import asdict, dataclass, field
@@ -77,6 +79,16 @@ class TrialResult:
         return d
 
 
+def require_display() -> None:
+    """pybullet's GUI ends the process (exit 1, "cannot connect to X server") when there is no
+    display; say so before, as an input error, so nothing is half-written."""
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        from grasptool.errors import InputError
+
+        raise InputError("--gui needs a display (DISPLAY is not set): run without --gui, "
+                         "or under a virtual one: xvfb-run -a grasptool execute ... --gui")
+
+
 def _pose_inv(pos, orn):
     r = Rotation.from_quat(orn).inv()
     return -r.apply(pos), r
@@ -101,7 +113,15 @@ class GraspSimulator:
         self._dir = tempfile.TemporaryDirectory(prefix="grasptool-sim-")
         self.urdf = Path(self._dir.name) / f"{gripper.name}.urdf"
         self.urdf.write_text(self.model.urdf)
-        with quiet_stdout():  # the engine prints its start-up line on the C stdout
+        self._stdout_saved = None
+        if gui:
+            require_display()
+            # the GUI's render thread prints driver lines on the C stdout at any time: send them
+            # to stderr while the window is open, so stdout stays the tool's
+            sys.stdout.flush()
+            self._stdout_saved = os.dup(1)
+            os.dup2(2, 1)
+        with quiet_stdout():  # the engine prints its start-up line (and, in GUI mode, its GL driver) on the C stdout
             self.p = bc.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self.gui = gui
         self.frame_callback = frame_callback
@@ -114,9 +134,14 @@ class GraspSimulator:
 
     def close(self) -> None:
         try:
-            self.p.disconnect()
+            with quiet_stdout():  # the GUI's threads report their shutdown on the C stdout
+                self.p.disconnect()
         except Exception:  # noqa: BLE001 - already gone
             pass
+        if self._stdout_saved is not None:
+            os.dup2(self._stdout_saved, 1)
+            os.close(self._stdout_saved)
+            self._stdout_saved = None
         self._dir.cleanup()
 
     def __enter__(self):
