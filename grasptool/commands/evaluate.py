@@ -32,18 +32,33 @@ def _run(job):  # top level: picklable for the process pool
               help="Object poses run in parallel processes.")
 @click.option("--hold", "hold_time", type=click.FloatRange(min=0), default=None,
               help="Override the protocol's hold time (simulated seconds).")
+@click.option("--objects", "object_names", default=None, metavar="NAME[,NAME]",
+              help="Run only these corpus objects (their ground-truth names).")
+@click.option("--protocol", "protocol_path", type=click.Path(dir_okay=False), default=None,
+              help="Protocol YAML (default configs/sim/protocol.yaml).")
+@click.option("--physics", "physics_path", type=click.Path(dir_okay=False), default=None,
+              help="Object physics YAML of the trials (default configs/sim/object.yaml).")
+@click.option("--set", "set_items", multiple=True, metavar="protocol.KEY=VALUE|physics.KEY=VALUE",
+              help="Override one protocol or physics key (dotted for nested keys, YAML value; repeatable).")
+@click.option("--log-failures", "log_failures", type=click.Path(file_okay=False), default=None,
+              help="Folder for an MCAP log (as execute --log) of every failed trial: "
+                   "<object>_p<pose>_<algorithm>_g<k>.mcap.")
 @click.option("--quick", is_flag=True, help="3 objects, 2 poses, top 1, 5 s hold: a fast smoke run.")
 @click.option("--no-baseline", is_flag=True, help="Leave out the random antipodal baseline.")
-def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold_time, quick, no_baseline):
+def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold_time, object_names, protocol_path,
+             physics_path, set_items, log_failures, quick, no_baseline):
     """Scan every corpus object at several seeded poses, plan with each algorithm (and the random
     antipodal baseline) on the same cloud, execute the top grasps in pybullet and write
-    success-rate tables per object and algorithm. Missing algorithms are "not available" rows."""
+    success-rate tables per object and algorithm, each rate with its Wilson 95% interval.
+    Missing algorithms are "not available" rows."""
+    import json
     import time
 
     from grasptool.grasping.types import load_gripper
     from grasptool.io.atomic import write_json, write_text
     from grasptool.sim.evaluate import (ALGORITHMS, BASELINE, FITS, PoseJob, aggregate, bar_plot, corpus_sidecars,
-                                        csv_table, markdown_table)
+                                        csv_table, markdown_table, rate_cell)
+    from grasptool.sim.protocol import load_object_physics, load_protocol
 
     names = [a.strip() for a in algorithms.split(",") if a.strip()]
     unknown = [a for a in names if a not in ALGORITHMS]
@@ -53,16 +68,27 @@ def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold
         names.append(BASELINE)
     load_gripper(gripper)  # fail early on a bad gripper
     sidecars = corpus_sidecars(Path(corpus))
+    objects = [json.loads(p.read_text())["objects"][0]["name"] for p in sidecars]
+    if object_names is not None:
+        sidecars, objects = _only(sidecars, objects, object_names)
+    protocol_sets, physics_sets = parse_sets(set_items)
     overrides = {}
     if quick:
-        sidecars, poses, top_k = sidecars[:3], min(poses, 2), 1
+        if object_names is None:  # objects named on the command line are all run
+            sidecars, objects = sidecars[:3], objects[:3]
+        poses, top_k = min(poses, 2), 1
         overrides["hold_time"] = 5.0
+    overrides.update(protocol_sets)
     if hold_time is not None:
         overrides["hold_time"] = hold_time
-    import json
-
-    objects = [json.loads(p.read_text())["objects"][0]["name"] for p in sidecars]
-    job_list = [PoseJob(p, name, k, seed, tuple(names), gripper, top_k, overrides)
+    # loaded (and validated) here, once: a bad file or key fails before any trial, and the
+    # workers get the effective values
+    protocol = load_protocol(protocol_path, overrides).model_dump(mode="json")
+    physics = load_object_physics(physics_path, physics_sets).model_dump(mode="json")
+    if log_failures:
+        Path(log_failures).mkdir(parents=True, exist_ok=True)
+    job_list = [PoseJob(p, name, k, seed, tuple(names), gripper, top_k, overrides, protocol=protocol,
+                        physics=physics, log_failures=str(log_failures) if log_failures else None)
                 for p, name in zip(sidecars, objects) for k in range(poses)]
     t0 = time.perf_counter()
     records = _map(job_list, jobs)
@@ -72,8 +98,13 @@ def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold
     n_trials = sum(len(r.get("trials", [])) for r in records)
     out = Path(output)
     doc = {"schema": "grasptool.evaluation/1", "corpus": str(corpus), "gripper": gripper, "poses": poses,
-           "top_k": top_k, "seed": seed, "protocol_overrides": overrides, "algorithms": names,
-           "objects": objects, "table": rows, "records": records,
+           "top_k": top_k, "seed": seed,
+           "protocol_file": str(protocol_path or "configs/sim/protocol.yaml"), "protocol_overrides": overrides,
+           "protocol": protocol,
+           "physics_file": str(physics_path or "configs/sim/object.yaml"), "physics_overrides": physics_sets,
+           "physics": physics,
+           "log_failures": str(log_failures) if log_failures else None,
+           "algorithms": names, "objects": objects, "table": rows, "records": records,
            "wall_time_s": round(wall, 3), "trials": n_trials,
            "trials_per_s": round(n_trials / wall, 4) if wall > 0 else None}
     write_json(out / "results.json", doc)
@@ -82,11 +113,44 @@ def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold
     bar_plot(out / "success.png", rows, objects, names)
     for r in rows:
         if r["object"] in ("ALL", FITS):
-            rate = "not available" if r.get("status") != "ok" else f"{100 * (r['top1_success'] or 0):.0f}% top-1"
+            rate = ("not available" if r.get("status") != "ok"
+                    else f"{rate_cell(r['top1_success'] or 0.0, r.get('top1_ci'))} top-1")
             where = "" if r["object"] == "ALL" else f" ({r['object']})"
             click.echo(f"{r['algorithm']}: {rate}{where}", err=True)
+    if log_failures:
+        n_logs = sum(1 for r in records for t in r.get("trials", []) if "log" in t)
+        click.echo(f"{n_logs} failed trials logged -> {log_failures}/", err=True)
     click.echo(f"{n_trials} trials in {wall:.1f} s -> {out}/", err=True)
     return 0
+
+
+def _only(sidecars: list, objects: list[str], names: str) -> tuple[list, list[str]]:
+    """The corpus entries of the comma-separated object names, in the order given."""
+    wanted = [n.strip() for n in names.split(",") if n.strip()]
+    unknown = [n for n in wanted if n not in objects]
+    if unknown or not wanted:
+        raise InputError(f"unknown object {', '.join(unknown) or '(none)'} in the corpus "
+                         f"(known: {', '.join(objects)})")
+    keep = [objects.index(n) for n in dict.fromkeys(wanted)]
+    return [sidecars[i] for i in keep], [objects[i] for i in keep]
+
+
+def parse_sets(items) -> tuple[dict, dict]:
+    """`--set protocol.hold_time=2 --set physics.lateral_friction=0.1` -> (protocol overrides,
+    physics overrides) as dotted keys for the config loaders; values are read as YAML."""
+    import yaml
+
+    found: dict[str, dict] = {"protocol": {}, "physics": {}}
+    for item in items:
+        key, sep, text = item.partition("=")
+        section, dot, rest = key.strip().partition(".")
+        if not sep or not dot or not rest or section not in found:
+            raise InputError(f"--set {item!r}: expected protocol.KEY=VALUE or physics.KEY=VALUE")
+        try:
+            found[section][rest] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise InputError(f"--set {item!r}: the value is not valid YAML") from None
+    return found["protocol"], found["physics"]
 
 
 def _map(job_list, jobs: int) -> list[dict]:

@@ -44,6 +44,11 @@ class PoseJob:
     top_k: int
     protocol_overrides: dict = field(default_factory=dict)
     shift: float = 0.03
+    # the effective protocol / object physics as plain dicts (picklable for the worker processes);
+    # None: configs/sim/protocol.yaml with `protocol_overrides`, configs/sim/object.yaml
+    protocol: dict | None = None
+    physics: dict | None = None
+    log_failures: str | None = None  # folder for an MCAP log of every failed trial
 
 
 def algorithm_module(name: str):
@@ -180,11 +185,12 @@ def run_pose(job: PoseJob) -> list[dict]:
     """Every algorithm on one object pose; one record per algorithm."""
     from grasptool.grasping.types import load_gripper
     from grasptool.sim.execute import SimObject, execute_grasps
-    from grasptool.sim.protocol import load_object_physics, load_protocol
+    from grasptool.sim.protocol import ObjectPhysics, Protocol, load_object_physics, load_protocol
 
     gripper = load_gripper(job.gripper)
-    protocol = load_protocol(None, job.protocol_overrides)
-    physics = load_object_physics()
+    protocol = (Protocol.model_validate(job.protocol) if job.protocol is not None
+                else load_protocol(None, job.protocol_overrides))
+    physics = ObjectPhysics.model_validate(job.physics) if job.physics is not None else load_object_physics()
     base = {"object": job.object_name, "pose": job.pose_index}
     try:
         cloud, obj, table, yaw, xy, table_plane = _render(job)
@@ -218,20 +224,85 @@ def run_pose(job: PoseJob) -> list[dict]:
                             "trials": []})
             continue
         summary = execute_grasps(grasps, sim_obj, gripper, protocol, physics)
-        records.append({**rec, "status": "ok", "plan_s": plan_s, "sim_s": summary.wall_time,
-                        "trials": [t.to_json() for t in summary.trials]})
+        trials = [t.to_json() for t in summary.trials]
+        if job.log_failures:
+            log_failed_trials(Path(job.log_failures), f"{job.object_name}_p{job.pose_index}_{name}", grasps,
+                              trials, sim_obj, gripper, protocol, physics)
+        records.append({**rec, "status": "ok", "plan_s": plan_s, "sim_s": summary.wall_time, "trials": trials})
     return records
+
+
+def log_failed_trials(folder: Path, stem: str, grasps, trials: list[dict], sim_obj, gripper, protocol,
+                      physics) -> None:
+    """Write `<stem>_g<k>.mcap` (the `execute --log` recording) for every failed trial k and
+    name it in the trial's record ("log").
+
+    The failed trials are run again with the recorder on rather than recording every trial and
+    deleting the successes: a trial is deterministic (a fresh world, the grasp's own index for
+    the protocol's noise), so the re-run is the same trial. The extra cost falls on the failures
+    only, which mostly end early (at the approach or the lift), while the trials that hold - the
+    longest, with the whole hold and shake - pay no per-frame recording and no file (12 trials
+    on a block, 5 failed, 30 s hold: the re-runs took 0.2-0.3 s, recording all 12 took 1.1-1.7 s
+    more). Should a re-run ever end otherwise, the record says so ("log_outcome")."""
+    import re
+
+    from grasptool.sim.execute import GraspSimulator
+    from grasptool.sim.recording import Recorder
+
+    failed = [k for k, t in enumerate(trials) if not t["success"]]
+    if not failed:
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    stem = re.sub(r"[^\w.-]+", "_", stem)
+    current: list[Recorder] = []
+    with GraspSimulator(sim_obj, gripper, protocol, physics, frame_callback=lambda sim, t: current[0].frame(sim, t),
+                        frame_period=1.0 / Recorder.FPS) as sim:
+        for k in failed:
+            path = folder / f"{stem}_g{k}.mcap"
+            current[:] = [Recorder(path, None, gripper)]
+            try:
+                again = sim.run(grasps[k], k)  # index k: the same perturbation as the first run
+            finally:
+                current[0].finish()
+            trials[k]["log"] = path.name
+            if again.success != trials[k]["success"] or again.reason != trials[k]["reason"]:
+                trials[k]["log_outcome"] = again.reason or "success"
 
 
 def _rate(n: int, d: int):
     return round(n / d, 4) if d else None
 
 
+Z95 = 1.959963984540054  # two-sided 95% normal quantile
+
+
+def wilson_interval(n: int, d: int, z: float = Z95) -> list[float] | None:
+    """Wilson score interval [low, high] of n successes in d trials (None without trials).
+    Unlike the normal approximation it stays inside [0, 1] and is not zero-width at 0% or 100%,
+    which matters with the few poses per object an evaluation has."""
+    if not d:
+        return None
+    p = n / d
+    denom = 1.0 + z * z / d
+    centre = (p + z * z / (2 * d)) / denom
+    half = z / denom * np.sqrt(p * (1 - p) / d + z * z / (4 * d * d))
+    return [round(max(0.0, centre - half), 4), round(min(1.0, centre + half), 4)]
+
+
+def _ci_key(success_col: str) -> str:
+    return success_col.replace("_success", "_ci")  # top1_success -> top1_ci
+
+
+def _rate_and_ci(col: str, n: int, d: int) -> dict:
+    return {col: _rate(n, d), _ci_key(col): wilson_interval(n, d)}
+
+
 def aggregate(records: list[dict], algorithms, objects, top_k: int) -> list[dict]:
     """One row per (algorithm, object) and an "ALL" row per algorithm.
 
     top1: the algorithm's best grasp held (a pose without a grasp counts as a failure);
-    topk: fraction of the executed top-k grasps that held; any_k: a pose where one of them held."""
+    topk: fraction of the executed top-k grasps that held; any_k: a pose where one of them held.
+    Every rate has its Wilson 95% interval beside it (top1_ci, ...: [low, high])."""
     rows = []
     for alg in algorithms:
         mine = [r for r in records if r["algorithm"] == alg]
@@ -255,10 +326,10 @@ def aggregate(records: list[dict], algorithms, objects, top_k: int) -> list[dict
                 "algorithm": alg, "object": obj, "status": "ok", "poses": poses,
                 "no_grasp": sum(1 for r in rs if r["status"] == "no_grasp"),
                 "errors": sum(1 for r in rs if r["status"] == "error"),
-                "top1_success": _rate(top1, poses),
+                **_rate_and_ci("top1_success", top1, poses),
                 **({} if top_k == 1 else {
-                    f"top{top_k}_success": _rate(sum(t["success"] for t in executed), len(executed)),
-                    f"any{top_k}_success": _rate(anyk, poses)}),
+                    **_rate_and_ci(f"top{top_k}_success", sum(t["success"] for t in executed), len(executed)),
+                    **_rate_and_ci(f"any{top_k}_success", anyk, poses)}),
                 "trials": len(executed),
                 "mean_plan_s": round(float(np.mean(plan)), 4) if plan else None,
                 "failures": reasons,
@@ -268,6 +339,14 @@ def aggregate(records: list[dict], algorithms, objects, top_k: int) -> list[dict
 
 def _k_cols(top_k: int) -> list[str]:
     return [] if top_k == 1 else [f"top{top_k}_success", f"any{top_k}_success"]
+
+
+def rate_cell(rate: float | None, ci: list[float] | None) -> str:
+    """ "88% (78–94)": the rate and its 95% interval in percent."""
+    if rate is None:
+        return "-"
+    cell = f"{100 * rate:.0f}%"
+    return cell if ci is None else f"{cell} ({100 * ci[0]:.0f}–{100 * ci[1]:.0f})"
 
 
 def markdown_table(rows: list[dict], top_k: int) -> str:
@@ -283,24 +362,31 @@ def markdown_table(rows: list[dict], top_k: int) -> str:
             v = r.get(c)
             if c == "failures":
                 v = ", ".join(f"{k}: {n}" for k, n in sorted(v.items())) or "-"
-            elif isinstance(v, float) and c.endswith("success"):
-                v = f"{100 * v:.0f}%"
+            elif c.endswith("_success"):
+                v = rate_cell(v, r.get(_ci_key(c)))
             cells.append("-" if v is None else str(v))
         out.append("| " + " | ".join(cells) + " |")
-    return "\n".join(out) + "\n"
+    note = "Success rates in percent with their Wilson 95% interval in brackets."
+    return "\n".join(out) + "\n\n" + note + "\n"
 
 
 def csv_table(rows: list[dict], top_k: int) -> str:
     import csv
     import io
 
-    cols = ["algorithm", "object", "status", "poses", "top1_success", *_k_cols(top_k), "no_grasp", "errors",
-            "trials", "mean_plan_s"]
+    rates = ["top1_success", *_k_cols(top_k)]
+    # each rate is followed by its interval: top1_success, top1_ci_low, top1_ci_high, ...
+    rate_cols = [c for col in rates for c in (col, f"{_ci_key(col)}_low", f"{_ci_key(col)}_high")]
+    cols = ["algorithm", "object", "status", "poses", *rate_cols, "no_grasp", "errors", "trials", "mean_plan_s"]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=cols, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
     for r in rows:
-        w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in cols})
+        flat = dict(r)
+        for col in rates:
+            ci = r.get(_ci_key(col))
+            flat[f"{_ci_key(col)}_low"], flat[f"{_ci_key(col)}_high"] = ci if ci else (None, None)
+        w.writerow({c: ("" if flat.get(c) is None else flat.get(c)) for c in cols})
     return buf.getvalue()
 
 
@@ -317,14 +403,18 @@ def bar_plot(path: Path, rows: list[dict], objects, algorithms) -> None:
     fig, ax = plt.subplots(figsize=(max(6.0, 0.6 * len(labels) + 2), 4.0))
     width = 0.8 / max(len(algs), 1)
     for i, alg in enumerate(algs):
-        vals = []
+        vals, err = [], []
         for obj in labels:
             r = next((r for r in rows if r["algorithm"] == alg and r["object"] == obj and r.get("status") == "ok"), None)
-            vals.append(100 * (r["top1_success"] or 0.0) if r else 0.0)
-        ax.bar(np.arange(len(labels)) + (i - (len(algs) - 1) / 2) * width, vals, width, label=alg)
+            v = 100 * (r["top1_success"] or 0.0) if r else 0.0
+            ci = r.get("top1_ci") if r else None
+            vals.append(v)
+            err.append((v - 100 * ci[0], 100 * ci[1] - v) if ci else (0.0, 0.0))
+        ax.bar(np.arange(len(labels)) + (i - (len(algs) - 1) / 2) * width, vals, width, label=alg,
+               yerr=np.array(err).T, capsize=2, error_kw={"elinewidth": 0.8})
     ax.set_xticks(np.arange(len(labels)))
     ax.set_xticklabels(labels, rotation=30, ha="right")
-    ax.set_ylabel("top-1 grasp success (%)")
+    ax.set_ylabel("top-1 grasp success (%), 95% interval")
     ax.set_ylim(0, 105)
     ax.legend(fontsize=8)
     fig.tight_layout()
