@@ -286,7 +286,7 @@ def wilson_interval(n: int, d: int, z: float = Z95) -> list[float] | None:
     denom = 1.0 + z * z / d
     centre = (p + z * z / (2 * d)) / denom
     half = z / denom * np.sqrt(p * (1 - p) / d + z * z / (4 * d * d))
-    return [round(max(0.0, centre - half), 4), round(min(1.0, centre + half), 4)]
+    return [round(float(max(0.0, centre - half)), 4), round(float(min(1.0, centre + half)), 4)]
 
 
 def _ci_key(success_col: str) -> str:
