@@ -13,6 +13,7 @@ table_size: [1.0, 1.0, 0.05]      # m, x/y/z size of the table box (its top is t
 # Convex decomposition of non-convex meshes for the dynamics (pybullet's V-HACD), cached by
 # mesh sha256 in a `.grasptool-cache/` folder next to the mesh. Convex meshes are used as they are.
 decomposition:
+  method: vhacd                   # vhacd (pybullet's V-HACD) | coacd (CoACD, pip package coacd)
   resolution: 1000000             # voxels. Measured on a 25 mm-hole ring: 1e6 -> 7 parts, hole kept to 21.5 mm
                                   # radius, 18 s once (cached); 1e5 -> 4 parts, hole shrunk to 16 mm, 1.7 s
   concavity: 0.0025               # max allowed concavity of a part (smaller = more parts)

@@ -70,24 +70,90 @@ def quiet_stdout():
         os.close(fd)
 
 
+def decomposition_key(d: Decomposition) -> str:
+    """The cache-file suffix naming the method and every parameter that changes its parts."""
+    if d.method == "coacd":
+        return (f"coacd_t{d.threshold:g}_p{d.preprocess_resolution}_r{d.sample_resolution}"
+                f"_m{d.mcts_iterations}_s{d.seed}")
+    return f"vhacd_r{d.resolution}_c{d.concavity:g}_v{d.max_hulls_vertices}"
+
+
+def decompose(src_obj: Path, out_obj: Path, params: Decomposition) -> None:
+    """Write the convex parts of `src_obj` to `out_obj` (one `o` per part), by the configured method.
+    Written to a temporary name first and renamed: parallel workers never read half a file."""
+    tmp = out_obj.with_name(f".{out_obj.name}.{os.getpid()}.part.obj")
+    try:
+        (run_coacd if params.method == "coacd" else run_vhacd)(src_obj, tmp, params)
+        if not tmp.exists() or tmp.stat().st_size == 0:
+            raise InputError(f"{src_obj}: convex decomposition ({params.method}) produced no parts")
+        os.replace(tmp, out_obj)
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+
+
 def run_vhacd(src_obj: Path, out_obj: Path, params: Decomposition) -> None:
     import pybullet
 
     fd, log = tempfile.mkstemp(suffix=".txt")
     os.close(fd)
-    tmp = out_obj.with_name(f".{out_obj.name}.{os.getpid()}.part.obj")
     try:
         with quiet_stdout():
-            pybullet.vhacd(str(src_obj), str(tmp), log, resolution=params.resolution,
+            pybullet.vhacd(str(src_obj), str(out_obj), log, resolution=params.resolution,
                            concavity=params.concavity, maxNumVerticesPerCH=params.max_hulls_vertices)
-        if not tmp.exists() or tmp.stat().st_size == 0:
-            raise InputError(f"{src_obj}: convex decomposition (V-HACD) produced no parts")
-        os.replace(tmp, out_obj)  # atomic: parallel workers never read half a file
     finally:
         with contextlib.suppress(OSError):
             os.unlink(log)
-        with contextlib.suppress(OSError):
-            tmp.unlink()
+
+
+def run_coacd(src_obj: Path, out_obj: Path, params: Decomposition) -> None:
+    """CoACD (collision-aware: it cuts the mesh where a part's hull would leave the surface).
+    Deterministic for a fixed seed; it runs single-threaded here so a shared machine stays usable."""
+    try:
+        import coacd
+    except ImportError:
+        raise InputError("decomposition.method 'coacd' needs the coacd package (pip install coacd), "
+                         "or set decomposition.method: vhacd") from None
+    import trimesh
+
+    mesh = trimesh.load(src_obj, force="mesh", process=True)
+    coacd.set_log_level("error")
+    parts = coacd.run_coacd(coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)),
+                            threshold=params.threshold, preprocess_mode="auto",
+                            preprocess_resolution=params.preprocess_resolution,
+                            resolution=params.sample_resolution, mcts_iterations=params.mcts_iterations,
+                            seed=params.seed)
+    write_parts_obj(out_obj, [(np.asarray(v), np.asarray(f)) for v, f in parts])
+
+
+def write_parts_obj(path: Path, parts) -> None:
+    """An OBJ with one `o` group per (vertices, faces) part; pybullet makes each one a convex hull."""
+    lines, base = [], 1
+    for i, (v, f) in enumerate(parts):
+        lines.append(f"o part{i}")
+        lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in v]
+        lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in f]
+        base += len(v)
+    path.write_text("\n".join(lines) + "\n")
+
+
+def read_parts_obj(path: Path) -> list[np.ndarray]:
+    """The vertices of each `o`/`g` group of an OBJ: what pybullet turns into one convex hull each."""
+    verts, groups, current = [], [], set()
+    for line in Path(path).read_text().splitlines():
+        tag, _, rest = line.partition(" ")
+        if tag == "v":
+            verts.append([float(x) for x in rest.split()[:3]])
+        elif tag == "f":
+            current.update(int(t.split("/")[0]) for t in rest.split())
+        elif tag in ("o", "g") and current:
+            groups.append(current)
+            current = set()
+    if current:
+        groups.append(current)
+    v = np.asarray(verts, float)
+    # OBJ indices are 1-based, negative ones count back from the last vertex read so far
+    return [v[[i - 1 if i > 0 else len(v) + i for i in sorted(g)]] for g in groups]
 
 
 def collision_mesh(mesh_path: str | Path, physics: ObjectPhysics, scale: float = 1.0) -> CollisionMesh:
@@ -107,13 +173,91 @@ def collision_mesh(mesh_path: str | Path, physics: ObjectPhysics, scale: float =
     if convex:
         coll, n_parts = visual, 1
     else:
-        coll = cache / f"{key}_vhacd_r{d.resolution}_c{d.concavity:g}_v{d.max_hulls_vertices}.obj"
+        coll = cache / f"{key}_{decomposition_key(d)}.obj"
         if not coll.exists():
-            run_vhacd(visual, coll, d)
+            decompose(visual, coll, d)
         n_parts = max(coll.read_text().count("\no "), 1)
     mass, com, frame, diag = _mass_properties(mesh, physics)
     return CollisionMesh(coll, visual, n_parts, convex, mass, com, frame, diag,
                          np.asarray(mesh.extents, float), digest)
+
+
+@dataclass(frozen=True)
+class Fidelity:
+    """How far a decomposition's parts leave the true mesh (what a grasp checked on the true mesh
+    may hit in the simulation). Distances in metres, volumes relative to the mesh's volume."""
+
+    n_parts: int
+    outward_max: float  # largest distance of a part-surface point outside the mesh to its surface
+    outward_p99: float  # 99th percentile over all part-surface samples (inside ones count 0)
+    volume_ratio: float  # volume of the union of the parts / volume of the mesh
+    volume_outside: float  # part volume outside the mesh / mesh volume
+    volume_missed: float  # mesh volume no part covers / mesh volume
+
+
+def winding_number(mesh, points: np.ndarray, chunk: int = 2000) -> np.ndarray:
+    """Generalised winding number (Jacobson et al. 2013): ~1 inside, ~0 outside, and still
+    meaningful for a mesh with holes or open seams, where ray parity is not."""
+    tri = np.asarray(mesh.triangles, float)
+    out = np.empty(len(points))
+    for i in range(0, len(points), chunk):
+        a, b, c = (tri[None, :, k, :] - points[i:i + chunk, None, :] for k in range(3))
+        la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
+        det = np.einsum("...i,...i", a, np.cross(b, c))
+        den = la * lb * lc + np.einsum("...i,...i", a, b) * lc + np.einsum("...i,...i", b, c) * la \
+            + np.einsum("...i,...i", c, a) * lb
+        out[i:i + chunk] = np.arctan2(det, den).sum(axis=1) / (2 * np.pi)
+    return out
+
+
+class _MeshQuery:
+    """Inside tests and surface distances against the true mesh."""
+
+    def __init__(self, mesh):
+        import open3d as o3d
+
+        self.mesh = mesh
+        self.scene = o3d.t.geometry.RaycastingScene()
+        self.scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)),
+                                 o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
+        self._o3d = o3d
+
+    def inside(self, points: np.ndarray) -> np.ndarray:
+        if self.mesh.is_watertight:  # ray parity is exact and fast on a closed surface
+            q = self._o3d.core.Tensor(np.asarray(points, np.float32))
+            return self.scene.compute_occupancy(q, nsamples=3).numpy() > 0.5
+        return winding_number(self.mesh, np.asarray(points, float)) > 0.5
+
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        q = self._o3d.core.Tensor(np.asarray(points, np.float32))
+        return self.scene.compute_distance(q).numpy().astype(float)
+
+
+def decomposition_fidelity(mesh, parts_file: Path, n_surface: int = 20000, n_volume: int = 200000,
+                           seed: int = 0) -> Fidelity:
+    """Sample the parts' convex hulls (as pybullet builds them) and measure how far they leave `mesh`."""
+    import trimesh
+    from scipy.spatial import ConvexHull
+
+    hull_pts = read_parts_obj(parts_file)
+    hulls = [trimesh.convex.convex_hull(v) for v in hull_pts]
+    query = _MeshQuery(mesh)
+    surface = trimesh.util.concatenate(hulls)
+    pts, _ = trimesh.sample.sample_surface(surface, n_surface, seed=seed)
+    outward = np.where(query.inside(pts), 0.0, query.distance(pts))
+    # volumes by Monte Carlo over the common bounding box: union of hulls vs the mesh
+    lo = np.minimum(surface.bounds[0], mesh.bounds[0])
+    hi = np.maximum(surface.bounds[1], mesh.bounds[1])
+    grid = np.random.default_rng(seed).uniform(lo, hi, (n_volume, 3))
+    in_parts = np.zeros(n_volume, bool)
+    for v in hull_pts:
+        eq = ConvexHull(v).equations  # n.x + d <= 0 inside
+        in_parts |= (grid @ eq[:, :3].T + eq[:, 3] <= 1e-9).all(axis=1)
+    in_mesh = query.inside(grid)
+    n_mesh = max(int(in_mesh.sum()), 1)
+    return Fidelity(len(hulls), float(outward.max()), float(np.percentile(outward, 99)),
+                    float(in_parts.sum() / n_mesh), float((in_parts & ~in_mesh).sum() / n_mesh),
+                    float((in_mesh & ~in_parts).sum() / n_mesh))
 
 
 def _mass_properties(mesh, physics: ObjectPhysics):
