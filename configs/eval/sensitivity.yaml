@@ -1,0 +1,41 @@
+# Sensitivity of the grasp-success rates to the simulation's assumptions
+# (python -m grasptool.reports.eval_sensitivity, make reproduce-eval-sensitivity).
+# `grasptool evaluate` runs once per variant with the variant's --set overrides; everything else
+# is the evaluation of results/eval. Every variant plans on the same clouds (the resting-pose drop
+# before the scan keeps configs/sim/object.yaml), so the same grasps are executed and only the
+# trials' physics differ.
+
+algorithms: [cshape-best, cshape, pca]   # evaluate adds the random antipodal baseline
+corpus: clouds
+gripper: lacquey_fetch
+poses: 5                                 # per object
+top: 3                                   # grasps executed per pose; the table reports top-1
+seed: 0
+objects: null                            # null: every corpus object (or a list of names)
+set: []                                  # --set items given to every variant, before its own
+reference: default                       # the variant the others are compared with
+
+variants:
+  - name: default
+    why: "configs/sim/object.yaml and protocol.yaml as they are (0.25 kg, friction 0.8, rubber pads 1.0)"
+    set: []
+  - name: heavier
+    why: "a 0.5 kg object (a full bottle): twice the weight the fingers must hold by friction"
+    set: [physics.mass=0.5]
+  - name: lighter
+    why: "a 0.1 kg object (an empty carton): light objects are pushed away more easily on the approach"
+    set: [physics.mass=0.1]
+  - name: low-friction
+    why: "object friction 0.5 instead of 0.8 (smooth plastic, glazed ceramic); bullet multiplies it with the pads' 1.0"
+    set: [physics.lateral_friction=0.5]
+  - name: no-torsional-friction
+    why: "no spinning friction: the rigid point-contact limit, nothing resists the object pivoting about the closing line"
+    set: [physics.spinning_friction=0]
+  - name: hard-pads
+    why: "finger pads of hard plastic (friction 0.5) instead of rubber (1.0)"
+    set: [protocol.finger_friction=0.5]
+  - name: positioning-error
+    why: "robot positioning error, about 5 mm and 2 degrees (standard deviation per axis) on every executed grasp"
+    set: [protocol.position_noise=0.005, protocol.rotation_noise=0.035]
+# Left out for want of a key: softer contacts (contact stiffness and damping are bullet's defaults
+# and not configurable here).
