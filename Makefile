@@ -105,6 +105,15 @@ reproduce-eval: install
 	$(GT) evaluate --algorithm cshape,cshape-best,pca,boundary,concavity --corpus clouds --jobs $(JOBS) \
 	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-quick,--poses 5 --top 3 -o results/eval)
 
+# How much those success rates depend on the simulation's assumptions: evaluate once per variant of
+# configs/eval/sensitivity.yaml (object mass, friction, torsional friction, finger pads, positioning
+# error) -> results/eval-sensitivity/sensitivity.md; resumes variants already run; QUICK=1: --quick.
+REPRODUCE_TARGETS += reproduce-eval-sensitivity
+.PHONY: reproduce-eval-sensitivity
+reproduce-eval-sensitivity: install
+	$(PY) -m grasptool.reports.eval_sensitivity --config configs/eval/sensitivity.yaml --jobs $(JOBS) \
+	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-sensitivity-quick,-o results/eval-sensitivity)
+
 REPRODUCE_TARGETS ?=
 
 # One picture per corpus object and algorithm, and trajectory strips (a handful with QUICK=1).
