@@ -86,11 +86,14 @@ def test_study_tables_resume_and_force(corpus, tmp_path):
     assert fits[2].endswith(f"| {rate_cell(rnd['top1_success'], rnd['top1_ci'])} |")
     held = round(4 * rnd["top1_success"])
     change = _section(md, "Change from `default`, poses that fit")
-    assert change[2] == f"| ice | −100 (4 lost, 0 gained) | {'−' if held else '±'}{25 * held} ({held} lost, 0 gained) |"
-    # all poses: the flat plate is there too (6 poses), and cshape-best finds no side grasp on it
+    random_change = f"{'−' if held else '±'}{25 * held} ({held} lost, 0 gained)"
+    assert change[2] == f"| ice | −100 (4 lost, 0 gained) | {random_change} |"
+    # all poses: the flat plate too (6 poses); cshape-best has no C-shape that clears the table on
+    # a 2 cm plate, so its 4 held of 6 (Wilson 30-90 %)
+    assert {rec["status"] for rec in default["records"] if rec["object"] == "plate" and
+            rec["algorithm"] == "cshape-best"} == {"no_grasp"}
     alls = _section(md, "Top-1 success on all poses")
-    cs_all = _row(default, "cshape-best", "ALL")
-    assert cs_all["poses"] == 6 and alls[2].startswith(f"| default | 6 | {rate_cell(cs_all['top1_success'], cs_all['top1_ci'])} |")
+    assert alls[2].startswith("| default | 6 | 67% (30–90) | ")
     assert alls[3] == "| ice | 6 | 0% (0–39) | 0% (0–39) |"
     assert f"`{ICE}`" in md and "| ran |" in md
     summary = json.loads((out / "sensitivity.json").read_text())
@@ -104,7 +107,9 @@ def test_study_tables_resume_and_force(corpus, tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stderr.count("(reused)") == 2 and "trials in" not in r.stderr
     assert {v: (out / v / "results.json").stat().st_mtime_ns for v in stamps} == stamps
-    assert (out / "sensitivity.md").read_text().count("| reused |") == 2
+    assert (out / "sensitivity.md").read_text().count("| reused") == 2
+    for v in json.loads((out / "sensitivity.json").read_text())["variants"]:  # the commit each run was made at
+        assert v["source"] == json.loads((out / v["name"] / "variant.json").read_text())["source"] != "unknown"
 
     r = _study(_config(cfg, corpus, ice="physics.lateral_friction=0.002"), out)  # one variant changed
     assert r.returncode == 0, r.stderr
@@ -126,3 +131,24 @@ def test_a_bad_override_fails_before_any_run(corpus, tmp_path):
     assert r.returncode == 2, r.stderr
     assert "variant 'ice'" in r.stderr and "lateral_friction" in r.stderr  # the allowed keys are listed
     assert "Traceback" not in r.stderr and not (tmp_path / "out").exists()
+
+
+def test_cells_pair_the_poses_and_name_missing_rows():
+    from grasptool.reports.eval_sensitivity import change_cell, summarise
+    from grasptool.sim.evaluate import aggregate
+
+    def doc(held, fits=(True, True, True, False)):
+        recs = [{"algorithm": "a", "object": "o", "pose": k, "status": "ok", "fits_gripper": f, "plan_s": 0.0,
+                 "trials": [{"success": h, "reason": None if h else "missed"}]}
+                for k, (h, f) in enumerate(zip(held, fits))]
+        recs += [{"algorithm": "gone", "object": "o", "pose": k, "status": "not_available"} for k in range(4)]
+        return {"records": recs, "table": aggregate(recs, ["a", "gone"], ["o"], 1)}
+
+    ref, var = doc([True, True, False, True]), doc([False, True, True, False])
+    fits, ref_fits = summarise(var, ref, "a", FITS), summarise(ref, ref, "a", FITS)
+    assert (fits["poses"], fits["held"], fits["lost"], fits["gained"]) == (3, 2, 1, 1)  # pose 0 lost, pose 2 gained
+    assert change_cell(fits, ref_fits) == "±0 (1 lost, 1 gained)"  # the same rate, yet two poses changed
+    assert change_cell(summarise(var, ref, "a", "ALL"), summarise(ref, ref, "a", "ALL")) == "−25 (2 lost, 1 gained)"
+    assert summarise(var, ref, "gone", FITS) == {"status": "not available"}
+    none_fit = doc([True] * 4, fits=(False,) * 4)
+    assert summarise(none_fit, none_fit, "a", FITS) is None and change_cell(None, ref_fits) == "-"

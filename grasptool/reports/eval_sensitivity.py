@@ -1,7 +1,7 @@
-"""Sensitivity of the grasp-success rates to the simulation's assumptions (object mass,
-friction, torsional friction, finger pads, robot positioning error).
+"""Sensitivity of the grasp-success rates to the simulation's assumptions.
 
-`grasptool evaluate` runs once per variant of the config (configs/eval/sensitivity.yaml), each
+The variants (object mass, friction, torsional friction, finger pads, robot positioning error)
+are in the config, configs/eval/sensitivity.yaml. `grasptool evaluate` runs once per variant, each
 with the variant's `--set` overrides, into its own subfolder <out>/<variant>/ (results.json,
 success.md, ...), as a subprocess of the real command line (its progress on the terminal).
 Then one table: rows = variants, columns = algorithms, cells = top-1 success on the poses that
@@ -11,7 +11,8 @@ the same on all poses; the overrides of each variant. Writes <out>/sensitivity.m
 <out>/sensitivity.json.
 
 A variant folder whose results.json was made with the same evaluate arguments (recorded in
-<out>/<variant>/variant.json) is reused; --force runs every variant again.
+<out>/<variant>/variant.json) is reused; --force runs every variant again. A reused run
+made at another commit says so in the table (the code may have changed its result).
 
     python -m grasptool.reports.eval_sensitivity --config configs/eval/sensitivity.yaml \\
         -o results/eval-sensitivity [-j 2] [--quick] [--force]
@@ -108,6 +109,20 @@ def reusable(folder: Path, args: list[str], sets: list[str]) -> bool:
             and all(recorded.get(k) == v for k, v in protocol_sets.items()))
 
 
+def source_version() -> str:
+    """The git commit of this checkout, "+changes" when grasptool/ or configs/ differ from it
+    ("unknown" outside git)."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True,
+                                timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "grasptool", "configs"], cwd=root,
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return (commit + ("+changes" if dirty else "")) if commit else "unknown"
+
+
 def run_variant(variant: Variant, args: list[str], folder: Path, jobs: int) -> None:
     """One `grasptool evaluate` in a subprocess; its progress and summary go to the terminal."""
     (folder / "variant.json").unlink(missing_ok=True)  # a failed run must not look finished
@@ -116,7 +131,7 @@ def run_variant(variant: Variant, args: list[str], folder: Path, jobs: int) -> N
     if rc != 0:
         raise GraspToolError(f"variant '{variant.name}': grasptool evaluate exited with {rc}")
     write_json(folder / "variant.json", {"name": variant.name, "why": variant.why, "set": variant.set,
-                                         "evaluate_args": args})
+                                         "evaluate_args": args, "source": source_version()})
 
 
 def top1_outcomes(doc: dict, algorithm: str, fits_only: bool) -> dict[tuple[str, int], bool]:
@@ -181,10 +196,10 @@ def change_table(rows: list[dict], algorithms: list[str], key: str, reference: s
 
 def markdown(study: dict) -> str:
     cfg, rows, algs, ref = study["config"], study["variants"], study["algorithms"], study["reference"]
+    size = ("`--quick` (at most 3 objects and 2 poses, top 1, 5 s hold)" if study["quick"]
+            else f"{cfg['poses']} poses per object, top {cfg['top']}")
     what = (f"algorithms {', '.join(cfg['algorithms'])} (and the random baseline), corpus `{cfg['corpus']}`, "
-            f"gripper `{cfg['gripper']}`, " + ("`--quick` (at most 3 objects and 2 poses, top 1, 5 s hold)" if study["quick"]
-                                               else f"{cfg['poses']} poses per object, top {cfg['top']}")
-            + f", seed {cfg['seed']}")
+            f"gripper `{cfg['gripper']}`, {size}, seed {cfg['seed']}")
     if cfg["objects"]:
         what += f", objects {', '.join(cfg['objects'])}"
     if cfg["set"]:
@@ -210,8 +225,10 @@ def markdown(study: dict) -> str:
     ]
     for r in rows:
         sets = ", ".join(f"`{s}`" for s in r["set"]) or "(none)"
-        lines.append(f"| {r['name']} | {sets} | {r['why']} | {r['trials']} | {r['wall_time_s']:.0f} | "
-                     f"{'reused' if r['reused'] else 'ran'} |")
+        run = "ran"
+        if r["reused"]:
+            run = "reused" if r["source"] == study["source"] else f"reused, made at {r['source']}"
+        lines.append(f"| {r['name']} | {sets} | {r['why']} | {r['trials']} | {r['wall_time_s']:.0f} | {run} |")
     lines += ["", "Each variant's tables, plot and every trial are in its folder (`<variant>/success.md`, "
               "`<variant>/results.json`)."]
     return "\n".join(lines) + "\n"
@@ -221,6 +238,7 @@ def run_study(cfg: StudyConfig, config_file: str, out: Path, jobs: int, quick: b
     rows = []
     docs: dict[str, dict] = {}
     n = len(cfg.variants)
+    source = source_version()
     for i, v in enumerate(cfg.variants, 1):
         folder = out / v.name
         args = evaluate_args(cfg, v, quick)
@@ -233,7 +251,12 @@ def run_study(cfg: StudyConfig, config_file: str, out: Path, jobs: int, quick: b
             run_variant(v, args, folder, jobs)
             print(f"[{i}/{n}] {v.name}: {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
         docs[v.name] = json.loads((folder / "results.json").read_text())
+        made_at = json.loads((folder / "variant.json").read_text()).get("source", "unknown")
+        if reused and made_at != source:
+            print(f"[{i}/{n}] {v.name}: reused a run made at {made_at} (now {source}); --force runs it again",
+                  file=sys.stderr, flush=True)
         rows.append({"name": v.name, "why": v.why, "set": v.set, "folder": v.name, "reused": reused,
+                     "source": made_at,
                      "trials": docs[v.name]["trials"], "wall_time_s": docs[v.name]["wall_time_s"]})
     reference = docs[cfg.reference]
     algorithms = list(reference["algorithms"])
@@ -242,7 +265,7 @@ def run_study(cfg: StudyConfig, config_file: str, out: Path, jobs: int, quick: b
         r["fits"] = {a: summarise(doc, reference, a, FITS) for a in algorithms}
         r["all"] = {a: summarise(doc, reference, a, "ALL") for a in algorithms}
     return {"schema": "grasptool.eval-sensitivity/1", "config_file": config_file, "config": cfg.model_dump(mode="json"),
-            "quick": quick, "reference": cfg.reference, "algorithms": algorithms, "variants": rows}
+            "quick": quick, "source": source, "reference": cfg.reference, "algorithms": algorithms, "variants": rows}
 
 
 def main(argv=None) -> int:
