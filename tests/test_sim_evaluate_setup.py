@@ -214,3 +214,25 @@ def test_boundary_with_the_table_plane_keeps_the_gripper_above_it(repo_root):
     told = mod.plan(cloud, FETCH, algorithm_config("boundary", mod, plane))
     assert told.extra["below_table"] > 0
     assert all(g.lowest_on_approach(FETCH, plane, 0.10) >= 0 for g in told.grasps)
+
+
+def test_execution_noise_is_drawn_per_pose_and_repeats(tmp_path, monkeypatch):
+    """evaluate's positioning error: pose k of an object gets its own offsets (not one offset
+    shared by every pose's first grasp), and the same ones on every run."""
+    from grasptool.sim.evaluate import noise_seed
+    from grasptool.sim.execute import GraspSimulator
+
+    g = Grasp.from_axes([0, 0, 0.05], [1, 0, 0], [0, 0, -1], 0.05, 1.0)
+
+    def offset(seed: int) -> np.ndarray:
+        sim = GraspSimulator.__new__(GraspSimulator)  # only the protocol is needed to draw the noise
+        sim.protocol = load_protocol(None, {"position_noise": 0.005, "rotation_noise": 0.035, "seed": seed})
+        return sim._perturb(g, 0).position - g.position
+
+    seeds = [noise_seed(0, "mug", k) for k in range(5)] + [noise_seed(0, "vase", 0), noise_seed(1, "mug", 0)]
+    assert len(set(seeds)) == len(seeds)
+    assert seeds == [noise_seed(0, "mug", k) for k in range(5)] + [noise_seed(0, "vase", 0), noise_seed(1, "mug", 0)]
+    offsets = np.array([offset(s) for s in seeds])
+    assert np.all(np.linalg.norm(offsets, axis=1) > 0)
+    assert len({tuple(np.round(o, 9)) for o in offsets}) == len(seeds)
+    np.testing.assert_array_equal(offset(seeds[0]), offsets[0])

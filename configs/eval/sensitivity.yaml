@@ -36,7 +36,7 @@ variants:
     set: [protocol.finger_friction=0.5]
   - name: positioning-error
     why: "robot positioning error, about 5 mm and 2 degrees (standard deviation per axis) on every executed grasp"
-    # one draw, not a spread: trial i of every pose is perturbed with seed [protocol.seed, i]
+    # a spread: evaluate seeds every pose apart (protocol.seed, object, pose)
     set: [protocol.position_noise=0.005, protocol.rotation_noise=0.035]
 # Left out for want of a key: softer contacts (contact stiffness and damping are bullet's defaults
 # and not configurable here).

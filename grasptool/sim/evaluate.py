@@ -86,6 +86,12 @@ def pose_seed(seed: int, name: str, k: int) -> list[int]:
     return [int(seed), h, int(k)]
 
 
+def noise_seed(seed: int, name: str, k: int) -> int:
+    """The protocol's noise seed for pose k of object `name` (trial i then uses [this, i])."""
+    digest = hashlib.sha256(f"{int(seed)}:{name}:{int(k)}".encode()).digest()
+    return int.from_bytes(digest[:4], "little")
+
+
 def _render(job: PoseJob):
     """The object's cloud at this job's random pose, and where the object stands."""
     from grasptool.io.meshes import load_mesh, load_sidecar
@@ -191,6 +197,8 @@ def run_pose(job: PoseJob) -> list[dict]:
     protocol = (Protocol.model_validate(job.protocol) if job.protocol is not None
                 else load_protocol(None, job.protocol_overrides))
     physics = ObjectPhysics.model_validate(job.physics) if job.physics is not None else load_object_physics()
+    # execution noise drawn per pose: trial i of every pose would otherwise share one offset
+    protocol = protocol.model_copy(update={"seed": noise_seed(protocol.seed, job.object_name, job.pose_index)})
     base = {"object": job.object_name, "pose": job.pose_index}
     try:
         cloud, obj, table, yaw, xy, table_plane = _render(job)
