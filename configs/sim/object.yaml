@@ -10,10 +10,22 @@ restitution: 0.0                  # bounciness
 table_friction: 0.6               # lateral friction of the table top
 table_size: [1.0, 1.0, 0.05]      # m, x/y/z size of the table box (its top is the table plane)
 
-# Convex decomposition of non-convex meshes for the dynamics (pybullet's V-HACD), cached by
-# mesh sha256 in a `.grasptool-cache/` folder next to the mesh. Convex meshes are used as they are.
+# Convex decomposition of non-convex meshes for the dynamics, cached by mesh sha256, scale, method and
+# parameters in a `.grasptool-cache/` folder next to the mesh. Convex meshes are used as they are.
+# The grasp planners check the true mesh and pybullet the parts, so a part bulging outside the surface
+# is a collision no planner saw. On the 19 non-convex corpus meshes (results/tables/decomposition.md):
+# CoACD at 0.03 leaves the surface by 4.1 mm at most (median 1.4 mm, 349 parts, 134 s once in all);
+# V-HACD at 1e6 voxels by up to 14.2 mm (median 4.0 mm; 10.9 mm on the milk carton, 9.8 mm on the spray
+# bottle; 215 parts, 287 s); CoACD at 0.05 by up to 6.0 mm.
 decomposition:
-  method: vhacd                   # vhacd (pybullet's V-HACD) | coacd (CoACD, pip package coacd)
+  method: coacd                   # coacd (CoACD, collision-aware) | vhacd (pybullet's V-HACD)
+  # CoACD
+  threshold: 0.03                 # max concavity of a part, relative to the mesh size (smaller = more parts)
+  preprocess_resolution: 50       # remeshing voxels, used only when the mesh is not a closed manifold
+  sample_resolution: 2000         # surface samples for the concavity measure
+  mcts_iterations: 150            # search effort for each cut
+  seed: 0                         # CoACD's random search: same seed, same parts
+  # V-HACD
   resolution: 1000000             # voxels. Measured on a 25 mm-hole ring: 1e6 -> 7 parts, hole kept to 21.5 mm
                                   # radius, 18 s once (cached); 1e5 -> 4 parts, hole shrunk to 16 mm, 1.7 s
   concavity: 0.0025               # max allowed concavity of a part (smaller = more parts)

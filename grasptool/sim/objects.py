@@ -1,8 +1,10 @@
 """The object's mesh for the dynamics: loading, convex decomposition (cached), mass properties.
 
-Convex meshes are used as one convex hull. Non-convex ones go through pybullet's V-HACD once;
-the parts are cached as OBJ in `.grasptool-cache/` next to the mesh (or in the user cache when
-that folder is not writable), keyed by the mesh's sha256 and the decomposition parameters.
+Convex meshes are used as one convex hull. Non-convex ones are decomposed once, by CoACD (default)
+or pybullet's V-HACD (`decomposition.method`); the parts are cached as OBJ in `.grasptool-cache/`
+next to the mesh (or in the user cache when that folder is not writable), keyed by the mesh's
+sha256, scale, the method and its parameters. `decomposition_fidelity` measures how far the parts
+leave the true mesh (bench/bench_decomposition.py).
 """
 
 from __future__ import annotations

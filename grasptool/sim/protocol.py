@@ -45,13 +45,13 @@ class Protocol(StrictModel):
 
 
 class Decomposition(StrictModel):
-    method: Literal["vhacd", "coacd"] = "vhacd"
+    method: Literal["vhacd", "coacd"] = "coacd"
     # V-HACD (pybullet)
     max_hulls_vertices: int = Field(64, ge=4, le=1024)
     resolution: int = Field(1000000, ge=10000, le=16000000)
     concavity: float = Field(0.0025, ge=0, le=1)
     # CoACD
-    threshold: float = Field(0.05, gt=0, le=1)  # concavity, relative to the mesh size
+    threshold: float = Field(0.03, gt=0, le=1)  # concavity, relative to the mesh size
     preprocess_resolution: int = Field(50, ge=20, le=200)  # remeshing voxels, only for non-manifold input
     sample_resolution: int = Field(2000, ge=500, le=20000)  # surface samples for the concavity
     mcts_iterations: int = Field(150, ge=10, le=1000)
