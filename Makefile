@@ -98,12 +98,13 @@ reproduce-planners: install
 	done
 
 # Grasp success in pybullet (what the thesis could not measure), every algorithm + the random
-# antipodal baseline; about 12 min in full, QUICK=1: 3 objects, 2 poses, top 1, 5 s hold.
+# antipodal baseline, 10 seeded poses per object; about 15 min on 2 cores, QUICK=1: 3 objects, 2 poses,
+# top 1, 5 s hold.
 REPRODUCE_TARGETS += reproduce-eval
 .PHONY: reproduce-eval
 reproduce-eval: install
 	$(GT) evaluate --algorithm cshape,cshape-best,pca,boundary,concavity --corpus clouds --jobs $(JOBS) \
-	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-quick,--poses 5 --top 3 -o results/eval)
+	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-quick,--poses 10 --top 3 -o results/eval)
 
 # How much those success rates depend on the simulation's assumptions: evaluate once per variant of
 # configs/eval/sensitivity.yaml (object mass, friction, torsional friction, finger pads, positioning

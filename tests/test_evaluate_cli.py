@@ -165,3 +165,22 @@ def test_log_failures_writes_a_readable_mcap_per_failed_trial_only(cli, corpus, 
     plain = json.loads((tmp_path / "plain" / "results.json").read_text())
     assert plain["log_failures"] is None
     assert all("log" not in t for rec in plain["records"] for t in rec["trials"])
+
+
+def test_first_pose_runs_the_later_poses_of_a_longer_run(cli, corpus, tmp_path):
+    """Pose k is the same placement in every run: --first-pose 1 --poses 1 repeats pose 1 of a
+    2-pose run (a held-out split can be run on its own)."""
+    def run(out, *extra):
+        r = cli("evaluate", "--algorithm", "cshape-best", "--no-baseline", "--corpus", corpus, "-o", out,
+                "--objects", "can", "--top", "1", *FAST, *extra)
+        assert r.code == 0, r.stderr
+        return json.loads((out / "results.json").read_text())
+
+    both = run(tmp_path / "both", "--poses", "2")
+    later = run(tmp_path / "later", "--poses", "1", "--first-pose", "1")
+    assert later["first_pose"] == 1 and [rec["pose"] for rec in later["records"]] == [1]
+    ref = next(rec for rec in both["records"] if rec["pose"] == 1)
+    rec = later["records"][0]
+    assert (rec["yaw_deg"], rec["xy"], rec["n_points"]) == (ref["yaw_deg"], ref["xy"], ref["n_points"])
+    assert [t["success"] for t in rec["trials"]] == [t["success"] for t in ref["trials"]]
+    assert rec["trials"][0]["grasp"] == ref["trials"][0]["grasp"]

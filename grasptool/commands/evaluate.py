@@ -25,6 +25,9 @@ def _run(job):  # top level: picklable for the process pool
 @click.option("--gripper", default="lacquey_fetch", show_default=True, help="Gripper config name or YAML.")
 @click.option("--poses", type=click.IntRange(min=1), default=5, show_default=True,
               help="Random object poses (yaw, shift on the table) per object.")
+@click.option("--first-pose", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Index of the first pose: poses FIRST .. FIRST+POSES-1 (pose k is the same in every run, so "
+                   "--first-pose 5 --poses 5 gives the poses a 10-pose run adds to a 5-pose one).")
 @click.option("--top", "top_k", type=click.IntRange(min=1), default=3, show_default=True,
               help="Grasps executed per algorithm and pose (the best k).")
 @click.option("--seed", type=int, default=0, show_default=True)
@@ -45,7 +48,7 @@ def _run(job):  # top level: picklable for the process pool
                    "<object>_p<pose>_<algorithm>_g<k>.mcap.")
 @click.option("--quick", is_flag=True, help="3 objects, 2 poses, top 1, 5 s hold: a fast smoke run.")
 @click.option("--no-baseline", is_flag=True, help="Leave out the random antipodal baseline.")
-def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold_time, object_names, protocol_path,
+def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed, jobs, hold_time, object_names, protocol_path,
              physics_path, set_items, log_failures, quick, no_baseline):
     """Scan every corpus object at several seeded poses, plan with each algorithm (and the random
     antipodal baseline) on the same cloud, execute the top grasps in pybullet and write
@@ -89,7 +92,7 @@ def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold
         Path(log_failures).mkdir(parents=True, exist_ok=True)
     job_list = [PoseJob(p, name, k, seed, tuple(names), gripper, top_k, overrides, protocol=protocol,
                         physics=physics, log_failures=str(log_failures) if log_failures else None)
-                for p, name in zip(sidecars, objects) for k in range(poses)]
+                for p, name in zip(sidecars, objects) for k in range(first_pose, first_pose + poses)]
     t0 = time.perf_counter()
     records = _map(job_list, jobs)
     wall = time.perf_counter() - t0
@@ -98,7 +101,7 @@ def evaluate(algorithms, corpus, output, gripper, poses, top_k, seed, jobs, hold
     n_trials = sum(len(r.get("trials", [])) for r in records)
     out = Path(output)
     doc = {"schema": "grasptool.evaluation/1", "corpus": str(corpus), "gripper": gripper, "poses": poses,
-           "top_k": top_k, "seed": seed,
+           "first_pose": first_pose, "top_k": top_k, "seed": seed,
            "protocol_file": str(protocol_path or "configs/sim/protocol.yaml"), "protocol_overrides": overrides,
            "protocol": protocol,
            "physics_file": str(physics_path or "configs/sim/object.yaml"), "physics_overrides": physics_sets,
