@@ -13,7 +13,11 @@ from grasptool.io.grasps import write_grasps
 
 @pytest.fixture(scope="module")
 def box_case(tmp_path_factory):
-    d = tmp_path_factory.mktemp("exec")
+    return make_box_case(tmp_path_factory.mktemp("exec"))
+
+
+def make_box_case(d):
+    """A 5 x 5 x 10 cm box standing at the origin, a grasp across it and one 7 cm beside it."""
     mesh = trimesh.creation.box([0.05, 0.05, 0.10])
     mesh.apply_translation([0, 0, 0.05])
     mesh.export(d / "box.obj")

@@ -10,22 +10,12 @@ import subprocess
 import sys
 
 import pytest
-import trimesh
-
-from grasptool.grasping.types import Grasp, GraspResult, load_gripper
-from grasptool.io.grasps import write_grasps
+from test_execute_cli import make_box_case
 
 
 @pytest.fixture(scope="module")
 def case(tmp_path_factory):
-    d = tmp_path_factory.mktemp("gui")
-    mesh = trimesh.creation.box([0.05, 0.05, 0.10])
-    mesh.apply_translation([0, 0, 0.05])
-    mesh.export(d / "box.obj")
-    grasps = [Grasp.from_axes([0, 0, 0.07], [1, 0, 0], [0, 0, -1], 0.05, 1.0),
-              Grasp.from_axes([0, 0.07, 0.07], [1, 0, 0], [0, 0, -1], 0.05, 0.5)]
-    write_grasps(d / "grasps.json", GraspResult("manual", grasps, {"total": 0.0}), input_path=None, cloud=None,
-                 gripper=load_gripper("robotiq_2f85"), config=None)
+    d = make_box_case(tmp_path_factory.mktemp("gui"))
     # no hold, no shakes: the window runs in real time, so keep the trials short
     (d / "short.yaml").write_text("hold_time: 0.0\nshake_axes: []\n")
     return d
