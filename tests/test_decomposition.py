@@ -10,7 +10,7 @@ from shapely.geometry import Polygon
 
 from grasptool.errors import InputError
 from grasptool.sim.objects import (collision_mesh, decompose, decomposition_fidelity, decomposition_key,
-                                   winding_number, write_parts_obj)
+                                   read_parts_obj, winding_number, write_parts_obj)
 from grasptool.sim.protocol import Decomposition, load_object_physics
 
 PHYSICS = load_object_physics()
@@ -102,6 +102,28 @@ def test_cache_key_names_the_method_and_its_parameters(u_path):
         assert decomposition_key(d) in cm.collision_file.name
         files.add(cm.collision_file)
     assert len(files) == 2 and all(f.exists() for f in files)
+
+
+def test_part_count_is_the_one_pybullet_loads(u_path):
+    import pybullet
+
+    cm = collision_mesh(u_path, PHYSICS)
+    c = pybullet.connect(pybullet.DIRECT)
+    try:
+        shape = pybullet.createCollisionShape(pybullet.GEOM_MESH, fileName=str(cm.collision_file), physicsClientId=c)
+        body = pybullet.createMultiBody(0, shape, physicsClientId=c)
+        assert cm.n_parts == len(pybullet.getCollisionShapeData(body, -1, physicsClientId=c)) >= 2
+    finally:
+        pybullet.disconnect(c)
+
+
+def test_obj_parts_with_negative_indices(tmp_path):
+    path = tmp_path / "two.obj"
+    path.write_text("o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n"
+                    "o b\nv 5 0 0\nv 6 0 0\nv 5 1 0\nv 5 0 1\nf -4 -3 -2\nf -4 -2 -1\n")
+    a, b = read_parts_obj(path)
+    assert len(a) == 3 and a[:, 0].max() == 1
+    assert len(b) == 4 and b[:, 0].min() == 5
 
 
 def test_missing_coacd_is_a_clear_input_error(monkeypatch, tmp_path, u_path):

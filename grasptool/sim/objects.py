@@ -110,7 +110,7 @@ def run_vhacd(src_obj: Path, out_obj: Path, params: Decomposition) -> None:
 
 def run_coacd(src_obj: Path, out_obj: Path, params: Decomposition) -> None:
     """CoACD (collision-aware: it cuts the mesh where a part's hull would leave the surface).
-    Deterministic for a fixed seed; it runs single-threaded here so a shared machine stays usable."""
+    Deterministic for a fixed seed."""
     try:
         import coacd
     except ImportError:
@@ -147,15 +147,15 @@ def read_parts_obj(path: Path) -> list[np.ndarray]:
         if tag == "v":
             verts.append([float(x) for x in rest.split()[:3]])
         elif tag == "f":
-            current.update(int(t.split("/")[0]) for t in rest.split())
+            # OBJ indices are 1-based; negative ones count back from the last vertex read so far
+            current.update(i - 1 if i > 0 else len(verts) + i for i in (int(t.split("/")[0]) for t in rest.split()))
         elif tag in ("o", "g") and current:
             groups.append(current)
             current = set()
     if current:
         groups.append(current)
     v = np.asarray(verts, float)
-    # OBJ indices are 1-based, negative ones count back from the last vertex read so far
-    return [v[[i - 1 if i > 0 else len(v) + i for i in sorted(g)]] for g in groups]
+    return [v[sorted(g)] for g in groups]
 
 
 def collision_mesh(mesh_path: str | Path, physics: ObjectPhysics, scale: float = 1.0) -> CollisionMesh:
@@ -178,7 +178,7 @@ def collision_mesh(mesh_path: str | Path, physics: ObjectPhysics, scale: float =
         coll = cache / f"{key}_{decomposition_key(d)}.obj"
         if not coll.exists():
             decompose(visual, coll, d)
-        n_parts = max(coll.read_text().count("\no "), 1)
+        n_parts = max(len(read_parts_obj(coll)), 1)
     mass, com, frame, diag = _mass_properties(mesh, physics)
     return CollisionMesh(coll, visual, n_parts, convex, mass, com, frame, diag,
                          np.asarray(mesh.extents, float), digest)
