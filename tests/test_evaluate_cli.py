@@ -3,8 +3,12 @@
 
 from __future__ import annotations
 
+import dataclasses
+import faulthandler
 import json
+import os
 import re
+import signal
 
 import pytest
 import trimesh
@@ -184,3 +188,34 @@ def test_first_pose_runs_the_later_poses_of_a_longer_run(cli, corpus, tmp_path):
     assert (rec["yaw_deg"], rec["xy"], rec["n_points"]) == (ref["yaw_deg"], ref["xy"], ref["n_points"])
     assert [t["success"] for t in rec["trials"]] == [t["success"] for t in ref["trials"]]
     assert rec["trials"][0]["grasp"] == ref["trials"][0]["grasp"]
+
+
+@dataclasses.dataclass(frozen=True)
+class _FakeJob:
+    object_name: str
+    pose_index: int
+    algorithms: tuple
+
+
+def _crash_on_bad_pose_2(job):
+    """A stand-in for run_pose whose "bad" algorithm kills its process on pose 2, as a native
+    library's segfault does."""
+    if job.pose_index == 2 and "bad" in job.algorithms:
+        faulthandler.disable()  # pytest's traceback dump of the "crash" is noise here
+        os.kill(os.getpid(), signal.SIGSEGV)
+    return [{"object": job.object_name, "pose": job.pose_index, "algorithm": a, "status": "ok"}
+            for a in job.algorithms]
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_a_worker_crash_loses_only_the_crashing_algorithm_of_that_pose(monkeypatch, jobs):
+    from grasptool.commands import evaluate as command
+
+    monkeypatch.setattr(command, "_run", _crash_on_bad_pose_2)
+    job_list = [_FakeJob("o", k, ("good", "bad")) for k in range(6)]
+    records = command._map(job_list, jobs)
+    got = sorted((r["pose"], r["algorithm"], r["status"]) for r in records)
+    want = sorted((k, a, "error" if (k, a) == (2, "bad") else "ok") for k in range(6) for a in ("good", "bad"))
+    assert got == want
+    crashed = next(r for r in records if r["status"] == "error")
+    assert crashed["reason"].startswith("crashed")

@@ -157,10 +157,14 @@ def parse_sets(items) -> tuple[dict, dict]:
 
 
 def _map(job_list, jobs: int) -> list[dict]:
-    """Run the pose jobs (in processes when jobs > 1) with a progress bar on a terminal."""
+    """Run the pose jobs in worker processes with a progress bar on a terminal.
+
+    Always in processes, even with one job: a native library that crashes (a segfault in a
+    mesher, say) then takes down one worker, not the run. The poses a dead worker left
+    unfinished run again, the suspects alone; an algorithm that kills its worker on its own is
+    recorded as an error of that pose and algorithm, and every other result is kept."""
     import os
     import sys
-    from concurrent.futures import ProcessPoolExecutor
 
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -170,14 +174,53 @@ def _map(job_list, jobs: int) -> list[dict]:
     with Progress(TextColumn("[bold]evaluating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   TextColumn("{task.description}"), console=Console(stderr=True), disable=not show) as prog:
         task = prog.add_task("", total=len(job_list))
-        if jobs > 1 and len(job_list) > 1:
-            with ProcessPoolExecutor(max_workers=jobs) as pool:
-                for job, recs in zip(job_list, pool.map(_run, job_list)):
-                    records.extend(recs)
-                    prog.update(task, advance=1, description=f"{job.object_name} #{job.pose_index}")
-        else:
-            for job in job_list:
-                prog.update(task, description=f"{job.object_name} #{job.pose_index}")
-                records.extend(_run(job))
-                prog.update(task, advance=1)
+
+        def finished(job, recs):
+            records.extend(recs)
+            prog.update(task, advance=1, description=f"{job.object_name} #{job.pose_index}")
+
+        pending = list(job_list)
+        while pending:
+            left = _run_pool(pending, jobs, finished)
+            # the pool hands out jobs in order: the dead worker's job is among the first
+            # unfinished ones (at most one per worker, plus the one queued ahead)
+            suspects, pending = left[: jobs + 1], left[jobs + 1:]
+            for job in suspects:
+                if _run_pool([job], 1, finished):
+                    finished(job, _per_algorithm(job))
+    return records
+
+
+def _run_pool(job_list, jobs: int, finished) -> list:
+    """Run the jobs in a process pool, calling `finished(job, records)` as each completes.
+    Returns the jobs left unfinished because a worker process died (in submission order)."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    left = []
+    with ProcessPoolExecutor(max_workers=max(1, min(jobs, len(job_list)))) as pool:
+        futures = {pool.submit(_run, job): i for i, job in enumerate(job_list)}
+        for fut in as_completed(futures):
+            try:
+                recs = fut.result()
+            except BrokenProcessPool:
+                left.append(futures[fut])
+                continue
+            finished(job_list[futures[fut]], recs)
+    return [job_list[i] for i in sorted(left)]
+
+
+def _per_algorithm(job) -> list[dict]:
+    """A pose whose worker died even alone: each algorithm in its own process, so only the one
+    that crashes is lost (recorded as an error)."""
+    import dataclasses
+
+    records: list[dict] = []
+    for name in job.algorithms:
+        one = dataclasses.replace(job, algorithms=(name,))
+        got: list[dict] = []
+        if _run_pool([one], 1, lambda _job, recs: got.extend(recs)):
+            got = [{"object": job.object_name, "pose": job.pose_index, "algorithm": name, "status": "error",
+                    "reason": "crashed: the worker process died (a native library crashed on this pose)"}]
+        records.extend(got)
     return records
