@@ -184,6 +184,8 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: ConcavityConfig | None = None, *, 
                       "n_nodes": int(len(field.free.nodes)), "mesh_vertices": int(len(field.mesh_vertices)),
                       "sweeps": int(field.sweeps)},
     })
+    if field.free.note:
+        result.extra["concavity"]["free_space_note"] = field.free.note
     return result
 
 

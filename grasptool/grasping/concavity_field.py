@@ -37,6 +37,7 @@ class FreeSpace:
     tets: np.ndarray  # (M,4) tetrahedra of the free space only
     n_mesh: int
     method: str  # "tetgen" or "delaunay"
+    note: str | None = None  # why TetGen's tetrahedralisation was not used, when it was asked for
 
 
 @dataclass
@@ -238,17 +239,11 @@ def _scratch_cwd():
 
 
 def free_space_tetgen(mv, mf, hv, hf, switches: str, extra: np.ndarray | None = None) -> FreeSpace:
-    import tetgen
-
     nm = len(mv)
     V = np.vstack([mv, hv] + ([extra] if extra is not None and len(extra) else []))
     F = np.vstack([mf, hf + nm]).astype(np.int32)
-    tg = tetgen.TetGen(V, F)
-    try:
-        with _quiet_stdout(), _scratch_cwd():
-            nodes, elems, attr, _ = tg.tetrahedralize(switches=switches)
-    except RuntimeError as exc:
-        raise _TetgenFailed(str(exc)) from None
+    with _scratch_cwd():
+        nodes, elems = run_forked(_tetrahedralize, V, F, switches)
     nodes = np.asarray(nodes, float)
     elems = np.asarray(elems, np.int64)
     if len(elems) == 0:
@@ -259,6 +254,65 @@ def free_space_tetgen(mv, mf, hv, hf, switches: str, extra: np.ndarray | None = 
     # not TetGen's region flood fill: a reconstruction with a small hole would let the flood run
     # into a wall and make paths through the solid (a mug's floor reached from below).
     return FreeSpace(nodes, elems[~_inside_mesh(mv, mf, nodes[elems].mean(axis=1))], nm, "tetgen")
+
+
+def _tetrahedralize(V: np.ndarray, F: np.ndarray, switches: str):
+    import tetgen
+
+    try:
+        with _quiet_stdout():
+            nodes, elems, _, _ = tetgen.TetGen(V, F).tetrahedralize(switches=switches)
+    except RuntimeError as exc:  # TetGen's own error exits ("Internal TetGen error within ...")
+        raise _TetgenFailed(str(exc)) from None
+    return np.asarray(nodes), np.asarray(elems)
+
+
+def run_forked(fn, *args):
+    """fn(*args) in a forked child process; a crash there raises _TetgenFailed here.
+
+    Why: TetGen (-pY) gives up on 57 of the 240 evaluation clouds' surfaces (26 self-intersecting
+    reconstructions, 30 internal errors in its boundary recovery), and on one of them
+    (oatmeal_box, pose 2) it segfaults instead of reporting the error. No check of the input
+    separates that one: its mesh and its hull each pass TetGen's self-intersection test, the
+    hull alone meshes, and the hull with the interior samples fails although either half of a
+    failing subset of them succeeds. The fork copies the inputs for free and the child sends
+    back the same arrays, so nothing changes where TetGen works."""
+    import multiprocessing as mp
+    import signal
+
+    ctx = mp.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+
+    def child():
+        try:
+            out = ("ok", fn(*args))
+        except _TetgenFailed as exc:
+            out = ("failed", str(exc))
+        except Exception as exc:  # anything else is a bug: raised again in the parent
+            out = ("error", f"{type(exc).__name__}: {exc}")
+        send.send(out)
+        send.close()
+
+    sys.stdout.flush()  # or the child would print the parent's buffered output again
+    sys.stderr.flush()
+    proc = ctx.Process(target=child)
+    proc.start()
+    send.close()
+    try:
+        kind, payload = receive.recv()
+    except EOFError:  # the child died without answering
+        proc.join()
+        code = proc.exitcode
+        how = f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 else f"exit code {code}"
+        raise _TetgenFailed(f"TetGen crashed ({how})") from None
+    finally:
+        receive.close()
+    proc.join()
+    if kind == "failed":
+        raise _TetgenFailed(payload)
+    if kind == "error":
+        raise RuntimeError(f"in the TetGen process: {payload}")
+    return payload
 
 
 def _inside_mesh(mv, mf, points) -> np.ndarray:
@@ -422,16 +476,17 @@ def concavity_field(mesh_vertices: np.ndarray, mesh_faces: np.ndarray, *, hull_m
 
     t0 = time.perf_counter()
     extra = free_space_samples(mesh_vertices, mesh_faces, hull, sample_spacing, seed)
-    free = None
+    free, note = None, None
     if free_space == "tetgen":
         try:
             free = free_space_tetgen(mesh_vertices, mesh_faces, hv, hf, tetgen_switches, extra)
-        except _TetgenFailed:
-            free = None  # e.g. a self-intersecting reconstruction: fall back, say so in `method`
+        except _TetgenFailed as exc:
+            # e.g. a self-intersecting reconstruction, or TetGen crashed: fall back, say so
+            note = str(exc)
     if free is None:
         free = free_space_delaunay(mesh_vertices, mesh_faces, hv, extra)
         if free_space == "tetgen":
-            free.method = "delaunay (tetgen failed)"
+            free.method, free.note = "delaunay (tetgen failed)", note
     timing["tetrahedralisation"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
