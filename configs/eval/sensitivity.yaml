@@ -23,7 +23,7 @@ variants:
     why: "a 0.5 kg object (a full bottle): twice the weight the fingers must hold by friction"
     set: [physics.mass=0.5]
   - name: lighter
-    why: "a 0.1 kg object (an empty carton): light objects are pushed away more easily on the approach"
+    why: "a 0.1 kg object (an empty carton); its drops at 30 solver iterations are the solver not converging (docs/execute.md)"
     set: [physics.mass=0.1]
   - name: low-friction
     why: "object friction 0.5 instead of 0.8 (smooth plastic, glazed ceramic); bullet multiplies it with the pads' 1.0"
@@ -38,5 +38,11 @@ variants:
     why: "robot positioning error, about 5 mm and 2 degrees (standard deviation per axis) on every executed grasp"
     # a spread: evaluate seeds every pose apart (protocol.seed, object, pose)
     set: [protocol.position_noise=0.005, protocol.rotation_noise=0.035]
+  - name: finer-steps
+    why: "half the time step (1/240 s) and twice the solver iterations (60): a drop that remains is not the integrator's or the iterative solver's creep"
+    set: [protocol.time_step=0.004166666666666667, protocol.solver_iterations=60]
+  - name: more-iterations
+    why: "the same 1/120 s step with 100 solver iterations instead of 30: how far the iterative contact solver is from converged"
+    set: [protocol.solver_iterations=100]
 # Left out for want of a key: softer contacts (contact stiffness and damping are bullet's defaults
 # and not configurable here).
