@@ -277,42 +277,16 @@ def run_forked(fn, *args):
     hull alone meshes, and the hull with the interior samples fails although either half of a
     failing subset of them succeeds. The fork copies the inputs for free and the child sends
     back the same arrays, so nothing changes where TetGen works."""
-    import multiprocessing as mp
-    import signal
+    from grasptool.isolation import ChildCrashed, run_in_child
 
-    ctx = mp.get_context("fork")
-    receive, send = ctx.Pipe(duplex=False)
-
-    def child():
-        try:
-            out = ("ok", fn(*args))
-        except _TetgenFailed as exc:
-            out = ("failed", str(exc))
-        except Exception as exc:  # anything else is a bug: raised again in the parent
-            out = ("error", f"{type(exc).__name__}: {exc}")
-        send.send(out)
-        send.close()
-
-    sys.stdout.flush()  # or the child would print the parent's buffered output again
-    sys.stderr.flush()
-    proc = ctx.Process(target=child)
-    proc.start()
-    send.close()
     try:
-        kind, payload = receive.recv()
-    except EOFError:  # the child died without answering
-        proc.join()
-        code = proc.exitcode
-        how = f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 else f"exit code {code}"
-        raise _TetgenFailed(f"TetGen crashed ({how})") from None
-    finally:
-        receive.close()
-    proc.join()
-    if kind == "failed":
-        raise _TetgenFailed(payload)
-    if kind == "error":
-        raise RuntimeError(f"in the TetGen process: {payload}")
-    return payload
+        return run_in_child(fn, *args)
+    except _TetgenFailed:
+        raise
+    except ChildCrashed as exc:
+        raise _TetgenFailed(f"TetGen crashed ({exc.how})") from None
+    except Exception as exc:  # anything else is a bug, not a mesh TetGen cannot handle
+        raise RuntimeError(f"in the TetGen process: {type(exc).__name__}: {exc}") from exc
 
 
 def _inside_mesh(mv, mf, points) -> np.ndarray:

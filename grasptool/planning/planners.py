@@ -154,37 +154,9 @@ def run_isolated(fn, *args, **kwargs):
     """fn(*args, **kwargs) in a forked child, so a crash inside OMPL (OMPL 1.5.2's BFMT segfaults
     on some problems) becomes a PlannerCrashed error instead of killing the caller. Errors the
     child raises are raised again here."""
-    import multiprocessing as mp
-    import pickle
+    from grasptool.isolation import ChildCrashed, run_in_child
 
-    ctx = mp.get_context("fork")
-    parent, child = ctx.Pipe(duplex=False)
-
-    def target():
-        try:
-            out = ("ok", fn(*args, **kwargs))
-        except BaseException as exc:  # sent back and raised again in the parent
-            out = ("error", exc)
-        try:
-            child.send(out)
-        except (pickle.PicklingError, TypeError, AttributeError) as exc:
-            child.send(("error", RuntimeError(f"{type(exc).__name__}: {exc}")))
-        child.close()
-
-    proc = ctx.Process(target=target, daemon=True)
-    proc.start()
-    child.close()
     try:
-        kind, payload = parent.recv()
-    except EOFError:
-        proc.join()
-        raise PlannerCrashed(f"the planner process died (exit code {proc.exitcode})") from None
-    finally:
-        parent.close()
-    proc.join(timeout=2)
-    if proc.is_alive():  # freeing a large roadmap can take seconds; the result is already here
-        proc.kill()
-        proc.join()
-    if kind == "error":
-        raise payload
-    return payload
+        return run_in_child(fn, *args, **kwargs)
+    except ChildCrashed as exc:
+        raise PlannerCrashed(f"the planner process died ({exc.how})") from None
