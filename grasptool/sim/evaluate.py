@@ -281,20 +281,16 @@ def _rate(n: int, d: int):
     return round(n / d, 4) if d else None
 
 
-Z95 = 1.959963984540054  # two-sided 95% normal quantile
-
-
-def wilson_interval(n: int, d: int, z: float = Z95) -> list[float] | None:
+def wilson_interval(n: int, d: int, confidence: float = 0.95) -> list[float] | None:
     """Wilson score interval [low, high] of n successes in d trials (None without trials).
     Unlike the normal approximation it stays inside [0, 1] and is not zero-width at 0% or 100%,
     which matters with the few poses per object an evaluation has."""
+    from scipy.stats import binomtest
+
     if not d:
         return None
-    p = n / d
-    denom = 1.0 + z * z / d
-    centre = (p + z * z / (2 * d)) / denom
-    half = z / denom * np.sqrt(p * (1 - p) / d + z * z / (4 * d * d))
-    return [round(float(max(0.0, centre - half)), 4), round(float(min(1.0, centre + half)), 4)]
+    ci = binomtest(int(n), int(d)).proportion_ci(confidence_level=confidence, method="wilson")
+    return [round(float(ci.low), 4), round(float(ci.high), 4)]
 
 
 def _ci_key(success_col: str) -> str:
