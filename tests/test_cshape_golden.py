@@ -135,3 +135,23 @@ def test_deterministic():
     orders = {plan(cloud, FETCH, CShapeConfig(mode="first", seed=s, table=TABLE)).grasps[0].metrics["normal_index"]
               for s in range(4)}
     assert len(orders) > 1
+
+
+def test_gravity_sigma_rank_takes_the_best_balanced_of_the_central_grasps():
+    """rank gravity-sigma: the gravity_shortlist most central candidates come first, by σ; the
+    rest follow in gravity-arm order, as rank gravity has them."""
+    cloud, posed = shot(make("golden_box"), table=True)
+    common = dict(mode="best", top_k=1000, table=TABLE)
+    by_arm = plan(cloud, FETCH, CShapeConfig(rank="gravity", **common)).grasps
+    n = 5
+    ranked = plan(cloud, FETCH, CShapeConfig(rank="gravity-sigma", gravity_shortlist=n, **common)).grasps
+    assert len(ranked) == len(by_arm) > n
+    key = lambda g: (g.metrics["normal_index"], g.metrics["delta_deg"])  # noqa: E731 - one candidate
+    assert sorted(map(key, ranked[:n])) == sorted(map(key, by_arm[:n]))
+    sig = [g.metrics["sigma"] for g in ranked[:n]]
+    assert sig == sorted(sig)
+    assert sig[0] < by_arm[0].metrics["sigma"]  # on this box the most central grasp is not the best balanced
+    assert list(map(key, ranked[n:])) == list(map(key, by_arm[n:]))
+    # a shortlist of one is rank gravity
+    one = plan(cloud, FETCH, CShapeConfig(rank="gravity-sigma", gravity_shortlist=1, **common)).grasps
+    assert list(map(key, one)) == list(map(key, by_arm))

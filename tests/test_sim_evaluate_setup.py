@@ -70,7 +70,7 @@ def test_the_evaluation_finds_the_table_and_hands_it_on(repo_root):
     cfg = algorithm_config("cshape", algorithm_module("cshape"), plane)
     assert cfg.table.mode == "plane" and np.allclose(cfg.table.plane, plane)
     best = algorithm_config("cshape-best", algorithm_module("cshape-best"), plane)
-    assert (best.mode, best.rank) == ("best", "gravity") and best.table.mode == "plane"
+    assert (best.mode, best.rank) == ("best", "gravity-sigma") and best.table.mode == "plane"
     rnd = algorithm_config("random", algorithm_module("random"), plane)
     assert np.allclose(rnd.table_plane, plane)
     conc = algorithm_config("concavity", algorithm_module("concavity"), plane)

@@ -7,8 +7,12 @@ mode: first
 # Order of the passing candidates. "sigma": force balance σ, then side variance (the thesis's
 # criteria). "gravity" (not in the thesis): the grasp whose closing line passes closest to the
 # object's centre (visible + manmade points) first, so the object does not swing out of a
-# pinch under its own weight; σ still has to pass max_sigma.
+# pinch under its own weight; σ still has to pass max_sigma. "gravity-sigma" (not in the thesis):
+# the gravity_shortlist most central candidates first, by σ; then the rest by the gravity lever
+# (the cshape-best row of `grasptool evaluate`; docs/cshape.md gives the measurements).
 rank: sigma
+# rank gravity-sigma only: how many of the most central candidates are re-ordered by σ.
+gravity_shortlist: 5
 # Grasps written to the JSON (best first).
 top_k: 5
 # Seed of the random normal order (and of RANSAC in the table search).

@@ -13,8 +13,9 @@
             docs/cshape.md on the thesis's wording), then the gripper's palm/finger boxes at the
             emitted pose must be free of cloud, manmade points and table.
 mode "first": normals in a seeded random order until one yields a grasp (the thesis's search);
-mode "best": every normal, all passing candidates ranked by σ (rank "sigma") or by the lever of
-the object's weight about the closing line (rank "gravity", not in the thesis).
+mode "best": every normal, all passing candidates ranked by σ (rank "sigma"), by the lever of
+the object's weight about the closing line (rank "gravity", not in the thesis), or by σ among
+the `gravity_shortlist` most central (rank "gravity-sigma", not in the thesis).
 """
 
 from __future__ import annotations
@@ -444,11 +445,13 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
 
     # rank by σ, then variance (rounded so float noise cannot reorder equal candidates), then
     # search order; or by the gravity arm first
-    if cfg.rank == "gravity":
+    if cfg.rank in ("gravity", "gravity-sigma"):
         centre = scene.obstacles.mean(axis=0)  # visible and manmade points: the whole object's estimate
         for f in found:
             f[4].metrics["gravity_arm"] = gravity_arm(f[4], centre)
         found.sort(key=lambda f: (round(f[4].metrics["gravity_arm"], 6), round(f[0], 9), f[2], f[3]))
+        if cfg.rank == "gravity-sigma" and found:
+            found = central_then_balanced(found, cfg.gravity_shortlist)
     else:
         found.sort(key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
     grasps = [f[4] for f in found[: cfg.top_k]]
@@ -471,6 +474,14 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
     timing["total"] = time.perf_counter() - t_all
     reason = None if grasps else f"no collision-free, balanced C-shape over {tested} normals"
     return GraspResult(ALGORITHM, grasps, timing, reason, features, extra)
+
+
+def central_then_balanced(found: list[tuple], shortlist: int) -> list[tuple]:
+    """Candidates sorted by gravity arm, with the `shortlist` most central ones re-ordered by
+    force balance σ: among closing lines that all pass near the centre estimate (itself only good
+    to a few centimetres), the pinch with the most parallel sides holds best (docs/cshape.md)."""
+    head = sorted(found[:shortlist], key=lambda f: (round(f[0], 9), round(f[4].metrics["gravity_arm"], 6), f[2], f[3]))
+    return head + found[shortlist:]
 
 
 def gravity_arm(grasp: Grasp, centre: np.ndarray) -> float:

@@ -28,9 +28,10 @@ ALGORITHMS = ("cshape", "cshape-best", "pca", "boundary", "concavity", "random")
 BASELINE = "random"
 FITS = "ALL that fit the gripper"  # the aggregate row over poses where `fits_gripper` holds
 # Variants: an algorithm under another config (module name, dotted-key overrides).
-# cshape-best: every normal searched and the grasp nearest the object's centre taken (--mode best
-# --set rank=gravity), beside the thesis's first-found grasp of plain "cshape".
-VARIANTS = {"cshape-best": ("cshape", {"mode": "best", "rank": "gravity"})}
+# cshape-best: every normal searched; of the five grasps nearest the object's centre, the best
+# balanced one first (--mode best --set rank=gravity-sigma), beside the thesis's first-found
+# grasp of plain "cshape".
+VARIANTS = {"cshape-best": ("cshape", {"mode": "best", "rank": "gravity-sigma"})}
 
 
 @dataclass(frozen=True)
