@@ -103,8 +103,18 @@ reproduce-planners: install
 REPRODUCE_TARGETS += reproduce-eval
 .PHONY: reproduce-eval
 reproduce-eval: install
-	$(GT) evaluate --algorithm cshape,cshape-best,pca,boundary,concavity --corpus clouds --jobs $(JOBS) \
+	$(GT) evaluate --algorithm $(EVAL_ALGORITHMS) --corpus clouds --jobs $(JOBS) \
 	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-quick,--poses 10 --top 3 -o results/eval)
+
+EVAL_ALGORITHMS := cshape,cshape-best,cshape-gravity,pca,boundary,concavity
+
+# The same evaluation on poses 10-19, which no choice of the simulation or of a ranking was made
+# on: a held-out check of results/eval (about 15 min on 2 cores).
+REPRODUCE_TARGETS += reproduce-eval-heldout
+.PHONY: reproduce-eval-heldout
+reproduce-eval-heldout: install
+	$(GT) evaluate --algorithm $(EVAL_ALGORITHMS) --corpus clouds --jobs $(JOBS) \
+	  --first-pose 10 --poses 10 --top 3 -o results/eval-heldout
 
 # How much those success rates depend on the simulation's assumptions: evaluate once per variant of
 # configs/eval/sensitivity.yaml (object mass, friction, torsional friction, finger pads, positioning

@@ -24,14 +24,16 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-ALGORITHMS = ("cshape", "cshape-best", "pca", "boundary", "concavity", "random")
+ALGORITHMS = ("cshape", "cshape-best", "cshape-gravity", "pca", "boundary", "concavity", "random")
 BASELINE = "random"
 FITS = "ALL that fit the gripper"  # the aggregate row over poses where `fits_gripper` holds
 # Variants: an algorithm under another config (module name, dotted-key overrides).
 # cshape-best: every normal searched; of the five grasps nearest the object's centre, the best
 # balanced one first (--mode best --set rank=gravity-sigma), beside the thesis's first-found
-# grasp of plain "cshape".
-VARIANTS = {"cshape-best": ("cshape", {"mode": "best", "rank": "gravity-sigma"})}
+# grasp of plain "cshape". cshape-gravity: the most central grasp first (--set rank=gravity), the
+# ranking cshape-best had before.
+VARIANTS = {"cshape-best": ("cshape", {"mode": "best", "rank": "gravity-sigma"}),
+            "cshape-gravity": ("cshape", {"mode": "best", "rank": "gravity"})}
 
 
 @dataclass(frozen=True)
