@@ -12,6 +12,7 @@ give the same table (times aside).
 
     python bench/bench_decomposition.py                     # all corpus objects, default methods
     python bench/bench_decomposition.py --objects mug u_part --method coacd:threshold=0.03
+    python bench/bench_decomposition.py --objects vase --method coacd:max_convex_hull=48,max_ch_vertex=32
 """
 
 from __future__ import annotations
@@ -28,7 +29,9 @@ from grasptool.io.meshes import load_mesh, load_sidecar
 from grasptool.sim.objects import decompose, decomposition_fidelity
 from grasptool.sim.protocol import load_object_physics
 
-DEFAULT_METHODS = ["vhacd", "coacd:threshold=0.05", "coacd:threshold=0.03"]
+# the last one: the part cap that merges only the two objects with more than 64 parts (vase, teddy bear)
+DEFAULT_METHODS = ["vhacd", "coacd:threshold=0.05", "coacd:threshold=0.03",
+                   "coacd:threshold=0.03,max_convex_hull=64"]
 
 
 def corpus_meshes(clouds: Path) -> dict[str, tuple[Path, float]]:
@@ -47,7 +50,11 @@ def parse_method(spec: str, base):
     update = {"method": method}
     for kv in filter(None, rest.split(",")):
         k, v = kv.split("=")
-        update[k] = type(getattr(base, k))(float(v)) if not isinstance(getattr(base, k), str) else v
+        cur = getattr(base, k)
+        if isinstance(cur, str) or v.lower() == "none":
+            update[k] = None if v.lower() == "none" else v
+        else:  # an unset (None) field such as max_ch_vertex takes an int
+            update[k] = (float if isinstance(cur, float) else int)(float(v))
     return base.model_validate({**base.model_dump(), **update})
 
 

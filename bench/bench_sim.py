@@ -1,7 +1,17 @@
 """Benchmark `execute`: wall time of one simulated trial in pybullet DIRECT mode with the full
 protocol (30 s simulated hold + shakes), trials/s, the real-time factor, and the ratio to a
 naive baseline measured in the same run (the same trial at pybullet's default solver settings,
-50 iterations at 1/240 s). Target: one trial <= 2 s."""
+50 iterations at 1/240 s). Target: one trial <= 2 s.
+
+`--corpus OBJECT ...` instead re-runs every full-protocol trial of those corpus objects in an
+evaluation's results.json (same grasps, same object poses: the evaluation's placement, dropped to
+rest again; same protocol and gripper) and reports each trial's CPU time over that of the convex
+box trial, run every 10 trials in the same process (the machine may be shared), with the contact
+points held at the end. `--set KEY=VALUE` changes the object physics (dotted for nested keys,
+e.g. decomposition.max_convex_hull=64) to compare decompositions on the same trials:
+
+    python bench/bench_sim.py --corpus vase teddy_bear wine_glass --set decomposition.max_convex_hull=64
+"""
 
 from __future__ import annotations
 
@@ -15,7 +25,7 @@ import trimesh
 
 from grasptool.grasping.types import Grasp, load_gripper
 from grasptool.io.atomic import write_json
-from grasptool.sim.execute import SimObject, execute_grasps
+from grasptool.sim.execute import GraspSimulator, SimObject, execute_grasps
 from grasptool.sim.protocol import load_object_physics, load_protocol
 
 TARGET_S = 2.0
@@ -56,11 +66,117 @@ def run(protocol, physics, objs, repeats: int) -> list[dict]:
     return rows
 
 
+def cpu_trial(obj: SimObject, grasp: Grasp, gripper, protocol, physics):
+    """One trial and its CPU time (the world's set-up included, the mesh loading not)."""
+    with GraspSimulator(obj, gripper, protocol, physics) as sim:
+        c0 = time.process_time()
+        trial = sim.run(grasp, 0)
+        return trial, time.process_time() - c0
+
+
+def corpus_trials(results: Path, objects: list[str], clouds: Path) -> tuple[list[dict], dict]:
+    """The full-protocol trials of `objects` in an evaluation (and the evaluation), with the
+    object's pose re-derived as the evaluation did: its seeded placement (yaw, and a shift of at
+    most the evaluation's default 3 cm), dropped to rest with the configured physics, so every
+    `--set` variant runs the same poses."""
+    import json
+
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    from grasptool.io.meshes import load_mesh, load_sidecar
+    from grasptool.perception.scan import place_on_table
+    from grasptool.sim.evaluate import pose_seed
+    from grasptool.sim.rest import rest_pose
+
+    doc = json.loads(results.read_text())
+    physics, poses, out = load_object_physics(), {}, []
+    for r in doc["records"]:
+        if r["object"] not in objects:
+            continue
+        for k, t in enumerate(r.get("trials") or []):
+            if t["phase"] != "end":
+                continue
+            key = (r["object"], r["pose"])
+            if key not in poses:
+                gt = load_sidecar(clouds / f"{r['object']}_table.gt.json")
+                scale = float(gt.objects[0].get("mesh_scale", 1.0))
+                table = gt.table or {}
+                rng = np.random.default_rng(pose_seed(doc["seed"], r["object"], r["pose"]))
+                yaw = float(rng.uniform(0.0, 360.0))
+                xy = np.asarray(table.get("center", (0.0, 0.0)), float) + rng.uniform(-0.03, 0.03, 2)
+                top = float(table.get("top_z", 0.0))
+                T = place_on_table(load_mesh(gt.mesh_path(0), scale), xy=tuple(xy), yaw_deg=yaw, top_z=top)
+                T = rest_pose(gt.mesh_path(0), scale, T, top, physics)
+                poses[key] = SimObject(mesh=Path(gt.mesh_path(0)), position=T[:3, 3].copy(),
+                                       quaternion=Rotation.from_matrix(T[:3, :3]).as_quat(), scale=scale,
+                                       table_height=top, name=r["object"])
+            out.append({"object": r["object"], "pose": r["pose"], "algorithm": r["algorithm"], "k": k,
+                        "sim_object": poses[key], "grasp": Grasp.from_json(t["grasp"]),
+                        "eval_wall_s": t["wall_time"]})
+    return out, doc
+
+
+def run_corpus(args) -> None:
+    import yaml
+
+    from grasptool.sim.evaluate import noise_seed
+    from grasptool.sim.objects import collision_mesh
+
+    overrides = {k: yaml.safe_load(v) for k, v in (kv.split("=", 1) for kv in args.set)}
+    physics = load_object_physics(overrides=overrides)
+    cases, doc = corpus_trials(Path(args.results), args.corpus, Path(args.clouds))
+    cases = cases[::args.every]
+    protocol = load_protocol(overrides=doc.get("protocol"))
+    gripper = load_gripper(doc["gripper"])
+    with tempfile.TemporaryDirectory() as d:
+        box = meshes(Path(d))["box"]
+        _, box_grip, box_grasp = CASES[0]
+        first = {c["object"]: c["sim_object"] for c in reversed(cases)}
+        parts = {n: collision_mesh(first[n].mesh, physics, first[n].scale).n_parts for n in args.corpus}
+        boxes, rows = [], []
+        for i, c in enumerate(cases):
+            if i % 10 == 0:
+                boxes.append(cpu_trial(box, box_grasp, load_gripper(box_grip), protocol, physics)[1])
+            pr = protocol.model_copy(update={"seed": noise_seed(protocol.seed, c["object"], c["pose"])})
+            t, cpu = cpu_trial(c["sim_object"], c["grasp"], gripper, pr, physics)
+            rows.append({"object": c["object"], "pose": c["pose"], "algorithm": c["algorithm"], "k": c["k"],
+                         "cpu_s": round(cpu, 4), "wall_s": round(t.wall_time, 4), "success": t.success,
+                         "reason": t.reason, "end_contacts": t.contact_count_end, "eval_wall_s": c["eval_wall_s"]})
+    box_s = statistics.median(boxes)
+    summary = {}
+    for n in args.corpus:
+        r = [x for x in rows if x["object"] == n]
+        q = sorted(x["cpu_s"] / box_s for x in r)
+        summary[n] = {"parts": parts[n], "trials": len(r), "held": sum(x["success"] for x in r),
+                      "mean_ratio": round(statistics.fmean(q), 3),
+                      "sem_ratio": round(statistics.stdev(q) / len(q) ** 0.5, 3) if len(q) > 1 else None,
+                      "median_ratio": round(statistics.median(q), 3), "max_ratio": round(q[-1], 3),
+                      "max_end_contacts": max(x["end_contacts"] for x in r)}
+        s = summary[n]
+        print(f"{n:14s} {s['parts']:4d} parts  {s['trials']} trials ({s['held']} held): CPU / box trial mean "
+              f"{s['mean_ratio']:.2f} ± {s['sem_ratio']}, median {s['median_ratio']:.2f}, "
+              f"max {s['max_ratio']:.2f}; "
+              f"up to {s['max_end_contacts']} contact points held")
+    print(f"box trial {box_s:.3f} s CPU (median of {len(boxes)})")
+    write_json(Path(args.out) / "sim_corpus.json", {"benchmark": "sim_corpus", "results": args.results,
+                                                   "physics_overrides": args.set, "box_cpu_s": box_s,
+                                                   "box_cpu_runs": boxes, "objects": summary, "trials": rows})
+
+
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="results/bench")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--corpus", nargs="+", metavar="OBJECT", help="re-run these objects' evaluation trials")
+    ap.add_argument("--results", default="results/eval/results.json", help="the evaluation (with --corpus)")
+    ap.add_argument("--clouds", default="clouds", help="the corpus sidecars (with --corpus)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="object physics override")
+    ap.add_argument("--every", type=int, default=1, help="every n-th trial only (with --corpus)")
     args = ap.parse_args()
+    if args.corpus:
+        run_corpus(args)
+        return
     physics = load_object_physics()
     ours = load_protocol()
     naive = ours.model_copy(update={"solver_iterations": 50, "time_step": 1.0 / 240.0})

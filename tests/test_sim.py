@@ -9,7 +9,7 @@ import trimesh
 from grasptool.grasping.types import Grasp, load_gripper
 from grasptool.sim.execute import REASONS, GraspSimulator, SimObject, execute_grasps
 from grasptool.sim.gripper_urdf import gripper_model
-from grasptool.sim.objects import collision_mesh
+from grasptool.sim.objects import collision_mesh, read_parts_obj
 from grasptool.sim.protocol import load_object_physics, load_protocol
 
 # a short hold keeps the suite fast; the default protocol (30 s) is measured in bench/bench_sim.py
@@ -117,31 +117,44 @@ def test_failure_reasons_are_the_documented_ones(shapes):
     assert s.trials_per_second > 0
 
 
-def test_nonconvex_mesh_is_decomposed_and_cached(shapes):
+def test_nonconvex_mesh_is_decomposed_cached_and_its_part_and_vertex_caps_reach_coacd(shapes):
     import pybullet
 
-    coarse = PHYSICS.model_copy(update={"decomposition": PHYSICS.decomposition.model_copy(
-        update={"resolution": 100000})})  # fast for the test; the default is finer
-    cm = collision_mesh(shapes["ring"].mesh, coarse)
-    assert not cm.convex and cm.n_parts > 1
+    def physics(**caps):
+        return PHYSICS.model_copy(update={"decomposition": PHYSICS.decomposition.model_copy(
+            update={"method": "coacd", "max_convex_hull": -1, "max_ch_vertex": None, **caps})})
+
+    cm = collision_mesh(shapes["ring"].mesh, physics())  # CoACD without caps
+    assert not cm.convex and cm.n_parts > 4
     assert cm.collision_file.parent.name == ".grasptool-cache"
     mtime = cm.collision_file.stat().st_mtime_ns
-    again = collision_mesh(shapes["ring"].mesh, coarse)
+    again = collision_mesh(shapes["ring"].mesh, physics())
     assert again.collision_file == cm.collision_file and again.collision_file.stat().st_mtime_ns == mtime
-    # the hole stays open (a convex hull would fill it) and the wall stays solid
+    # CoACD's part cap (max_convex_hull) merges the ring's parts down to 4, cached under its own name
+    capped = collision_mesh(shapes["ring"].mesh, physics(max_convex_hull=4))
+    assert capped.n_parts == 4 and len(read_parts_obj(capped.collision_file)) == 4
+    assert capped.collision_file != cm.collision_file and "_h4" in capped.collision_file.name
+    # and its vertex limit (max_ch_vertex) decimates every part to at most 8 hull vertices
+    few = collision_mesh(shapes["ring"].mesh, physics(max_ch_vertex=8))
+    assert "_v8" in few.collision_file.name and few.collision_file != cm.collision_file
+    assert max(len(v) for v in read_parts_obj(few.collision_file)) <= 8 < max(
+        len(v) for v in read_parts_obj(cm.collision_file))
+    # with 4 parts as with many, the hole stays open (a convex hull would fill it) and the wall stays solid
     c = pybullet.connect(pybullet.DIRECT)
     try:
-        ring = pybullet.createMultiBody(0, pybullet.createCollisionShape(
-            pybullet.GEOM_MESH, fileName=str(cm.collision_file), physicsClientId=c), physicsClientId=c)
         probe = pybullet.createMultiBody(0, pybullet.createCollisionShape(
             pybullet.GEOM_SPHERE, radius=0.002, physicsClientId=c), physicsClientId=c)
+        for m in (cm, capped):
+            ring = pybullet.createMultiBody(0, pybullet.createCollisionShape(
+                pybullet.GEOM_MESH, fileName=str(m.collision_file), physicsClientId=c), physicsClientId=c)
 
-        def gap(x):
-            pybullet.resetBasePositionAndOrientation(probe, [x, 0, 0.03], [0, 0, 0, 1], physicsClientId=c)
-            return min(p[8] for p in pybullet.getClosestPoints(ring, probe, 0.1, physicsClientId=c))
+            def gap(x, ring=ring):
+                pybullet.resetBasePositionAndOrientation(probe, [x, 0, 0.03], [0, 0, 0, 1], physicsClientId=c)
+                return min(p[8] for p in pybullet.getClosestPoints(ring, probe, 0.1, physicsClientId=c))
 
-        assert gap(0.0) > 0.005
-        assert gap(0.035) < 0
+            assert gap(0.0) > 0.005
+            assert gap(0.035) < 0
+            pybullet.removeBody(ring, physicsClientId=c)
     finally:
         pybullet.disconnect(c)
 

@@ -75,8 +75,14 @@ def quiet_stdout():
 def decomposition_key(d: Decomposition) -> str:
     """The cache-file suffix naming the method and every parameter that changes its parts."""
     if d.method == "coacd":
-        return (f"coacd_t{d.threshold:g}_p{d.preprocess_resolution}_r{d.sample_resolution}"
-                f"_m{d.mcts_iterations}_s{d.seed}")
+        key = (f"coacd_t{d.threshold:g}_p{d.preprocess_resolution}_r{d.sample_resolution}"
+               f"_m{d.mcts_iterations}_s{d.seed}")
+        # named only when set, so the parts cached before these existed keep their names
+        if d.max_convex_hull > 0:
+            key += f"_h{d.max_convex_hull}"
+        if d.max_ch_vertex is not None:
+            key += f"_v{d.max_ch_vertex}"
+        return key
     return f"vhacd_r{d.resolution}_c{d.concavity:g}_v{d.max_hulls_vertices}"
 
 
@@ -124,7 +130,9 @@ def run_coacd(src_obj: Path, out_obj: Path, params: Decomposition) -> None:
                             threshold=params.threshold, preprocess_mode="auto",
                             preprocess_resolution=params.preprocess_resolution,
                             resolution=params.sample_resolution, mcts_iterations=params.mcts_iterations,
-                            seed=params.seed)
+                            max_convex_hull=params.max_convex_hull if params.max_convex_hull > 0 else -1,
+                            decimate=params.max_ch_vertex is not None,
+                            max_ch_vertex=params.max_ch_vertex or 256, seed=params.seed)
     write_parts_obj(out_obj, [(np.asarray(v), np.asarray(f)) for v, f in parts])
 
 

@@ -56,6 +56,8 @@ class Decomposition(StrictModel):
     sample_resolution: int = Field(2000, ge=500, le=20000)  # surface samples for the concavity
     mcts_iterations: int = Field(150, ge=10, le=1000)
     seed: int = Field(0, ge=0)
+    max_convex_hull: int = Field(-1, ge=-1)  # part cap: CoACD merges its parts down to this many; <= 0: none
+    max_ch_vertex: int | None = Field(None, ge=4, le=1024)  # vertices per part (CoACD decimates); None = as cut
 
 
 class ObjectPhysics(StrictModel):
