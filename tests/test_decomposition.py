@@ -90,8 +90,12 @@ def test_cache_key_names_the_method_and_its_parameters(u_path):
         Decomposition(method="vhacd"), Decomposition(method="vhacd", resolution=100000),
         Decomposition(method="vhacd", concavity=0.01), Decomposition(method="coacd"),
         Decomposition(method="coacd", threshold=0.05),
-        Decomposition(method="coacd", seed=1))}
-    assert len(keys) == 6
+        Decomposition(method="coacd", seed=1), Decomposition(method="coacd", max_convex_hull=64),
+        Decomposition(method="coacd", max_ch_vertex=32))}
+    assert len(keys) == 8
+    # the caps are named only when set: parts cached before they existed keep their files
+    assert decomposition_key(Decomposition(method="coacd", max_convex_hull=-1)) == \
+        decomposition_key(Decomposition(method="coacd"))
     # a parameter of the other method does not change the key (no needless recomputation)
     assert decomposition_key(Decomposition(method="coacd", resolution=100000)) == \
         decomposition_key(Decomposition(method="coacd"))
