@@ -109,7 +109,9 @@ def test_cli_smoke_subset_and_bundled_studies_load(cli, tmp_path):
     cfg = tmp_path / "tiny.yaml"
     import yaml
 
-    tiny = dict(MINI, time_limits=[0.3], runs=1)
+    # 2 s, not the 0.3 s these planners need on an idle machine: the test must not depend on
+    # how busy the machine is (at 0.3 s one of three went unsolved with the cores oversubscribed)
+    tiny = dict(MINI, time_limits=[2.0], runs=1)
     cfg.write_text(yaml.safe_dump(tiny))
     r = cli("benchmark-planners", cfg, "-o", tmp_path / "out", "--jobs", "2")
     assert r.code == 0, r.stderr
