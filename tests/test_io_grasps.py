@@ -126,3 +126,19 @@ def test_property_grasp_round_trip_is_exact(tmp_path, setup, pos, closing, appro
     np.testing.assert_array_equal(r.position, g.position)
     np.testing.assert_array_equal(r.quaternion, g.quaternion)
     assert r.width == g.width and r.score == g.score
+
+
+def test_write_json_one_line_items_round_trip(tmp_path):
+    from grasptool.io.atomic import write_json
+
+    doc = {"schema": "x/1", "nested": {"a": [1, 2], "b": {"c": None}},
+           "records": [{"k": i, "v": [0.5, {"w": "é"}]} for i in range(3)], "empty": [], "n": 3}
+    path = tmp_path / "r.json"
+    write_json(path, doc, one_line=("records", "empty"))
+    text = path.read_text()
+    assert json.loads(text) == doc
+    lines = text.splitlines()
+    assert sum(line.strip().startswith('{"k":') for line in lines) == 3  # one line per record
+    assert '"empty": []' in text
+    write_json(path, doc)  # without one_line: plain indented JSON, the same document
+    assert json.loads(path.read_text()) == doc and len(path.read_text().splitlines()) > len(lines)

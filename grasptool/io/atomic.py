@@ -58,5 +58,18 @@ def write_text(path: str | Path, text: str) -> None:
     write_bytes(path, text.encode("utf-8"))
 
 
-def write_json(path: str | Path, obj) -> None:
-    write_text(path, json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
+def write_json(path: str | Path, obj, one_line: tuple[str, ...] = ()) -> None:
+    """Indented JSON; the items of the top-level lists named in `one_line` one per line (a
+    results file of thousands of records stays a third of the size and still diffs by record)."""
+    if not one_line:
+        write_text(path, json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
+        return
+    parts = []
+    for key, value in obj.items():
+        if key in one_line and isinstance(value, list):
+            items = ",\n".join("    " + json.dumps(v, allow_nan=False) for v in value)
+            body = f"[\n{items}\n  ]" if value else "[]"
+        else:
+            body = json.dumps(value, indent=2, allow_nan=False).replace("\n", "\n  ")
+        parts.append(f"  {json.dumps(key)}: {body}")
+    write_text(path, "{\n" + ",\n".join(parts) + "\n}\n")
