@@ -75,22 +75,16 @@ def cpu_trial(obj: SimObject, grasp: Grasp, gripper, protocol, physics):
 
 
 def corpus_trials(results: Path, objects: list[str], clouds: Path) -> tuple[list[dict], dict]:
-    """The full-protocol trials of `objects` in an evaluation (and the evaluation), with the
-    object's pose re-derived as the evaluation did: its seeded placement (yaw, and a shift of at
-    most the evaluation's default 3 cm), dropped to rest with the configured physics, so every
-    `--set` variant runs the same poses."""
+    """The full-protocol trials of `objects` in an evaluation (and the evaluation), each object
+    placed as the evaluation placed it (grasptool.sim.evaluate.place_object: the seeded pose,
+    dropped to rest with the default physics, as the evaluation does), so every `--set` variant
+    runs the same poses."""
     import json
 
-    import numpy as np
-    from scipy.spatial.transform import Rotation
-
-    from grasptool.io.meshes import load_mesh, load_sidecar
-    from grasptool.perception.scan import place_on_table
-    from grasptool.sim.evaluate import pose_seed
-    from grasptool.sim.rest import rest_pose
+    from grasptool.sim.evaluate import PoseJob, place_object, sim_object
 
     doc = json.loads(results.read_text())
-    physics, poses, out = load_object_physics(), {}, []
+    poses, out = {}, []
     for r in doc["records"]:
         if r["object"] not in objects:
             continue
@@ -99,18 +93,10 @@ def corpus_trials(results: Path, objects: list[str], clouds: Path) -> tuple[list
                 continue
             key = (r["object"], r["pose"])
             if key not in poses:
-                gt = load_sidecar(clouds / f"{r['object']}_table.gt.json")
-                scale = float(gt.objects[0].get("mesh_scale", 1.0))
-                table = gt.table or {}
-                rng = np.random.default_rng(pose_seed(doc["seed"], r["object"], r["pose"]))
-                yaw = float(rng.uniform(0.0, 360.0))
-                xy = np.asarray(table.get("center", (0.0, 0.0)), float) + rng.uniform(-0.03, 0.03, 2)
-                top = float(table.get("top_z", 0.0))
-                T = place_on_table(load_mesh(gt.mesh_path(0), scale), xy=tuple(xy), yaw_deg=yaw, top_z=top)
-                T = rest_pose(gt.mesh_path(0), scale, T, top, physics)
-                poses[key] = SimObject(mesh=Path(gt.mesh_path(0)), position=T[:3, 3].copy(),
-                                       quaternion=Rotation.from_matrix(T[:3, :3]).as_quat(), scale=scale,
-                                       table_height=top, name=r["object"])
+                job = PoseJob(clouds / f"{r['object']}_table.gt.json", r["object"], r["pose"], doc["seed"], (),
+                              doc["gripper"], doc["top_k"])
+                _, obj, table, _, _ = place_object(job)
+                poses[key] = sim_object(obj, table)
             out.append({"object": r["object"], "pose": r["pose"], "algorithm": r["algorithm"], "k": k,
                         "sim_object": poses[key], "grasp": Grasp.from_json(t["grasp"]),
                         "eval_wall_s": t["wall_time"]})

@@ -95,16 +95,18 @@ def noise_seed(seed: int, name: str, k: int) -> int:
     return int.from_bytes(digest[:4], "little")
 
 
-def _render(job: PoseJob):
-    """The object's cloud at this job's random pose, and where the object stands."""
+def place_object(job: PoseJob, physics=None):
+    """The sidecar, the object (SceneObject) where it rests at this job's seeded pose, the table,
+    the yaw and the shifted xy: what a trial of this pose stands on. `physics` (default
+    configs/sim/object.yaml) drives the drop to rest."""
     from grasptool.io.meshes import load_mesh, load_sidecar
-    from grasptool.perception.scan import CameraPose, SceneObject, Table, load_camera, place_on_table, render
+    from grasptool.perception.scan import SceneObject, Table, place_on_table
     from grasptool.sim.protocol import load_object_physics
     from grasptool.sim.rest import rest_pose
 
     gt = load_sidecar(job.sidecar)
-    o = gt.objects[0]
-    mesh = load_mesh(gt.mesh_path(0), float(o.get("mesh_scale", 1.0)))
+    scale = float(gt.objects[0].get("mesh_scale", 1.0))
+    mesh = load_mesh(gt.mesh_path(0), scale)
     t = gt.table or {}
     table = Table(size=tuple(t.get("size", (0.6, 0.5))), thickness=float(t.get("thickness", 0.0)),
                   center=tuple(t.get("center", (0.0, 0.0))), top_z=float(t.get("top_z", 0.0)))
@@ -113,8 +115,25 @@ def _render(job: PoseJob):
     xy = np.asarray(table.center) + rng.uniform(-job.shift, job.shift, 2)
     T = place_on_table(mesh, xy=tuple(xy), yaw_deg=yaw, top_z=table.top_z)
     # scan the object where it comes to rest, not where it was put (it may not stand there)
-    T = rest_pose(gt.mesh_path(0), float(o.get("mesh_scale", 1.0)), T, table.top_z, load_object_physics())
-    obj = SceneObject(job.object_name, mesh, T, gt.mesh_path(0), float(o.get("mesh_scale", 1.0)))
+    T = rest_pose(gt.mesh_path(0), scale, T, table.top_z, physics or load_object_physics())
+    return gt, SceneObject(job.object_name, mesh, T, gt.mesh_path(0), scale), table, yaw, xy
+
+
+def sim_object(obj, table) -> "SimObject":
+    """The execute-side description of a placed SceneObject on `table`."""
+    from grasptool.sim.execute import SimObject
+
+    return SimObject(mesh=Path(obj.mesh_path), position=obj.pose[:3, 3].copy(),
+                     quaternion=Rotation.from_matrix(obj.pose[:3, :3]).as_quat(), scale=obj.mesh_scale,
+                     table_height=table.top_z, name=obj.name)
+
+
+def _render(job: PoseJob):
+    """The object's cloud at this job's random pose, and where the object stands."""
+    from grasptool.perception.scan import CameraPose, load_camera, render
+
+    gt, obj, table, yaw, xy = place_object(job)
+    T = obj.pose
     cam = gt.cameras[0]
     # the sidecar's camera looked at the object's old place: aim it at the new one
     pose = CameraPose.from_matrix(cam["matrix"])
@@ -193,7 +212,7 @@ def fits_gripper(mesh, pose: np.ndarray, table_z: float, gripper, clearance: flo
 def run_pose(job: PoseJob) -> list[dict]:
     """Every algorithm on one object pose; one record per algorithm."""
     from grasptool.grasping.types import load_gripper
-    from grasptool.sim.execute import SimObject, execute_grasps
+    from grasptool.sim.execute import execute_grasps
     from grasptool.sim.protocol import ObjectPhysics, Protocol, load_object_physics, load_protocol
 
     gripper = load_gripper(job.gripper)
@@ -209,9 +228,7 @@ def run_pose(job: PoseJob) -> list[dict]:
         return [{**base, "algorithm": a, "status": "error", "reason": f"render: {exc}"} for a in job.algorithms]
     base.update({"yaw_deg": round(yaw, 6), "xy": [round(float(v), 6) for v in xy], "n_points": len(cloud),
                  "fits_gripper": fits_gripper(obj.mesh, obj.pose, table.top_z, gripper)})
-    sim_obj = SimObject(mesh=Path(obj.mesh_path), position=obj.pose[:3, 3].copy(),
-                        quaternion=Rotation.from_matrix(obj.pose[:3, :3]).as_quat(), scale=obj.mesh_scale,
-                        table_height=table.top_z, name=obj.name)
+    sim_obj = sim_object(obj, table)
     records = []
     for name in job.algorithms:
         rec = {**base, "algorithm": name}
