@@ -450,7 +450,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
         for f in found:
             f[4].metrics["gravity_arm"] = gravity_arm(f[4], centre)
         found.sort(key=lambda f: (round(f[4].metrics["gravity_arm"], 6), round(f[0], 9), f[2], f[3]))
-        if cfg.rank == "gravity-sigma" and found:
+        if cfg.rank == "gravity-sigma":
             found = central_then_balanced(found, cfg.gravity_shortlist)
     else:
         found.sort(key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
