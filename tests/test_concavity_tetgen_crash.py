@@ -3,7 +3,7 @@ with it. It now runs in a forked child: a crash there is a TetGen failure like i
 errors, and the free space comes from the Delaunay fallback with the reason recorded.
 
 tests/data/oatmeal_box_pose2_cloud.npz is that cloud as the evaluation renders it:
-`_render(PoseJob(<oatmeal_box sidecar>, "oatmeal_box", 2, 0, ("concavity",), "lacquey_fetch", 3))`
+`render_pose(PoseJob(<oatmeal_box sidecar>, "oatmeal_box", 2, 0, ("concavity",), "lacquey_fetch", 3))`
 from grasptool.sim.evaluate (points in the world frame, no normals, and the table plane)."""
 
 from __future__ import annotations

@@ -15,7 +15,7 @@ from grasptool.corpus.objects import make
 from grasptool.grasping.cshape import gravity_arm, plan
 from grasptool.grasping.cshape_config import CShapeConfig
 from grasptool.grasping.types import Grasp, load_gripper
-from grasptool.sim.evaluate import PoseJob, _render, algorithm_config, algorithm_module, fits_gripper
+from grasptool.sim.evaluate import PoseJob, algorithm_config, algorithm_module, fits_gripper, render_pose
 from grasptool.sim.execute import SimObject, execute_grasps
 from grasptool.sim.protocol import load_object_physics, load_protocol
 from grasptool.sim.rest import rest_pose
@@ -64,7 +64,8 @@ def test_a_box_balanced_past_its_edge_topples_onto_a_face(tmp_path):
 def test_the_evaluation_finds_the_table_and_hands_it_on(repo_root):
     sidecar = repo_root / "clouds" / "golden_sphere_table.gt.json"
     job = PoseJob(sidecar, "golden_sphere", 0, 0, ("cshape",), "lacquey_fetch", 1)
-    cloud, obj, table, yaw, xy, plane = _render(job)
+    r = render_pose(job)
+    plane, table = r.table_plane, r.table
     assert plane is not None
     assert np.allclose(plane[:3], [0, 0, 1], atol=0.02) and abs(plane[3] + table.top_z) < 3e-3
     cfg = algorithm_config("cshape", algorithm_module("cshape"), plane)
@@ -207,7 +208,8 @@ def test_boundary_with_the_table_plane_keeps_the_gripper_above_it(repo_root):
     that would go below the table on the way in."""
     sidecar = repo_root / "clouds" / "telephone_handset_table.gt.json"
     job = PoseJob(sidecar, "telephone_handset", 0, 0, ("boundary",), "lacquey_fetch", 1)
-    cloud, _, _, _, _, plane = _render(job)
+    r = render_pose(job)
+    cloud, plane = r.cloud, r.table_plane
     mod = algorithm_module("boundary")
     blind = mod.plan(cloud, FETCH, mod.load_config())
     assert any(g.lowest_on_approach(FETCH, plane, 0.10) < 0 for g in blind.grasps)

@@ -32,6 +32,8 @@ from grasptool.grasping.cshape_config import CShapeConfig, load_config  # noqa: 
 from grasptool.grasping.cshape_geometry import CShape, fit_lines, in_approach_path, inside_cshape, outline
 from grasptool.grasping.cshape_table import Table, find_table
 from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
+from grasptool.grasping.cshape_ranker import load_model, reorder
+from grasptool.grasping.pinch_statics import pinch_levers
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import local_pca
 from grasptool.perception.segment import voxel_downsample
@@ -445,13 +447,18 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
 
     # rank by σ, then variance (rounded so float noise cannot reorder equal candidates), then
     # search order; or by the gravity arm first
-    if cfg.rank in ("gravity", "gravity-sigma"):
+    if cfg.rank in ("gravity", "gravity-sigma", "learned"):
         centre = scene.obstacles.mean(axis=0)  # visible and manmade points: the whole object's estimate
         for f in found:
             f[4].metrics["gravity_arm"] = gravity_arm(f[4], centre)
+            if scene.table is not None:
+                f[4].metrics.update(support_metrics(f[4], centre, scene))
         found.sort(key=lambda f: (round(f[4].metrics["gravity_arm"], 6), round(f[0], 9), f[2], f[3]))
         if cfg.rank == "gravity-sigma":
             found = central_then_balanced(found, cfg.gravity_shortlist)
+        if cfg.rank == "learned" and scene.table is not None:  # its features need the table
+            order = reorder([f[4].metrics for f in found], load_model(cfg.learned_model))
+            found = [found[i] for i in order]
     else:
         found.sort(key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
     grasps = [f[4] for f in found[: cfg.top_k]]
@@ -482,6 +489,19 @@ def central_then_balanced(found: list[tuple], shortlist: int) -> list[tuple]:
     to a few centimetres), the pinch with the most parallel sides holds best (docs/cshape.md)."""
     head = sorted(found[:shortlist], key=lambda f: (round(f[0], 9), round(f[4].metrics["gravity_arm"], 6), f[2], f[3]))
     return head + found[shortlist:]
+
+
+def support_metrics(grasp: Grasp, centre: np.ndarray, scene: Scene) -> dict:
+    """Where the grasp holds the object against its weight (the table's normal is up): the
+    levers of the weight about and across the closing line (pinch_statics), the grasp's height
+    above the table and the object's (its highest point), and how the closing line and the
+    approach lie to the vertical."""
+    up = scene.table.normal
+    levers = pinch_levers(grasp.position, grasp.closing, centre, up)
+    height = float(scene.table.height(grasp.position[None])[0])
+    top = float(scene.table.height(scene.points).max())
+    return {**levers, "height": height, "object_height": top, "closing_up": abs(float(grasp.closing @ up)),
+            "approach_up": float(grasp.approach @ up)}
 
 
 def gravity_arm(grasp: Grasp, centre: np.ndarray) -> float:

@@ -31,9 +31,11 @@ class TableConfig(StrictModel):
 
 class CShapeConfig(StrictModel):
     mode: Literal["first", "best"] = "first"
-    rank: Literal["sigma", "gravity", "gravity-sigma"] = "sigma"
+    rank: Literal["sigma", "gravity", "gravity-sigma", "learned"] = "sigma"
     gravity_shortlist: int = Field(5, ge=1, description="rank gravity-sigma: the most central candidates "
                                    "(smallest gravity arm) that are re-ordered by σ")
+    learned_model: str | None = Field(None, description="rank learned: the model JSON (null = "
+                                      "configs/models/cshape_ranker.json)")
     top_k: int = Field(5, ge=1)
     seed: int = 0
     delta_deg: float = Field(15.0, gt=0, le=180)

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-ALGORITHMS = ("cshape", "cshape-best", "cshape-gravity", "pca", "boundary", "concavity", "random")
+ALGORITHMS = ("cshape", "cshape-best", "cshape-gravity", "cshape-learned", "pca", "boundary", "concavity", "random")
 BASELINE = "random"
 FITS = "ALL that fit the gripper"  # the aggregate row over poses where `fits_gripper` holds
 # Variants: an algorithm under another config (module name, dotted-key overrides).
@@ -33,7 +33,8 @@ FITS = "ALL that fit the gripper"  # the aggregate row over poses where `fits_gr
 # grasp of plain "cshape". cshape-gravity: the most central grasp first (--set rank=gravity), the
 # ranking cshape-best had before.
 VARIANTS = {"cshape-best": ("cshape", {"mode": "best", "rank": "gravity-sigma"}),
-            "cshape-gravity": ("cshape", {"mode": "best", "rank": "gravity"})}
+            "cshape-gravity": ("cshape", {"mode": "best", "rank": "gravity"}),
+            "cshape-learned": ("cshape", {"mode": "best", "rank": "learned"})}
 
 
 @dataclass(frozen=True)
@@ -128,7 +129,19 @@ def sim_object(obj, table) -> "SimObject":
                      table_height=table.top_z, name=obj.name)
 
 
-def _render(job: PoseJob):
+@dataclass(frozen=True)
+class RenderedPose:
+    """One evaluation pose as the algorithms see it and as the trials stand on it."""
+
+    cloud: object  # grasptool.cloud.Cloud: the object's points of the scan (ground-truth labels)
+    obj: object  # grasptool.perception.scan.SceneObject where it rests
+    table: object  # grasptool.perception.scan.Table
+    yaw: float  # deg, the seeded placement
+    xy: np.ndarray  # the seeded shift on the table
+    table_plane: list[float] | None  # segment's RANSAC plane of the whole scan
+
+
+def render_pose(job: PoseJob) -> RenderedPose:
     """The object's cloud at this job's random pose, and where the object stands."""
     from grasptool.perception.scan import CameraPose, load_camera, render
 
@@ -144,7 +157,7 @@ def _render(job: PoseJob):
     scan = render([obj], load_camera(cam["model"]), pose, table=table, noise=bool(gt.data.get("noise", True)),
                   seed=pose_seed(job.seed, job.object_name, job.pose_index))
     cloud = scan.cloud.select(scan.labels > 0)
-    return cloud, obj, table, yaw, xy, scan_table_plane(scan.cloud, job.seed)
+    return RenderedPose(cloud, obj, table, yaw, xy, scan_table_plane(scan.cloud, job.seed))
 
 
 def scan_table_plane(scan_cloud, seed: int) -> list[float] | None:
@@ -223,12 +236,13 @@ def run_pose(job: PoseJob) -> list[dict]:
     protocol = protocol.model_copy(update={"seed": noise_seed(protocol.seed, job.object_name, job.pose_index)})
     base = {"object": job.object_name, "pose": job.pose_index}
     try:
-        cloud, obj, table, yaw, xy, table_plane = _render(job)
+        r = render_pose(job)
     except Exception as exc:  # noqa: BLE001 - a pose that cannot be rendered is reported, not fatal
         return [{**base, "algorithm": a, "status": "error", "reason": f"render: {exc}"} for a in job.algorithms]
-    base.update({"yaw_deg": round(yaw, 6), "xy": [round(float(v), 6) for v in xy], "n_points": len(cloud),
-                 "fits_gripper": fits_gripper(obj.mesh, obj.pose, table.top_z, gripper)})
-    sim_obj = sim_object(obj, table)
+    cloud, table_plane = r.cloud, r.table_plane
+    base.update({"yaw_deg": round(r.yaw, 6), "xy": [round(float(v), 6) for v in r.xy], "n_points": len(cloud),
+                 "fits_gripper": fits_gripper(r.obj.mesh, r.obj.pose, r.table.top_z, gripper)})
+    sim_obj = sim_object(r.obj, r.table)
     records = []
     for name in job.algorithms:
         rec = {**base, "algorithm": name}
@@ -239,6 +253,8 @@ def run_pose(job: PoseJob) -> list[dict]:
         t0 = time.perf_counter()
         try:
             cfg = algorithm_config(name, mod, table_plane)
+            if getattr(cfg, "top_k", job.top_k) < job.top_k:  # --top k executes k grasps
+                cfg = cfg.model_copy(update={"top_k": job.top_k})
             kwargs = {"table_plane": table_plane} if name == "pca" else {}
             result = mod.plan(cloud, gripper, cfg, **kwargs)
         except Exception as exc:  # noqa: BLE001 - one algorithm failing must not stop the others
