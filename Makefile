@@ -116,6 +116,27 @@ reproduce-eval-heldout: install
 	$(GT) evaluate --algorithm $(EVAL_ALGORITHMS) --corpus clouds --jobs $(JOBS) \
 	  --first-pose 10 --poses 10 --top 3 -o results/eval-heldout
 
+# The learned C-shape order (rank learned, the cshape-learned row): execute the 15 most central
+# C-shape candidates of every pose 0-19 of the objects that fit the gripper (about 20 min on
+# 2 cores), train the logistic model on them -> configs/models/cshape_ranker.json, and check it
+# leave-one-object-out -> results/ranker/ (trials.csv, loo.md). Poses 20-29 (reproduce-eval-fresh)
+# are never trained on.
+FIT_OBJECTS := electric_drill,golden_box,golden_cylinder,golden_sphere,kinect,milk_carton,mug,shampoo_bottle,spray_bottle,teddy_bear,telephone_handset,u_part,vase,water_bottle,wine_glass
+.PHONY: train-cshape-ranker
+train-cshape-ranker: install
+	$(GT) evaluate --algorithm cshape-gravity --no-baseline --objects $(FIT_OBJECTS) --poses 20 --top 15 \
+	  --jobs $(JOBS) -o results/ranker/collect
+	$(PY) -m grasptool.sim.ranker_training results/ranker/collect/results.json \
+	  --model configs/models/cshape_ranker.json --report results/ranker
+
+# Every algorithm with the learned order beside it, on poses 20-29: neither the simulation, nor a
+# ranking, nor the learned model was chosen or trained on them (about 17 min on 2 cores).
+REPRODUCE_TARGETS += reproduce-eval-fresh
+.PHONY: reproduce-eval-fresh
+reproduce-eval-fresh: install
+	$(GT) evaluate --algorithm $(EVAL_ALGORITHMS),cshape-learned --corpus clouds --jobs $(JOBS) \
+	  --first-pose 20 --poses 10 --top 3 -o results/eval-fresh
+
 # How much those success rates depend on the simulation's assumptions: evaluate once per variant of
 # configs/eval/sensitivity.yaml (object mass, friction, torsional friction, finger pads, positioning
 # error) -> results/eval-sensitivity/sensitivity.md; resumes variants already run; QUICK=1: --quick.
