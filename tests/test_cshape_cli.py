@@ -51,6 +51,17 @@ def test_one_input_writes_valid_grasps_and_a_log(cli, inputs, tmp_path):
         assert t in topics
 
 
+def test_rank_option_orders_by_the_learned_model(cli, inputs, tmp_path):
+    out = tmp_path / "learned.json"
+    r = cli("cshape", inputs / "box.ply", "-o", out, "--mode", "best", "--rank", "learned", "--top-k", "20")
+    assert r.code == 0, r.stderr
+    doc, grasps = read_grasps(out)
+    assert doc["config"]["rank"] == "learned"
+    scored = [g.metrics["learned_score"] for g in grasps if "learned_score" in g.metrics]
+    assert len(scored) >= 2 and scored == sorted(scored, reverse=True)
+    assert all(0.0 < s < 1.0 for s in scored)
+
+
 def test_no_grasp_is_exit_3_with_the_json_written(cli, inputs, tmp_path):
     out = tmp_path / "flat.json"
     r = cli("cshape", inputs / "flat.pcd", "-o", out)

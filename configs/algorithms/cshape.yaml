@@ -10,9 +10,15 @@ mode: first
 # pinch under its own weight; σ still has to pass max_sigma. "gravity-sigma" (not in the thesis):
 # the gravity_shortlist most central candidates first, by σ; then the rest by the gravity lever
 # (the cshape-best row of `grasptool evaluate`; docs/cshape.md gives the measurements).
+# "learned" (not in the thesis): the model's shortlist of most central candidates ordered by a
+# logistic model of "this grasp holds", trained on simulated lift-and-hold trials (make
+# train-cshape-ranker); needs the table, without one it is the gravity order.
 rank: sigma
 # rank gravity-sigma only: how many of the most central candidates are re-ordered by σ.
 gravity_shortlist: 5
+# rank learned only: the model JSON (null = configs/models/cshape_ranker.json; its shortlist is
+# part of the model).
+learned_model: null
 # Grasps written to the JSON (best first).
 top_k: 5
 # Seed of the random normal order (and of RANSAC in the table search).

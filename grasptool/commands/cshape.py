@@ -102,12 +102,15 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
 @gripper_config_options("cshape")
 @click.option("--mode", type=click.Choice(["first", "best"]), default=None,
               help="first: the thesis's random search until a normal yields a grasp; best: rank every candidate.")
+@click.option("--rank", type=click.Choice(["sigma", "gravity", "gravity-sigma", "learned"]), default=None,
+              help="Order of the passing candidates with --mode best: sigma (the thesis's force balance), "
+                   "gravity (nearest the centre first), gravity-sigma, learned (docs/cshape.md).")
 @click.option("--top-k", type=click.IntRange(min=1), default=None, help="Grasps written (best first).")
 @click.option("--seed", type=int, default=None, help="Seed of the random normal order.")
 @click.option("--all-candidates", is_flag=True, default=False,
               help="Also list every passing candidate (extra.all_candidates) and every tested C-shape with "
                    "the reason it was rejected (extra.tested_candidates).")
-def cshape(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, config_path, mode, top_k, seed,
+def cshape(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, config_path, mode, rank, top_k, seed,
            all_candidates):
     """C-shape grasping (thesis chapter 6.2): the gripper as a C-shape, configured along the
     object's normals at angles δ about each, centred by the YOZ projection, rejected when cloud
@@ -116,7 +119,8 @@ def cshape(inputs, output, jobs, log, viewpoint, topic, index, gripper_ref, conf
     from grasptool.config import resolve_named
     from grasptool.grasping.types import load_gripper
 
-    overrides = {"mode": mode, "top_k": top_k, "seed": seed, "all_candidates": True if all_candidates else None}
+    overrides = {"mode": mode, "rank": rank, "top_k": top_k, "seed": seed,
+                 "all_candidates": True if all_candidates else None}
     load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
     load_config(config_path, overrides)
     gripper_path = str(resolve_named("grippers", gripper_ref))

@@ -29,9 +29,10 @@ BASELINE = "random"
 FITS = "ALL that fit the gripper"  # the aggregate row over poses where `fits_gripper` holds
 # Variants: an algorithm under another config (module name, dotted-key overrides).
 # cshape-best: every normal searched; of the five grasps nearest the object's centre, the best
-# balanced one first (--mode best --set rank=gravity-sigma), beside the thesis's first-found
-# grasp of plain "cshape". cshape-gravity: the most central grasp first (--set rank=gravity), the
-# ranking cshape-best had before.
+# balanced one first (--mode best --rank gravity-sigma), beside the thesis's first-found
+# grasp of plain "cshape". cshape-gravity: the most central grasp first (--rank gravity), the
+# ranking cshape-best had before. cshape-learned: the 15 most central ordered by the learned model
+# (--rank learned, trained on poses 0-19; docs/cshape.md).
 VARIANTS = {"cshape-best": ("cshape", {"mode": "best", "rank": "gravity-sigma"}),
             "cshape-gravity": ("cshape", {"mode": "best", "rank": "gravity"}),
             "cshape-learned": ("cshape", {"mode": "best", "rank": "learned"})}
