@@ -219,3 +219,18 @@ def test_a_worker_crash_loses_only_the_crashing_algorithm_of_that_pose(monkeypat
     assert got == want
     crashed = next(r for r in records if r["status"] == "error")
     assert crashed["reason"].startswith("crashed")
+
+
+def test_top_k_executes_that_many_cshape_grasps_and_the_learned_order_scores_them(cli, corpus, tmp_path):
+    out = tmp_path / "ranks"
+    r = cli("evaluate", "--algorithm", "cshape-gravity,cshape-learned", "--no-baseline", "--corpus", corpus,
+            "-o", out, "--objects", "can", "--poses", "1", "--top", "8", "--hold", "0.25", "--set",
+            "protocol.shake_axes=[]")
+    assert r.code == 0, r.stderr
+    recs = {rec["algorithm"]: rec for rec in json.loads((out / "results.json").read_text())["records"]}
+    gravity, learned = recs["cshape-gravity"]["trials"], recs["cshape-learned"]["trials"]
+    assert len(gravity) == 8  # more than cshape's own top_k (5): --top decides
+    scores = [t["grasp"]["metrics"]["learned_score"] for t in learned]
+    assert scores == sorted(scores, reverse=True)
+    arms = [t["grasp"]["metrics"]["gravity_arm"] for t in gravity]
+    assert arms == sorted(arms)
