@@ -90,7 +90,7 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
     physics = load_object_physics(physics_path, physics_sets).model_dump(mode="json")
     if log_failures:
         Path(log_failures).mkdir(parents=True, exist_ok=True)
-    job_list = [PoseJob(p, name, k, seed, tuple(names), gripper, top_k, overrides, protocol=protocol,
+    job_list = [PoseJob(p, name, k, seed, tuple(names), gripper, top_k, protocol=protocol,
                         physics=physics, log_failures=str(log_failures) if log_failures else None)
                 for p, name in zip(sidecars, objects) for k in range(first_pose, first_pose + poses)]
     t0 = time.perf_counter()

@@ -268,7 +268,8 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
     # the true contacts lie deeper, and the grasp goes half the object's width behind its front
     # (the centre of a round cross-section) when that is deeper. Always at least min_grasp_depth
     # behind the front (inside the surface noise), never below the C's tips.
-    y_mid = (ymin + ymax) / 2
+    with np.errstate(invalid="ignore"):  # C-shapes enclosing nothing (inf - inf) are rejected as empty below
+        y_mid = (ymin + ymax) / 2
     d_l = np.where(enc, Y - ymin[:, None], inf)
     d_r = np.where(enc, ymax[:, None] - Y, inf)
     z_side = []

@@ -18,7 +18,7 @@ import hashlib
 import importlib
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -47,10 +47,9 @@ class PoseJob:
     algorithms: tuple[str, ...]
     gripper: str
     top_k: int
-    protocol_overrides: dict = field(default_factory=dict)
     shift: float = 0.03
     # the effective protocol / object physics as plain dicts (picklable for the worker processes);
-    # None: configs/sim/protocol.yaml with `protocol_overrides`, configs/sim/object.yaml
+    # None: configs/sim/protocol.yaml, configs/sim/object.yaml
     protocol: dict | None = None
     physics: dict | None = None
     log_failures: str | None = None  # folder for an MCAP log of every failed trial
@@ -231,7 +230,7 @@ def run_pose(job: PoseJob) -> list[dict]:
 
     gripper = load_gripper(job.gripper)
     protocol = (Protocol.model_validate(job.protocol) if job.protocol is not None
-                else load_protocol(None, job.protocol_overrides))
+                else load_protocol())
     physics = ObjectPhysics.model_validate(job.physics) if job.physics is not None else load_object_physics()
     # execution noise drawn per pose: trial i of every pose would otherwise share one offset
     protocol = protocol.model_copy(update={"seed": noise_seed(protocol.seed, job.object_name, job.pose_index)})
