@@ -123,3 +123,26 @@ def test_rank_learned_reorders_the_central_shortlist_with_the_bundled_model():
     assert [key(g) for g in learned.grasps[n:]] == [key(g) for g in gravity.grasps[n:]]
     scores = [g.metrics["learned_score"] for g in learned.grasps[:n]]
     assert scores == sorted(scores, reverse=True)
+
+
+def test_training_command_writes_model_table_and_report(tmp_path, capsys):
+    run = tmp_path / "results.json"
+    run.write_text(json.dumps(_synthetic_run()))
+    model, report = tmp_path / "model.json", tmp_path / "report"
+    assert rt.main([str(run), "--model", str(model), "--report", str(report), "--shortlist", "8"]) == 0
+    m = load_model(model)
+    assert m.shortlist == 8 and m.provenance["examples"] == 3 * 6 * 8 and m.provenance["objects"] == ["a", "b", "c"]
+    assert len(rt.read_table(report / "trials.csv")) == 3 * 6 * 8
+    assert "| ALL |" in (report / "loo.md").read_text()
+
+
+def test_training_command_refuses_a_run_without_examples(tmp_path, capsys):
+    empty = tmp_path / "results.json"
+    empty.write_text(json.dumps({"records": [{"algorithm": "pca", "status": "ok", "trials": []}]}))
+    assert rt.main([str(empty), "--model", str(tmp_path / "m.json"), "--report", str(tmp_path / "r")]) == 2
+    assert "no executed cshape-gravity trials" in capsys.readouterr().err
+    cut = tmp_path / "cut.json"
+    cut.write_text('{"records": [')
+    assert rt.main([str(cut), "--model", str(tmp_path / "m.json"), "--report", str(tmp_path / "r")]) == 2
+    assert "not an evaluate results.json" in capsys.readouterr().err
+    assert not (tmp_path / "m.json").exists() and not (tmp_path / "r").exists()

@@ -156,22 +156,35 @@ def main(argv=None) -> int:
                   help="Most central candidates the model re-orders (at most the run's --top).")
     def cli(results, model_path, report, shortlist):
         """Train the learned C-shape order on an evaluate run of cshape-gravity."""
-        doc = json.loads(Path(results).read_text())
-        rows = trials_table(doc)
+        try:
+            doc = json.loads(Path(results).read_text())
+            rows = trials_table(doc)
+        except (ValueError, KeyError, TypeError) as exc:
+            raise click.UsageError(f"{results}: not an evaluate results.json ({exc.__class__.__name__}: {exc})")
+        if not rows:
+            raise click.UsageError(f"{results}: no executed {SOURCE} trials on poses that fit the gripper "
+                                   f"(run evaluate --algorithm {SOURCE} --top 15)")
         out = Path(report)
         write_table(rows, out / "trials.csv")
         poses = sorted({r["pose"] for r in rows})
         prov = {"source": SOURCE, "objects": sorted({r["object"] for r in rows}),
                 "poses": [poses[0], poses[-1]] if poses else [], "gripper": doc.get("gripper"),
                 "protocol_file": doc.get("protocol_file"), "physics_file": doc.get("physics_file")}
-        model = fit(rows, shortlist, prov)
+        try:
+            model = fit(rows, shortlist, prov)
+        except ValueError as exc:
+            raise click.UsageError(str(exc))
         write_json(Path(model_path), model.to_json())
         loo = leave_one_object_out(rows, shortlist)
         write_text(out / "loo.md", loo_markdown(loo))
         click.echo(loo_markdown(loo), err=True)
         return 0
 
-    return cli.main(args=argv, standalone_mode=False) or 0
+    try:
+        return cli.main(args=argv, standalone_mode=False) or 0
+    except click.ClickException as exc:
+        exc.show()
+        return 2
 
 
 if __name__ == "__main__":
