@@ -146,6 +146,14 @@ reproduce-eval-sensitivity: install
 	$(PY) -m grasptool.reports.eval_sensitivity --config configs/eval/sensitivity.yaml --jobs $(JOBS) \
 	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-sensitivity-quick,-o results/eval-sensitivity)
 
+# The same question for the learned order, on its test poses 20-29 (configs/eval/sensitivity-learned.yaml,
+# about 20 min on 2 cores) -> results/eval-sensitivity-learned/sensitivity.md.
+REPRODUCE_TARGETS += reproduce-eval-sensitivity-learned
+.PHONY: reproduce-eval-sensitivity-learned
+reproduce-eval-sensitivity-learned: install
+	$(PY) -m grasptool.reports.eval_sensitivity --config configs/eval/sensitivity-learned.yaml --jobs $(JOBS) \
+	  $(if $(filter 1,$(QUICK)),--quick -o results/eval-sensitivity-learned-quick,-o results/eval-sensitivity-learned)
+
 REPRODUCE_TARGETS ?=
 
 # One picture per corpus object and algorithm, and trajectory strips (a handful with QUICK=1).

@@ -152,3 +152,13 @@ def test_cells_pair_the_poses_and_name_missing_rows():
     assert summarise(var, ref, "gone", FITS) == {"status": "not available"}
     none_fit = doc([True] * 4, fits=(False,) * 4)
     assert summarise(none_fit, none_fit, "a", FITS) is None and change_cell(None, ref_fits) == "-"
+
+
+def test_first_pose_reaches_evaluate_and_leaves_a_pose_0_study_as_it_was(repo_root):
+    from grasptool.reports.eval_sensitivity import evaluate_args, load_study
+
+    learned = load_study(repo_root / "configs" / "eval" / "sensitivity-learned.yaml")
+    args = evaluate_args(learned, learned.variants[0], quick=False)
+    assert args[args.index("--first-pose") + 1] == "20" and "cshape-learned" in args[args.index("--algorithm") + 1]
+    study = load_study(repo_root / "configs" / "eval" / "sensitivity.yaml")
+    assert "--first-pose" not in evaluate_args(study, study.variants[0], quick=False)  # its resume key

@@ -48,6 +48,7 @@ class StudyConfig(StrictModel):
     corpus: str = "clouds"
     gripper: str = "lacquey_fetch"
     poses: int = Field(5, ge=1)
+    first_pose: int = Field(0, ge=0)  # poses first_pose .. first_pose + poses - 1
     top: int = Field(3, ge=1)
     seed: int = 0
     objects: list[str] | None = None
@@ -84,6 +85,8 @@ def evaluate_args(cfg: StudyConfig, variant: Variant, quick: bool) -> list[str]:
     (neither changes the result: the evaluation is deterministic). They are the resume key."""
     args = ["evaluate", "--algorithm", ",".join(cfg.algorithms), "--corpus", cfg.corpus, "--gripper", cfg.gripper,
             "--poses", str(cfg.poses), "--top", str(cfg.top), "--seed", str(cfg.seed)]
+    if cfg.first_pose:  # only when set: the resume key of a study from pose 0 stays as it was
+        args += ["--first-pose", str(cfg.first_pose)]
     if cfg.objects:
         args += ["--objects", ",".join(cfg.objects)]
     if quick:
@@ -197,7 +200,7 @@ def change_table(rows: list[dict], algorithms: list[str], key: str, reference: s
 def markdown(study: dict) -> str:
     cfg, rows, algs, ref = study["config"], study["variants"], study["algorithms"], study["reference"]
     size = ("`--quick` (at most 3 objects and 2 poses, top 1, 5 s hold)" if study["quick"]
-            else f"{cfg['poses']} poses per object, top {cfg['top']}")
+            else f"{cfg['poses']} poses per object (from pose {cfg.get('first_pose', 0)}), top {cfg['top']}")
     what = (f"algorithms {', '.join(cfg['algorithms'])} (and the random baseline), corpus `{cfg['corpus']}`, "
             f"gripper `{cfg['gripper']}`, {size}, seed {cfg['seed']}")
     if cfg["objects"]:
