@@ -450,10 +450,11 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> Gra
     # search order; or by the gravity arm first
     if cfg.rank in ("gravity", "gravity-sigma", "learned"):
         centre = scene.obstacles.mean(axis=0)  # visible and manmade points: the whole object's estimate
+        top = None if scene.table is None else float(scene.table.height(scene.points).max())
         for f in found:
             f[4].metrics["gravity_arm"] = gravity_arm(f[4], centre)
             if scene.table is not None:
-                f[4].metrics.update(support_metrics(f[4], centre, scene))
+                f[4].metrics.update(support_metrics(f[4], centre, scene.table, top))
         found.sort(key=lambda f: (round(f[4].metrics["gravity_arm"], 6), round(f[0], 9), f[2], f[3]))
         if cfg.rank == "gravity-sigma":
             found = central_then_balanced(found, cfg.gravity_shortlist)
@@ -492,17 +493,16 @@ def central_then_balanced(found: list[tuple], shortlist: int) -> list[tuple]:
     return head + found[shortlist:]
 
 
-def support_metrics(grasp: Grasp, centre: np.ndarray, scene: Scene) -> dict:
+def support_metrics(grasp: Grasp, centre: np.ndarray, table: Table, object_height: float) -> dict:
     """Where the grasp holds the object against its weight (the table's normal is up): the
     levers of the weight about and across the closing line (pinch_statics), the grasp's height
-    above the table and the object's (its highest point), and how the closing line and the
+    above the table beside the object's (its highest point's), and how the closing line and the
     approach lie to the vertical."""
-    up = scene.table.normal
+    up = table.normal
     levers = pinch_levers(grasp.position, grasp.closing, centre, up)
-    height = float(scene.table.height(grasp.position[None])[0])
-    top = float(scene.table.height(scene.points).max())
-    return {**levers, "height": height, "object_height": top, "closing_up": abs(float(grasp.closing @ up)),
-            "approach_up": float(grasp.approach @ up)}
+    height = float(table.height(grasp.position[None])[0])
+    return {**levers, "height": height, "object_height": object_height,
+            "closing_up": abs(float(grasp.closing @ up)), "approach_up": float(grasp.approach @ up)}
 
 
 def gravity_arm(grasp: Grasp, centre: np.ndarray) -> float:

@@ -86,7 +86,8 @@ def load_model(path: str | Path | None = None) -> RankerModel:
 
 def reorder(metrics: list[dict], model: RankerModel) -> list[int]:
     """Indices of the candidates (in gravity order) best first: the model's shortlist by
-    modelled success (ties keep gravity order), then the rest as they were."""
+    modelled success (ties keep gravity order), then the rest as they were. Each shortlisted
+    candidate's score is stored in its metrics ("learned_score")."""
     head = min(model.shortlist, len(metrics))
     p = model.score(feature_matrix(metrics[:head]))
     for m, s in zip(metrics[:head], p):

@@ -93,6 +93,8 @@ def picks(group: list[dict], model: RankerModel | None, shortlist: int) -> dict:
     """Whether each order's first grasp of one pose held: gravity (the first), gravity-sigma
     (the five most central by σ, the cshape-best order), learned, and the best of the shortlist."""
     head = group[:shortlist]
+    # cshape.central_then_balanced on table rows: the five first by σ, ties in gravity order (on
+    # poses 0-19 this is the cshape-best rows of results/eval* pose by pose, 299 of 299)
     by_sigma = min(head[:5], key=lambda r: (round(r["sigma_order"], 9), r["rank"]))
     out = {"gravity": head[0]["success"], "gravity-sigma": by_sigma["success"],
            "any": int(any(r["success"] for r in head))}
