@@ -137,6 +137,14 @@ reproduce-eval-fresh: install
 	$(GT) evaluate --algorithm $(EVAL_ALGORITHMS),cshape-learned --corpus clouds --jobs $(JOBS) \
 	  --first-pose 20 --poses 10 --top 3 -o results/eval-fresh
 
+# A second test set for the learned order: poses 30-39 of the objects that fit the gripper, top 1,
+# beside the gravity order and the baseline (about 4 min on 2 cores).
+REPRODUCE_TARGETS += reproduce-eval-poses30
+.PHONY: reproduce-eval-poses30
+reproduce-eval-poses30: install
+	$(GT) evaluate --algorithm cshape-learned,cshape-gravity --objects $(FIT_OBJECTS) --corpus clouds \
+	  --jobs $(JOBS) --first-pose 30 --poses 10 --top 1 -o results/eval-poses30
+
 # How much those success rates depend on the simulation's assumptions: evaluate once per variant of
 # configs/eval/sensitivity.yaml (object mass, friction, torsional friction, finger pads, positioning
 # error) -> results/eval-sensitivity/sensitivity.md; resumes variants already run; QUICK=1: --quick.
