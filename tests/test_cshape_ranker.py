@@ -146,3 +146,14 @@ def test_training_command_refuses_a_run_without_examples(tmp_path, capsys):
     assert rt.main([str(cut), "--model", str(tmp_path / "m.json"), "--report", str(tmp_path / "r")]) == 2
     assert "not an evaluate results.json" in capsys.readouterr().err
     assert not (tmp_path / "m.json").exists() and not (tmp_path / "r").exists()
+
+
+def test_gravity_sigma_order_is_one_function_for_planner_and_training():
+    from grasptool.grasping.cshape import balanced_head_order
+
+    # the three most central by σ, the fourth stays last; equal σ keeps gravity order
+    assert balanced_head_order([0.3, 0.1, 0.2, 0.05], [0.01, 0.02, 0.03, 0.04], 3) == [1, 2, 0, 3]
+    assert balanced_head_order([0.1, 0.1], [0.02, 0.02], 5) == [0, 1]
+    rows = [{"rank": i, "sigma_order": s, "gravity_arm": 0.01 * i, "success": int(i == 1)}
+            for i, s in enumerate([0.3, 0.1, 0.2])]
+    assert rt.picks(rows, None, 15) == {"gravity": 0, "gravity-sigma": 1, "any": 1}

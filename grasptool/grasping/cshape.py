@@ -489,8 +489,15 @@ def central_then_balanced(found: list[tuple], shortlist: int) -> list[tuple]:
     """Candidates sorted by gravity arm, with the `shortlist` most central ones re-ordered by
     force balance σ: among closing lines that all pass near the centre estimate (itself only good
     to a few centimetres), the pinch with the most parallel sides holds best (docs/cshape.md)."""
-    head = sorted(found[:shortlist], key=lambda f: (round(f[0], 9), round(f[4].metrics["gravity_arm"], 6), f[2], f[3]))
-    return head + found[shortlist:]
+    order = balanced_head_order([f[0] for f in found], [f[4].metrics["gravity_arm"] for f in found], shortlist)
+    return [found[i] for i in order]
+
+
+def balanced_head_order(sigma: list[float], arm: list[float], shortlist: int) -> list[int]:
+    """The gravity-sigma order of candidates given in gravity order: indices of the first
+    `shortlist` by σ (then arm, then gravity order), then the rest as they are."""
+    head = sorted(range(min(shortlist, len(sigma))), key=lambda i: (round(sigma[i], 9), round(arm[i], 6), i))
+    return head + list(range(len(head), len(sigma)))
 
 
 def support_metrics(grasp: Grasp, centre: np.ndarray, table: Table, object_height: float) -> dict:

@@ -92,11 +92,13 @@ def _poses(rows: list[dict]) -> dict:
 def picks(group: list[dict], model: RankerModel | None, shortlist: int) -> dict:
     """Whether each order's first grasp of one pose held: gravity (the first), gravity-sigma
     (the five most central by σ, the cshape-best order), learned, and the best of the shortlist."""
+    from grasptool.grasping.cshape import balanced_head_order
+
     head = group[:shortlist]
-    # cshape.central_then_balanced on table rows: the five first by σ, ties in gravity order (on
-    # poses 0-19 this is the cshape-best rows of results/eval* pose by pose, 299 of 299)
-    by_sigma = min(head[:5], key=lambda r: (round(r["sigma_order"], 9), r["rank"]))
-    out = {"gravity": head[0]["success"], "gravity-sigma": by_sigma["success"],
+    # the planner's own gravity-sigma order (shortlist 5) on table rows: on poses 0-19 it picks as
+    # the cshape-best rows of results/eval* did, pose by pose (299 of 299)
+    first = balanced_head_order([r["sigma_order"] for r in head], [r["gravity_arm"] for r in head], 5)[0]
+    out = {"gravity": head[0]["success"], "gravity-sigma": head[first]["success"],
            "any": int(any(r["success"] for r in head))}
     if model is not None:
         p = model.score(np.array([[r[f] for f in FEATURES] for r in head]))
