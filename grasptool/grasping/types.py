@@ -50,6 +50,18 @@ class Gripper(StrictModel):
     def fits(self, width: float) -> bool:
         return self.min_opening <= width <= self.max_opening
 
+    def tip_lead(self, width):
+        """How much farther along the approach than the grasp pose the open fingertips reach
+        when the grasp closes to `width` (scalar or array, m). Under-actuated fingers swing their
+        tips back towards the palm as they close, by L (1 - cos θ) with sin θ = (max_opening -
+        width) / 2L for straight fingers of length L, so the hand goes in that much deeper for the
+        tips to close where the grasp says (grasptool.sim.execute does the same); parallel jaws: 0."""
+        w = np.asarray(width, float)
+        if self.kind == "parallel":
+            return np.zeros_like(w)
+        s = np.clip((self.max_opening - w) / (2 * self.finger_depth), 0.0, 1.0)
+        return self.finger_depth * (1.0 - np.sqrt(1.0 - s * s))
+
 
 def load_gripper(name_or_path: str | Path) -> Gripper:
     return load_model(Gripper, resolve_named("grippers", name_or_path))
