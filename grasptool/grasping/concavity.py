@@ -245,6 +245,8 @@ def _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper: Gripper,
     """5.2.3: the OBB's XOY plane first (its front and back faces are the least likely to
     collide); when no grasp survives there, the other two face pairs in turn."""
     box = pca_box(pts[idx])
+    E = _enlarged_cloud(idx, pts, values, thr, normals, cfg.regions.enlarged_radius or gripper.max_opening,
+                        cfg.regions)
     first = None
     for name in cfg.candidates.planes:
         p = PLANES[name]
@@ -253,7 +255,7 @@ def _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper: Gripper,
             rot = rot * np.array([1.0, 1.0, -1.0])
         obb = OrientedBox(box.center, rot, box.extents[list(p)])
         grasps, info, rf = _analyse_plane(rid, idx, pts, values, thr, normals, tree, gripper, cfg, check_pts,
-                                          caster, obb)
+                                          caster, obb, E)
         info["plane"] = name
         for g in grasps:
             g.metrics["plane"] = name
@@ -263,9 +265,26 @@ def _analyse_region(rid, idx, pts, values, thr, normals, tree, gripper: Gripper,
     return first
 
 
+def _enlarged_cloud(idx, pts, values, thr, normals, radius: float, rc: RegionConfig) -> np.ndarray:
+    """The enlarged cloud of Fig 5.8 b: the concavity grown into the less concave surface
+    connected to it (normal-aware clusters of the points >= enlarged_fraction x threshold that
+    contain it), within `radius` (the hand's reach) of it, downsampled. The same for every
+    OBB plane of the concavity, so computed once."""
+    # only points concave enough can join: the distance query is asked of those alone
+    cand = np.flatnonzero(values >= rc.enlarged_fraction * thr)
+    d_near, _ = cKDTree(pts[idx]).query(pts[cand], k=1, distance_upper_bound=radius)
+    cand = cand[np.isfinite(d_near)]
+    member = np.zeros(len(pts), bool)
+    member[idx] = True
+    nc = None if normals is None else normals[cand]
+    parts = cr.euclidean_clusters(pts[cand], rc.cluster_tolerance, 1, nc, rc.min_normal_dot, rc.cluster_voxel)
+    enl = np.concatenate([cand[c] for c in parts if member[cand[c]].any()] or [idx])
+    return voxel_points(pts[enl], rc.enlarged_voxel)
+
+
 def _analyse_plane(rid, idx, pts, values, thr, normals, tree, gripper: Gripper, cfg: ConcavityConfig,
-                   check_pts, caster, obb):
-    rc, cc, qc = cfg.regions, cfg.candidates, cfg.quality
+                   check_pts, caster, obb, E):
+    rc, cc = cfg.regions, cfg.candidates
     P = pts[idx]
     v = values[idx]
     info = {"id": rid, "n_points": int(len(idx)), "threshold": float(thr), "concavity": _stats(v), "centroid": P.mean(axis=0).tolist(),
@@ -277,18 +296,6 @@ def _analyse_plane(rid, idx, pts, values, thr, normals, tree, gripper: Gripper, 
     local = project(P, obb.center, axes)
     xy = local[:, :2]
     z0 = float(np.median(local[:, 2]))
-    # enlarged cloud: the concavity grown into the less concave surface connected to it
-    # (normal-aware clusters of the points >= enlarged_fraction x threshold that contain it),
-    # within the hand's reach, downsampled
-    radius = rc.enlarged_radius or gripper.max_opening
-    d_near, _ = cKDTree(P).query(pts, k=1, distance_upper_bound=radius)
-    cand = np.flatnonzero(np.isfinite(d_near) & (values >= rc.enlarged_fraction * thr))
-    member = np.zeros(len(pts), bool)
-    member[idx] = True
-    nc = None if normals is None else normals[cand]
-    parts = cr.euclidean_clusters(pts[cand], rc.cluster_tolerance, 1, nc, rc.min_normal_dot, rc.cluster_voxel)
-    enl = np.concatenate([cand[c] for c in parts if member[cand[c]].any()] or [idx])
-    E = voxel_points(pts[enl], rc.enlarged_voxel)
     exy = project(E, obb.center, axes)[:, :2]
     try:
         hull_c = concave_hull_2d(xy, rc.hull_ratio)
@@ -420,47 +427,51 @@ def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gr
     # centre the fingers on the contacts and check the shifted pose again
     shift = (chk.left[cand] + chk.right[cand]) / 2
     pose2 = cg.Pose(pose.origin[cand] + pose.x[cand] * shift[:, None], pose.x[cand], pose.z[cand])
-    chk2 = cg.check_poses(check_pts, pose2, gripper, qc.collision_margin, band)
+    chk2 = cg.check_poses(check_pts, pose2, gripper, qc.collision_margin, band, between=True)
     good = (chk2.collisions == 0) & np.isfinite(chk2.left) & (chk2.n_between >= qc.min_points_between)
     width = chk2.right - chk2.left + qc.clearance
     good &= (width >= gripper.min_opening) & (width <= gripper.max_opening)
-    out: list[Grasp] = []
-    max_beta = np.radians(qc.max_beta_deg)
+    js = np.flatnonzero(good)
+    if js.size == 0:
+        return []
+    # fingertips end half the contact band back (see below): judge the contacts there
+    tips = pose2.origin[js] - pose2.z[js] * (band / 2)
+    X = pose2.x[js]
     cone = np.arctan(qc.friction_mu)
-    for j in np.flatnonzero(good):
+    # the contact normals of all poses at once (each test below only drops poses, so their
+    # order does not change which survive)
+    if caster is not None:
+        angs = caster.angles(tips, X, width[js])
+        keep = np.isfinite(angs).all(axis=1) & ~np.any(angs > cone, axis=1)
+    else:
+        contacts = np.stack([tips + X * chk2.left[js, None], tips + X * chk2.right[js, None]], axis=1)
+        angs = cg.contact_normal_angles(pts, normals, tree, contacts, X, qc.contact_radius)
+        keep = ~(np.isfinite(angs).all(axis=1) & np.any(angs > cone, axis=1))
+    max_beta = np.radians(qc.max_beta_deg)
+    rows = []
+    for i in np.flatnonzero(keep):
+        j = js[i]
         k = cand[j]
-        o, X, Z = pose2.origin[j], pose2.x[j], pose2.z[j]
-        if support is not None and not _above_support(o, X, Z, gripper, support, qc.approach_distance):
-            continue
-        bp = cg.between_points(check_pts, pose2, j, gripper, qc.collision_margin)
-        fit = cg.force_balance_sides(bp[:, :2], qc.side_strip)
+        fit = cg.force_balance_sides(chk2.between_xy[j], qc.side_strip)
         if fit is None or fit.beta > max_beta:
             continue
-        # fingertips end half the contact band back (see below): judge the contacts there
-        tip = o - Z * (band / 2)
-        contacts = np.array([tip + X * chk2.left[j], tip + X * chk2.right[j]])
-        if caster is not None:
-            ang = caster.angles(tip, X, float(width[j]))
-            if not np.isfinite(ang).all() or np.any(ang > cone):
-                continue
-        else:
-            ang = cg.contact_normal_angles(pts, normals, tree, contacts, X, qc.contact_radius)
-            if np.isfinite(ang).all() and np.any(ang > cone):
-                continue
+        if support is not None and not _above_support(pose2.origin[j], pose2.x[j], pose2.z[j], gripper, support,
+                                                      qc.approach_distance):
+            continue
         metrics = {
             "region": int(rid), "approach": kinds[k], "candidate": str(chord_kind[chord_id[k]]),
             "chord": int(chord_id[k]), "depth": float(depth[k]),
             "beta_deg": float(np.degrees(fit.beta)), "sigma_deg": float(np.degrees(fit.sigma)),
-            "k_left": fit.k_left, "k_right": fit.k_right, "n_between": int(len(bp)),
-            "contact_angles_deg": [float(a) for a in np.degrees(ang)],
+            "k_left": fit.k_left, "k_right": fit.k_right, "n_between": int(len(chk2.between_xy[j])),
+            "contact_angles_deg": [float(a) for a in np.degrees(angs[i])],
             "contact_width": float(chk2.right[j] - chk2.left[j]),
         }
         score = float(1.0 - fit.beta / (np.pi / 2))
         # the contacts were found up to line_band behind the fingertips: pull the tips back into
         # that band so the closing line runs through material, not along an edge (the retreat
         # only moves the fingers into the palm's checked-free volume)
-        out.append(Grasp.from_axes(tip, X, Z, float(width[j]), score, metrics))
-    return _dedupe(out)
+        rows.append((tips[i], X[i], pose2.z[j], float(width[j]), score, metrics))
+    return [Grasp.from_axes(*r) for r in _dedupe(rows)]
 
 
 def _support_plane(qc) -> tuple | None:
@@ -476,16 +487,24 @@ def _above_support(o, X, Z, gripper: Gripper, plane, approach_distance: float = 
     return g.lowest_on_approach(gripper, plane, approach_distance) >= 0
 
 
-def _dedupe(grasps: list[Grasp], pos_tol: float = 0.004, cos_tol: float = 0.98, keep: int = 30) -> list[Grasp]:
-    """Keep the best of near-identical grasps (same chord from a neighbouring depth/step),
-    at most `keep` per concavity."""
-    grasps = sorted(grasps, key=lambda g: (g.metrics["beta_deg"], -g.metrics["depth"]))
-    kept: list[Grasp] = []
-    for g in grasps:
+def _dedupe(rows: list[tuple], pos_tol: float = 0.004, cos_tol: float = 0.98, keep: int = 30) -> list[tuple]:
+    """Keep the best of near-identical grasps (same chord from a neighbouring depth/step), at
+    most `keep` per concavity. Rows are (position, closing, approach, width, score, metrics),
+    so only the kept ones become Grasps (building one costs more than judging it)."""
+    rows = sorted(rows, key=lambda r: (r[5]["beta_deg"], -r[5]["depth"]))
+    kept: list[tuple] = []
+    axes: list[tuple] = []
+    for r in rows:
         if len(kept) >= keep:
             break
-        if any(np.linalg.norm(g.position - h.position) < pos_tol and abs(g.closing @ h.closing) > cos_tol
-               and g.approach @ h.approach > cos_tol for h in kept):
+        p, x, z = r[0], _unit(r[1]), _unit(r[2] - _unit(r[1]) * float(np.dot(r[2], _unit(r[1]))))
+        if any(np.linalg.norm(p - q) < pos_tol and abs(x @ xq) > cos_tol and z @ zq > cos_tol
+               for q, xq, zq in axes):
             continue
-        kept.append(g)
+        kept.append(r)
+        axes.append((p, x, z))
     return kept
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)

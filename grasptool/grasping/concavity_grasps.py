@@ -35,6 +35,9 @@ class PoseCheck:
     n_between: np.ndarray  # (K,) points between the fingers
     left: np.ndarray  # (K,) local x of each finger's first contact on the closing line, nan if none
     right: np.ndarray
+    # with check_poses(..., between=True): the local (x, y) of the points between the fingers of
+    # every collision-free pose (None for the others), for the force balance of 5.2.6
+    between_xy: list | None = None
 
 
 def chord_frames(P: np.ndarray, Q: np.ndarray, inward: np.ndarray, plane_normal: np.ndarray):
@@ -74,26 +77,32 @@ def _masks(L: np.ndarray, gripper: Gripper, margin: float, line_band: float):
 
 
 def check_poses(points: np.ndarray, pose: Pose, gripper: Gripper, margin: float, line_band: float,
-                chunk: int = 48) -> PoseCheck:
+                chunk: int = 48, between: bool = False) -> PoseCheck:
     """Cloud points in the open gripper (fingers at max opening, palm), between the fingers,
-    and the first contacts on the fingertips' closing line, for all poses (chunked einsums)."""
+    and the first contacts on the fingertips' closing line, for all poses (chunked einsums).
+    With `between`, also the points between the fingers of each collision-free pose (the same
+    local coordinates, so the force balance needs no second pass over the cloud)."""
     K = len(pose.origin)
     coll = np.zeros(K, int)
     nb = np.zeros(K, int)
     left = np.full(K, np.nan)
     right = np.full(K, np.nan)
+    kept: list | None = [None] * K if between else None
     for s in range(0, K, chunk):
         k = slice(s, min(K, s + chunk))
         L = _local(points, pose, k)
         c, b, line = _masks(L, gripper, margin, line_band)
         coll[k] = c.sum(axis=1)
         nb[k] = b.sum(axis=1)
+        if kept is not None:
+            for i in np.flatnonzero(coll[k] == 0):
+                kept[s + i] = L[i, b[i], :2]
         lo = np.where(line, L[..., 0], np.inf).min(axis=1)
         hi = np.where(line, L[..., 0], -np.inf).max(axis=1)
         has = np.isfinite(lo)
         left[k] = np.where(has, lo, np.nan)
         right[k] = np.where(has, hi, np.nan)
-    return PoseCheck(coll, nb, left, right)
+    return PoseCheck(coll, nb, left, right, kept)
 
 
 def between_points(points: np.ndarray, pose: Pose, j: int, gripper: Gripper, margin: float) -> np.ndarray:
@@ -141,16 +150,23 @@ def contact_normal_angles(points: np.ndarray, normals: np.ndarray | None, tree: 
                           contacts: np.ndarray, closing: np.ndarray, radius: float) -> np.ndarray:
     """Angle between each finger's push (+x at the left contact, -x at the right) and the
     surface's inward normal: the normal of the cloud point nearest each contact, or nan without
-    normals or without a point within `radius`."""
+    normals or without a point within `radius`. One grasp: contacts (2,3), closing (3,) -> (2,);
+    many: (K,2,3), (K,3) -> (K,2)."""
+    contacts, closing = np.asarray(contacts, float), np.asarray(closing, float)
+    one = contacts.ndim == 2
+    contacts, closing = contacts.reshape(-1, 2, 3), closing.reshape(-1, 3)
+    out = np.full((len(contacts), 2), np.nan)
     if normals is None:
-        return np.full(2, np.nan)
-    d, i = tree.query(contacts, k=1, distance_upper_bound=radius)
-    out = np.full(2, np.nan)
-    for r, push in enumerate((closing, -closing)):
-        if np.isfinite(d[r]):
-            n = normals[i[r]]
-            out[r] = float(np.arccos(np.clip(-(n / np.linalg.norm(n)) @ push, -1, 1)))
-    return out
+        return out[0] if one else out
+    d, i = tree.query(contacts.reshape(-1, 3), k=1, distance_upper_bound=radius)
+    d, i = d.reshape(-1, 2), i.reshape(-1, 2)
+    for r, sign in enumerate((1.0, -1.0)):
+        hit = np.isfinite(d[:, r])
+        n = normals[i[hit, r]]
+        n = n / np.linalg.norm(n, axis=1, keepdims=True)
+        push = sign * closing[hit]
+        out[hit, r] = np.arccos(np.clip(-np.einsum("ij,ij->i", n, push), -1, 1))
+    return out[0] if one else out
 
 
 class ContactCaster:
@@ -166,11 +182,17 @@ class ContactCaster:
         self.scene.add_triangles(o3d.core.Tensor(np.asarray(vertices, np.float32)),
                                  o3d.core.Tensor(np.asarray(faces, np.uint32)))
 
-    def angles(self, tip: np.ndarray, closing: np.ndarray, width: float) -> np.ndarray:
+    def angles(self, tip: np.ndarray, closing: np.ndarray, width) -> np.ndarray:
         """Angle between each finger's push and the inward normal at its contact; nan when a
-        ray misses or passes the opening's other end."""
-        starts = np.array([tip - closing * width / 2, tip + closing * width / 2])
-        dirs = np.array([closing, -closing])
+        ray misses or passes the opening's other end. One grasp: tip (3,), closing (3,), width
+        -> (2,); many: (K,3), (K,3), (K,) -> (K,2), cast in one call."""
+        tip, closing = np.asarray(tip, float), np.asarray(closing, float)
+        one = tip.ndim == 1
+        tip, closing = tip.reshape(-1, 3), closing.reshape(-1, 3)
+        half = (np.broadcast_to(np.asarray(width, float), len(tip)) / 2)[:, None]
+        # rows 2i and 2i+1: grasp i's left finger pushing along +x, its right along -x
+        starts = np.stack([tip - closing * half, tip + closing * half], axis=1).reshape(-1, 3)
+        dirs = np.stack([closing, -closing], axis=1).reshape(-1, 3)
         rays = np.hstack([starts, dirs]).astype(np.float32)
         hit = self.scene.cast_rays(self._o3d.core.Tensor(rays))
         t = hit["t_hit"].numpy()
@@ -178,4 +200,5 @@ class ContactCaster:
         n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
         cosang = np.abs(np.einsum("ij,ij->i", n, dirs))  # winding-independent
         ang = np.arccos(np.clip(cosang, -1.0, 1.0))
-        return np.where(np.isfinite(t) & (t <= width), ang, np.nan)
+        out = np.where(np.isfinite(t) & (t <= np.repeat(2 * half[:, 0], 2)), ang, np.nan).reshape(-1, 2)
+        return out[0] if one else out
