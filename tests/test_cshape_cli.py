@@ -72,16 +72,23 @@ def test_no_grasp_is_exit_3_with_the_json_written(cli, inputs, tmp_path):
 
 def test_batch_seed_and_same_output(cli, inputs, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
-    args = [inputs / "cylinder.pcd", inputs / "box.ply", "--seed", "3", "--all-candidates"]
+    args = [inputs / "cylinder.pcd", inputs / "box.ply", "--seed", "3", "--all-candidates", "--include-rejected"]
     r1 = cli("cshape", *args, "-o", a, "--jobs", "2")
     r2 = cli("cshape", *args, "-o", b)
     assert r1.code == 0 and r2.code == 0, r1.stderr + r2.stderr
     for name in ("cylinder.json", "box.json"):
         da, db = json.loads((a / name).read_text()), json.loads((b / name).read_text())
-        assert da["config"]["seed"] == 3 and "all_candidates" in da["extra"]
+        assert da["config"]["seed"] == 3 and da["config"]["mode"] == "best"  # --all-candidates searches every normal
+        # every passing candidate is a grasp (as in pca and boundary), not only the top_k
+        assert len(da["grasps"]) == da["extra"]["passed"] > da["config"]["top_k"]
         rows = da["extra"]["tested_candidates"]["rows"]
-        assert len(rows) == da["extra"]["candidates"] and {r[2] for r in rows} >= {"ok"}
+        assert len(rows) == da["extra"]["candidates"] and sum(r[2] == "ok" for r in rows) >= len(da["grasps"])
         assert da["grasps"] == db["grasps"]  # same input, config and seed: same grasps
+
+
+def test_all_candidates_needs_mode_best(cli, inputs, tmp_path):
+    r = cli("cshape", inputs / "cylinder.pcd", "-o", tmp_path / "x.json", "--mode", "first", "--all-candidates")
+    assert r.code == 2 and "--all-candidates" in r.stderr and not (tmp_path / "x.json").exists()
 
 
 def test_bad_inputs(cli, inputs, tmp_path):

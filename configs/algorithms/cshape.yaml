@@ -66,8 +66,11 @@ check_gripper_boxes: true
 # ... and, coming in along the approach from this far back (the pre-grasp of `grasptool
 # execute`), the boxes must stay above the table the whole way (not in the thesis).
 approach_distance: 0.10
-# Also list every passing candidate (not only top_k) in the JSON's "extra".
+# all_candidates = every passing candidate in "grasps", ranked, not only top_k (as in pca and
+# boundary). include_rejected = also list every tested C-shape with the reason it was rejected
+# ("ok" for the passing ones) under extra.tested_candidates.
 all_candidates: false
+include_rejected: false
 
 # The manmade unseen part (step 4, Eq 6.8): camera rays through the boundary points extended
 # behind the object.

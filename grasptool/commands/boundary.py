@@ -9,8 +9,9 @@ import click
 import numpy as np
 
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import (batch_options, finish_grasp_job, gripper_config_options, input_options,
-                                       log_grasps, require_json_output, top_k_option, warn_if_whole_scene)
+from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job,
+                                       gripper_config_options, input_options, log_grasps, require_json_output,
+                                       top_k_option, warn_if_whole_scene)
 
 
 def _boundary_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts) -> int:
@@ -68,8 +69,7 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
 @batch_options
 @input_options
 @gripper_config_options("boundary")
-@click.option("--all-candidates", is_flag=True, default=False,
-              help="Write every feasible candidate, ranked, not only the best few.")
+@all_candidates_option()
 @click.option("--include-rejected", is_flag=True, default=False,
               help="Also list the candidates within the grasp range that failed a criterion (extra.rejected_candidates).")
 @click.option("--step-radius", type=float, default=None, help="r of Eq 4.1: spacing of the finger candidates (m).")

@@ -9,9 +9,9 @@ import click
 import numpy as np
 
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import (ConfigDefault, batch_options, finish_grasp_job, gripper_config_options,
-                                       input_options, log_grasps, require_json_output, top_k_option,
-                                       warn_if_whole_scene)
+from grasptool.commands.common import (ConfigDefault, all_candidates_option, batch_options, finish_grasp_job,
+                                       gripper_config_options, input_options, log_grasps, require_json_output,
+                                       top_k_option, warn_if_whole_scene)
 
 
 # colour of each rejection reason in the log (grasptool.grasping.cshape.REASONS)
@@ -113,11 +113,12 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
 @top_k_option("top_k", config=("algorithms", "cshape"), key="top_k")
 @click.option("--seed", type=int, default=None, cls=ConfigDefault, config=("algorithms", "cshape"), key="seed",
               help="Seed of the random normal order.")
-@click.option("--all-candidates", is_flag=True, default=False,
-              help="Also list every passing candidate (extra.all_candidates) and every tested C-shape with "
-                   "the reason it was rejected (extra.tested_candidates).")
+@all_candidates_option(implies="--mode best: every normal is searched")
+@click.option("--include-rejected", is_flag=True, default=False,
+              help="Also list every tested C-shape with the reason it was rejected ('ok' when it passed) "
+                   "under extra.tested_candidates.")
 def cshape(inputs, output, jobs, log, read_opts, gripper_ref, config_path, mode, rank, top_k, seed,
-           all_candidates):
+           all_candidates, include_rejected):
     """C-shape grasping (thesis chapter 6.2): the gripper as a C-shape, configured along the
     object's normals at angles δ about each, centred by the YOZ projection, rejected when cloud
     or manmade unseen points fall inside it, then by local variance and force balance.
@@ -125,13 +126,15 @@ def cshape(inputs, output, jobs, log, read_opts, gripper_ref, config_path, mode,
     from grasptool.config import resolve_named
     from grasptool.grasping.types import load_gripper
 
-    if rank is not None:  # an order only means something when every candidate is ranked
+    if rank is not None or all_candidates:  # an order, or all of them, means every candidate is ranked
         if mode == "first":
-            raise click.UsageError("--rank orders the candidates of --mode best; --mode first keeps the first "
+            given = "--rank" if rank is not None else "--all-candidates"
+            raise click.UsageError(f"{given} needs every candidate of --mode best; --mode first keeps the first "
                                    "candidate that passes (drop one of the two)")
         mode = "best"
     overrides = {"mode": mode, "rank": rank, "top_k": top_k, "seed": seed,
-                 "all_candidates": True if all_candidates else None}
+                 "all_candidates": True if all_candidates else None,
+                 "include_rejected": True if include_rejected else None}
     load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
     load_config(config_path, overrides)
     gripper_path = str(resolve_named("grippers", gripper_ref))

@@ -9,8 +9,8 @@ import click
 import numpy as np
 
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import (batch_options, finish_grasp_job, input_options, parse_vector, top_k_option,
-                                       warn_if_whole_scene)
+from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job, input_options,
+                                       parse_vector, top_k_option, warn_if_whole_scene)
 from grasptool.errors import InputError
 from grasptool.perception.sidecar import sidecar_rescan, sidecar_table, sidecar_viewpoints
 
@@ -141,7 +141,7 @@ def _quat(axes):
 @click.option("--gripper", default="lacquey_fetch", show_default=True, help="Gripper config name or YAML path.")
 @click.option("--config", "config_path", type=click.Path(), default=None,
               help="YAML config (default configs/algorithms/pca.yaml).")
-@click.option("--all-candidates", is_flag=True, help="Write every accepted candidate, not only the best few.")
+@all_candidates_option()
 @click.option("--two-camera", "two_camera", default=None, metavar="sidecar|SIDECAR|X,Y,Z;X,Y,Z",
               help="Input is a merged two-camera cloud (3.5); camera positions (hand; head) from each "
                    "input's sidecar ('sidecar'), a given sidecar, or two points.")

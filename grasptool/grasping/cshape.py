@@ -466,7 +466,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, sce
             found = [found[i] for i in order]
     else:
         found.sort(key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
-    grasps = [f[4] for f in found[: cfg.top_k]]
+    grasps = [f[4] for f in (found if cfg.all_candidates else found[: cfg.top_k])]
     features["cshapes"] = _candidate_table(log_rows, scene)
     counts = {name: int((features["cshapes"]["reason"] == i).sum()) for i, name in enumerate(REASONS)}
     extra = {"normals": int(m), "normals_tested": tested, "candidates": int(len(features["cshapes"]["reason"])),
@@ -480,8 +480,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, sce
         extra["rank_used"] = "learned" if scene.table is not None else "gravity"
         if scene.table is None:
             extra["rank_note"] = "rank learned needs the table; no table known, so the gravity order was used"
-    if cfg.all_candidates:
-        extra["all_candidates"] = [g.to_json() for g in (f[4] for f in found)]
+    if cfg.include_rejected:
         cs = features["cshapes"]
         extra["tested_candidates"] = {
             "fields": ["normal_index", "delta_deg", "reason", "zc"],

@@ -57,6 +57,7 @@ class CShapeConfig(StrictModel):
     check_gripper_boxes: bool = True
     approach_distance: float = Field(0.10, ge=0)
     all_candidates: bool = False
+    include_rejected: bool = False
     unseen: UnseenConfig = UnseenConfig()
     table: TableConfig = TableConfig()
 
