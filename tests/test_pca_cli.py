@@ -38,12 +38,12 @@ def test_batch_writes_one_valid_json_per_input_and_exit_3_for_no_grasp(cli, clou
     out = tmp_path / "out"
     r = cli("pca", clouds["cyl"], clouds["wide"], "-o", out, "--gripper", "pr2", "--log", tmp_path / "logs")
     assert r.code == 3, r.stderr  # the wide box has no grasp from this view
-    doc, grasps = read_grasps(out / "cyl.grasps.json")
+    doc, grasps = read_grasps(out / "cyl.json")
     assert doc["status"] == "ok" and doc["algorithm"] == "pca" and grasps
     assert grasps[0].width <= 0.09 and set(grasps[0].metrics) >= {"xoy_angle", "xoz_dz", "zone", "viewpoint"}
     assert set(doc["timing_s"]) >= {"pca", "scan", "total"}
     assert doc["extra"]["features"]["concave_hull"]["type"] == "polygon"
-    wide, _ = read_grasps(out / "wide.grasps.json")
+    wide, _ = read_grasps(out / "wide.json")
     assert wide["status"] == "no_grasp" and wide["reason"]
     move = wide["extra"]["camera_move"]
     assert move["case"] in ("tangent", "perpendicular") and len(move["to"]) == 3 and len(move["axis"]) == 3
@@ -108,3 +108,14 @@ def test_two_camera_from_the_sidecar_and_segment_first(cli, tmp_path):
     seg = json.loads((tmp_path / "seg.json").read_text())
     assert seg["input"]["n_points"] < 3000  # the table's points are gone
     assert abs(seg["extra"]["table_plane"][2]) > 0.99
+
+
+def test_output_named_like_the_other_grasp_commands_and_an_old_name_is_told(cli, clouds, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "cyl.grasps.json").write_text("{}")  # what an earlier version wrote
+    r = cli("pca", clouds["cyl"], clouds["wide"], "-o", out, "--gripper", "pr2")
+    assert r.code == 3, r.stderr
+    assert (out / "cyl.json").exists() and (out / "wide.json").exists()
+    assert "cyl.grasps.json: pca now writes <stem>.json" in r.stderr
+    assert (out / "cyl.grasps.json").read_text() == "{}"

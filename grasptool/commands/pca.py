@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
+from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch, warn
 from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job, input_options,
                                        parse_vector, top_k_option, warn_if_whole_scene)
 from grasptool.errors import InputError
@@ -134,6 +134,17 @@ def _quat(axes):
     return Rotation.from_matrix(np.asarray(axes)).as_quat()
 
 
+def _say_renamed(jobs) -> None:
+    """pca named its outputs <stem>.grasps.json before (the other grasp commands <stem>.json): where
+    an old one lies beside a new output, say so once, so a script reading the old name is not
+    left with a stale file."""
+    old = [j.output.with_name(j.output.stem + ".grasps.json") for j in jobs if j.output.suffix == ".json"]
+    old = [p for p in old if p.exists()]
+    if old:
+        warn(f"{old[0]}" + (f" and {len(old) - 1} more" if len(old) > 1 else "") + ": pca now writes "
+             f"<stem>.json, as the other grasp commands do (was <stem>.grasps.json); the old file is left as it is")
+
+
 @click.command("pca")
 @click.argument("inputs", nargs=-1, required=True)
 @batch_options
@@ -169,7 +180,8 @@ def pca(inputs, output, jobs, log, read_opts, gripper, config_path, all_candidat
     cfg = load_config(config_path, {"scan_step": scan_step, "zdif_max": zdif_max, "max_grasps": top_k})
     cams = parse_two_camera(two_camera)
     paths = expand_inputs(inputs)
-    planned = plan_outputs(paths, output, ".grasps.json", log)
+    planned = plan_outputs(paths, output, ".json", log)
+    _say_renamed(planned)
     fn = functools.partial(_pca_job, cfg=cfg, gripper=grip, read_opts=read_opts, two_camera=cams,
                            all_candidates=all_candidates, rescan_mode=rescan, do_segment=do_segment,
                            table_plane=parse_vector(table_plane, 4, "--table-plane"))
