@@ -227,6 +227,23 @@ def up_to_date(job: Job, depends_on: list[Path], outputs_of=None) -> bool:
     return True
 
 
+# What an output's "status" says of the run that wrote it.
+RECORDED_STATUS = {"ok": EXIT_OK, "no_grasp": EXIT_NO_RESULT, "no_result": EXIT_NO_RESULT, "no_plan": EXIT_NO_RESULT}
+
+
+def recorded_code(job: Job) -> int:
+    """The exit code of an input that --skip-existing does not run again: the one its JSON output
+    records (status no_grasp, no_result or no_plan: 3), so that a skipped input with no grasp
+    does not pass for a success; 0 for an output that records no status."""
+    if job.output.suffix.lower() != ".json":
+        return EXIT_OK
+    try:
+        doc = json.loads(job.output.read_text("utf-8"))
+    except (OSError, ValueError):
+        return EXIT_OK
+    return RECORDED_STATUS.get(doc.get("status"), EXIT_OK) if isinstance(doc, dict) else EXIT_OK
+
+
 # ---- one job ----------------------------------------------------------------------------------
 
 class Interrupted(BaseException):
@@ -601,6 +618,7 @@ def run_batch(jobs: list[Job], fn: Callable[[Job], int], jobs_n: int = 1, label:
         for i in list(todo):
             if up_to_date(jobs[i], deps, outputs_of):
                 records[i].skipped = True
+                records[i].code = recorded_code(jobs[i])  # a resumed batch exits as the full run did
                 todo.remove(i)
     many = len(jobs) > 1
     run = _Run(label, records, verbose_lines=opts.verbose or sys.stderr.isatty())
