@@ -10,6 +10,11 @@ an earlier result. SIGINT (Ctrl-C) and SIGTERM stop the run within about a secon
 workers are terminated (killed if they do not stop in time), the temporary files of the jobs
 in flight are removed, the finished outputs stay, a summary says what was done, and the exit
 code is 130 (SIGINT) or 143 (SIGTERM). Workers die with their parent even when it is killed.
+
+With `--executor ray` each input is a Ray task (grasptool.executor): the task writes the job's
+outputs into a temporary folder of its node and hands their bytes back, and the driver writes
+them where they belong, one atomic file at a time; only the inputs must be readable on every
+node (the same path, e.g. a shared folder).
 """
 
 from __future__ import annotations
@@ -53,6 +58,8 @@ class BatchSettings:
     report: Path | None = None
     skip_existing: bool = False
     verbose: bool = False
+    executor: str = "local"  # --executor: local worker processes or ray tasks
+    ray_address: str | None = None
 
 
 def settings() -> BatchSettings:
@@ -599,6 +606,78 @@ def _parallel(run: _Run, todo: list[int], fn, n: int, outputs_of) -> None:
                 signal.signal(s, h)
 
 
+# ---- Ray tasks ----------------------------------------------------------------------------------
+
+def run_remote_job(fn, job: Job, outputs_of=None) -> tuple[int, str | None, float, list[bytes | None], str]:
+    """One job inside a Ray task: fn runs with its outputs in a temporary folder of this node;
+    returns (exit code, message, seconds, the bytes of each of job_outputs(job) or None, what the
+    job wrote on stderr: its warnings, shown by the driver)."""
+    import contextlib
+    import io
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="grasptool-job-") as tmp:
+        here = Job(job.input, Path(tmp, "out", job.output.name),
+                   None if job.log is None else Path(tmp, "log", job.log.name))
+        targets = job_outputs(here, outputs_of)
+        for path in targets:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        t0 = time.monotonic()
+        with contextlib.redirect_stderr(io.StringIO()) as err:
+            code, msg = _run_one(fn, here)
+        dt = time.monotonic() - t0
+        said = err.getvalue()
+        # a file outside the temporary folder was written where it belongs (a shared folder)
+        data = [p.read_bytes() if str(p).startswith(tmp) and p.is_file() else None for p in targets]
+        if msg:  # the message names the outputs the user asked for, not the temporary ones
+            for mine, theirs in zip(targets, job_outputs(job, outputs_of)):
+                msg = msg.replace(str(mine), str(theirs))
+                said = said.replace(str(mine), str(theirs))
+    return code, msg, dt, data, said
+
+
+def _ray(run: _Run, todo: list[int], fn, outputs_of, executor) -> None:
+    from grasptool.executor import ray_stream
+    from grasptool.io.atomic import write_bytes
+
+    old = {s: signal.getsignal(s) for s in EXIT_SIGNAL}
+
+    def on_signal(signum, frame):
+        run.signum = run.signum or signum
+
+    installed = _install(on_signal)
+    left = set(todo)
+    try:
+        jobs = [run.records[i].job for i in todo]
+        for k, got in ray_stream(executor, run_remote_job, [(fn, job, outputs_of) for job in jobs],
+                                 names=[f"{run.label} {job.input.name}" for job in jobs],
+                                 cancelled=lambda: run.signum is not None):
+            index = todo[k]
+            left.discard(index)
+            job = run.records[index].job
+            if not isinstance(got, tuple):  # a Crashed: the retries are spent
+                how = "worker process died" if got.worker_died else "task lost"
+                run.done(index, EXIT_INTERNAL, f"{job.input}: {how} ({got.reason})", 0.0)
+                continue
+            code, msg, dt, data, said = got
+            for line in said.splitlines():
+                run.echo(line)
+            for path, blob in zip(job_outputs(job, outputs_of), data):
+                if blob is not None:
+                    write_bytes(path, blob)
+            run.done(index, code, msg, dt)
+            if run.signum is not None:
+                break
+    finally:
+        if run.signum is not None:
+            for index in left:
+                if run.records[index].code is None:
+                    run.records[index].stopped = True
+        if installed:
+            for s, h in old.items():
+                signal.signal(s, h)
+
+
 def run_batch(jobs: list[Job], fn: Callable[[Job], int], jobs_n: int = 1, label: str = "processing",
               outputs_of: Callable[[Job], list[Path]] | None = None,
               depends_on: list[Path] | None = None) -> int:
@@ -620,6 +699,9 @@ def run_batch(jobs: list[Job], fn: Callable[[Job], int], jobs_n: int = 1, label:
                 records[i].skipped = True
                 records[i].code = recorded_code(jobs[i])  # a resumed batch exits as the full run did
                 todo.remove(i)
+    from grasptool.executor import executor_spec
+
+    executor = executor_spec(opts.executor, opts.ray_address)
     many = len(jobs) > 1
     run = _Run(label, records, verbose_lines=opts.verbose or sys.stderr.isatty())
     if _progress_enabled() and todo:
@@ -627,7 +709,9 @@ def run_batch(jobs: list[Job], fn: Callable[[Job], int], jobs_n: int = 1, label:
     global _ACTIVE
     _ACTIVE = run
     try:
-        if jobs_n > 1 and len(todo) > 1:
+        if executor.is_ray and todo:
+            _ray(run, todo, fn, outputs_of, executor)
+        elif jobs_n > 1 and len(todo) > 1:
             _parallel(run, todo, fn, jobs_n, outputs_of)
         else:
             _serial(run, todo, fn)

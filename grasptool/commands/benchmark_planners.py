@@ -7,17 +7,21 @@ from pathlib import Path
 
 import click
 
+from grasptool.executor import executor_options
+
 
 @click.command("benchmark-planners")
 @click.argument("study_path")
 @click.option("-o", "--output", "out_dir", type=click.Path(), required=True, help="Output folder (results/<study>/).")
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Runs in parallel (each in its own process; timings are fairest with 1).")
+              help="Runs in parallel (each in its own process; timings are fairest with 1). With --executor ray "
+                   "the cluster's CPUs decide instead.")
 @click.option("--resume", is_flag=True, help="Keep finished runs in the folder's runs.jsonl and do the rest.")
 @click.option("--runs", type=click.IntRange(min=1), default=None, help="Runs per planner (default: the study's).")
 @click.option("--quick", is_flag=True, help="2 runs per planner and at most 1 s per run: a look at the whole study.")
 @click.option("--no-db", is_flag=True, help="Skip the Planner Arena database (ompl_benchmark_statistics).")
-def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db):
+@executor_options
+def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db, executor):
     """Run every planner of a study on its benchmarks; write runs.jsonl, runs.csv, OMPL .log
     files (+ benchmark.db), tables.md beside the papers' numbers and box plots (PNG)."""
     from grasptool.planning.bench_report import write_outputs
@@ -26,7 +30,7 @@ def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db):
     study = load_study(study_path)
     out = check_output_dir(Path(out_dir))
     t0 = time.perf_counter()
-    records = run_study(study, out, jobs=jobs, resume=resume, runs=runs, quick=quick)
+    records = run_study(study, out, jobs=jobs, resume=resume, runs=runs, quick=quick, executor=executor)
     summary = write_outputs(study, records, out, total_time=time.perf_counter() - t0, database=not no_db)
     crashed = sum(bool(r.get("crashed")) for r in records)
     solved = sum(bool(r.get("solved")) for r in records)

@@ -103,7 +103,18 @@ def _batch_setting(name: str):
 
 
 def batch_options(f):
-    """-o, --jobs, --log, --report, --skip-existing, -v: the batch contract of every INPUT... command."""
+    """-o, --jobs, --log, --report, --skip-existing, -v, --executor, --ray-address: the batch
+    contract of every INPUT... command."""
+    from grasptool.executor import EXECUTORS
+
+    f = click.option("--ray-address", default=None, metavar="ADDR|auto", expose_value=False,
+                     callback=_batch_setting("ray_address"),
+                     help="Ray cluster to run on (host:port of its head, or auto; default: RAY_ADDRESS, else a "
+                          "Ray started on this machine for the run).")(f)
+    f = click.option("--executor", type=click.Choice(EXECUTORS), default="local", show_default=True,
+                     expose_value=False, callback=_batch_setting("executor"),
+                     help="Where the inputs are processed: local worker processes, or the tasks of a Ray "
+                          "cluster (docs/scale-out.md).")(f)
     f = click.option("--verbose", "-v", is_flag=True, default=False, expose_value=False,
                      callback=_batch_setting("verbose"),
                      help="One line per input (where its output went, its status) even when stderr "

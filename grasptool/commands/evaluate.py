@@ -8,6 +8,7 @@ import click
 
 from grasptool.commands.common import top_k_option
 from grasptool.errors import InputError
+from grasptool.executor import LOCAL, executor_options
 from grasptool.sim.overrides import parse_sets
 
 
@@ -49,15 +50,21 @@ def _run(job):  # top level: picklable for the process pool
                    "<object>_p<pose>_<algorithm>_g<k>.mcap.")
 @click.option("--quick", is_flag=True, help="3 objects, 2 poses, top 1, 5 s hold: a fast smoke run.")
 @click.option("--no-baseline", is_flag=True, help="Leave out the random antipodal baseline.")
+@click.option("--resume", is_flag=True,
+              help="Keep the poses the folder's records.jsonl holds for these same settings and run the rest "
+                   "(a stopped or killed run goes on where it was).")
+@executor_options
 def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed, jobs, hold_time, object_names, protocol_path,
-             physics_path, set_items, log_failures, quick, no_baseline):
+             physics_path, set_items, log_failures, quick, no_baseline, resume, executor):
     """Scan every corpus object at several seeded poses, plan with each algorithm (and the random
     antipodal baseline) on the same cloud, execute the top grasps in pybullet and write
     success-rate tables per object and algorithm, each rate with its Wilson 95% interval.
-    Missing algorithms are "not available" rows."""
+    Missing algorithms are "not available" rows. Each pose's records are appended to
+    records.jsonl as it finishes (the state --resume goes on from)."""
     import json
     import time
 
+    from grasptool.executor import RecordLog, fingerprint
     from grasptool.grasping.types import load_gripper
     from grasptool.io.atomic import write_json, write_text
     from grasptool.sim.evaluate import (ALGORITHMS, BASELINE, FITS, PoseJob, aggregate, bar_plot, corpus_sidecars,
@@ -94,13 +101,31 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
     job_list = [PoseJob(p, name, k, seed, tuple(names), gripper, top_k, protocol=protocol,
                         physics=physics, log_failures=str(log_failures) if log_failures else None)
                 for p, name in zip(sidecars, objects) for k in range(first_pose, first_pose + poses)]
+    out = Path(output)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: exists and is not a directory")
+    # the resume state: one line per finished pose, written as it finishes
+    log = RecordLog(out / "records.jsonl", resume)
+    records, todo = [], []
+    for job in job_list:
+        entry = log.finished(_key(job), fingerprint(job))
+        if entry is not None:
+            records.extend(entry["records"])
+        else:
+            todo.append(job)
+    if resume:
+        click.echo(f"resuming: {len(job_list) - len(todo)} of {len(job_list)} poses done, {len(todo)} to run",
+                   err=True)
     t0 = time.perf_counter()
-    records = _map(job_list, jobs)
+    try:
+        records += _map(todo, jobs, executor=executor,
+                        on_done=lambda job, recs: log.append(_key(job), fingerprint(job), records=recs))
+    finally:
+        log.close()
     wall = time.perf_counter() - t0
     records.sort(key=lambda r: (objects.index(r["object"]), r["pose"], names.index(r["algorithm"])))
     rows = aggregate(records, names, objects, top_k)
     n_trials = sum(len(r.get("trials", [])) for r in records)
-    out = Path(output)
     doc = {"schema": "grasptool.evaluation/1", "corpus": str(corpus), "gripper": gripper, "poses": poses,
            "first_pose": first_pose, "top_k": top_k, "seed": seed,
            "protocol_file": str(protocol_path or "configs/sim/protocol.yaml"), "protocol_overrides": overrides,
@@ -139,13 +164,20 @@ def _only(sidecars: list, objects: list[str], names: str) -> tuple[list, list[st
     return [sidecars[i] for i in keep], [objects[i] for i in keep]
 
 
-def _map(job_list, jobs: int) -> list[dict]:
-    """Run the pose jobs in worker processes with a progress bar on a terminal.
+def _key(job) -> str:
+    return f"{job.object_name}/{job.pose_index}"
+
+
+def _map(job_list, jobs: int, executor=LOCAL, on_done=None) -> list[dict]:
+    """Run the pose jobs in worker processes (or Ray tasks) with a progress bar on a terminal;
+    `on_done(job, records)` is called as each pose finishes.
 
     Always in processes, even with one job: a native library that crashes (a segfault in a
     mesher, say) then takes down one worker, not the run. The poses a dead worker left
     unfinished run again, the suspects alone; an algorithm that kills its worker on its own is
-    recorded as an error of that pose and algorithm, and every other result is kept."""
+    recorded as an error of that pose and algorithm, and every other result is kept. Under Ray
+    the same holds per task: Ray retries a pose whose worker or node died, then each of its
+    algorithms runs as a task of its own."""
     import os
     import sys
 
@@ -160,8 +192,13 @@ def _map(job_list, jobs: int) -> list[dict]:
 
         def finished(job, recs):
             records.extend(recs)
+            if on_done is not None:
+                on_done(job, recs)
             prog.update(task, advance=1, description=f"{job.object_name} #{job.pose_index}")
 
+        if executor.is_ray:
+            _map_ray(job_list, executor, finished)
+            return records
         pending = list(job_list)
         while pending:
             left = _run_pool(pending, jobs, finished)
@@ -193,6 +230,37 @@ def _run_pool(job_list, jobs: int, finished) -> list:
     return [job_list[i] for i in sorted(left)]
 
 
+CRASHED = "crashed: the worker process died (a native library crashed on this pose)"
+
+
+def _map_ray(job_list, executor, finished) -> None:
+    """The pose jobs as Ray tasks, each finished as it comes back; a pose whose task failed
+    after Ray's retries runs again one task per algorithm (as _per_algorithm does locally)."""
+    import dataclasses
+
+    from grasptool.executor import ray_stream
+
+    lost = []
+    for index, got in ray_stream(executor, _run, [(job,) for job in job_list],
+                                 names=[f"evaluate {_key(job)}" for job in job_list]):
+        if isinstance(got, list):
+            finished(job_list[index], got)
+        else:
+            lost.append(job_list[index])
+    for job in lost:
+        singles = [dataclasses.replace(job, algorithms=(name,)) for name in job.algorithms]
+        got_by_alg: dict[int, list[dict]] = {}
+        for index, got in ray_stream(executor, _run, [(one,) for one in singles],
+                                     names=[f"evaluate {_key(job)} {name}" for name in job.algorithms]):
+            if isinstance(got, list):
+                got_by_alg[index] = got
+            else:
+                reason = CRASHED if got.worker_died else f"crashed: {got.reason}"
+                got_by_alg[index] = [{"object": job.object_name, "pose": job.pose_index,
+                                      "algorithm": job.algorithms[index], "status": "error", "reason": reason}]
+        finished(job, [r for i in range(len(singles)) for r in got_by_alg[i]])
+
+
 def _per_algorithm(job) -> list[dict]:
     """A pose whose worker died even alone: each algorithm in its own process, so only the one
     that crashes is lost (recorded as an error)."""
@@ -204,6 +272,6 @@ def _per_algorithm(job) -> list[dict]:
         got: list[dict] = []
         if _run_pool([one], 1, lambda _job, recs: got.extend(recs)):
             got = [{"object": job.object_name, "pose": job.pose_index, "algorithm": name, "status": "error",
-                    "reason": "crashed: the worker process died (a native library crashed on this pose)"}]
+                    "reason": CRASHED}]
         records.extend(got)
     return records

@@ -18,6 +18,7 @@ from pydantic import Field
 
 from grasptool.config import CONFIG_ROOT, StrictModel, load_model, read_yaml
 from grasptool.errors import ConfigError, InputError
+from grasptool.executor import LOCAL, ExecutorSpec
 from grasptool.planning.planners import PLANNERS
 
 STATUS_ENUM = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal type", "Timeout",
@@ -169,11 +170,55 @@ def _worker(conn, fn, task):
         conn.close()
 
 
+class RunCrashed(RuntimeError):
+    """A run's forked child died without answering (raised inside a Ray task, so that Ray
+    retries the run; the exit code is the argument, which keeps the exception picklable)."""
+
+    def __init__(self, exitcode: int | None):
+        super().__init__(exitcode)
+        self.exitcode = exitcode
+
+    def __str__(self) -> str:
+        return f"worker process died (exit code {self.exitcode})"
+
+
+def run_isolated(worker: Callable[[dict], dict], task: dict, timeout: float) -> dict:
+    """One run in a forked child, as the local loop runs it, waiting at most `timeout` seconds:
+    its record ("ok"), an Abort record (the run raised) or a Timeout record. A child that dies
+    raises RunCrashed (in a Ray task: Ray runs it again, a bounded number of times)."""
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_worker, args=(child, worker, task), daemon=True)
+    proc.start()
+    child.close()
+    try:
+        if not parent.poll(timeout):  # poll is also true when the child died (end of file)
+            proc.kill()
+            proc.join()
+            return _failed(None, "Timeout", f"killed after {timeout:.0f} s")
+        try:
+            kind, payload = parent.recv()
+        except (EOFError, OSError):
+            kind, payload = "crash", None
+    finally:
+        parent.close()
+    proc.join(timeout=5)
+    if proc.is_alive():  # freeing a big roadmap can take a while; don't wait for it
+        proc.kill()
+        proc.join()
+    if kind == "ok":
+        return {**payload, "crashed": False}
+    if kind == "error":
+        return _failed(None, "Abort", f"worker error: {payload}")
+    raise RunCrashed(proc.exitcode)
+
+
 def run_study(study: Study, out_dir: Path, *, jobs: int = 1, resume: bool = False, runs: int | None = None,
               quick: bool = False, worker: Callable[[dict], dict] = run_one, progress: bool | None = None,
-              grace: float = 30.0) -> list[dict]:
-    """Run every (benchmark, robot, time limit, planner, run) in a fresh forked process; append
-    each record to runs.jsonl as it finishes. Returns all records (old ones included on resume)."""
+              grace: float = 30.0, executor: ExecutorSpec = LOCAL) -> list[dict]:
+    """Run every (benchmark, robot, time limit, planner, run) in a fresh forked process (on this
+    machine, or inside a Ray task with `executor`); append each record to runs.jsonl as it
+    finishes. Returns all records (old ones included on resume)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     runs_path = out_dir / "runs.jsonl"
     if quick:
@@ -190,18 +235,11 @@ def run_study(study: Study, out_dir: Path, *, jobs: int = 1, resume: bool = Fals
         if not resume:
             runs_path.unlink()
         else:
-            for line in runs_path.read_text().splitlines():
-                if line.strip():
-                    try:
-                        rec = json.loads(line)
-                    except json.JSONDecodeError:
-                        continue  # a line cut short by an interrupted run: run it again
-                    done[rec["id"]] = rec
+            done = read_runs(runs_path)
             # drop any line an interruption cut short before appending to the file
             from grasptool.io.atomic import write_text
 
-            write_text(runs_path, "".join(json.dumps(r, allow_nan=False, default=_json_default) + "\n"
-                                          for r in done.values()))
+            write_text(runs_path, "".join(_line(r) for r in done.values()))
     problems_path = out_dir / "problems.json"
     if resume and problems_path.exists():
         problems = json.loads(problems_path.read_text())
@@ -212,66 +250,123 @@ def run_study(study: Study, out_dir: Path, *, jobs: int = 1, resume: bool = Fals
         write_json(problems_path, problems)
     todo = [k for k in keys if k.id not in done]
     scenes = {b.name: b.scene for b in study.benchmarks}
-    ctx = mp.get_context("fork")
     show = progress if progress is not None else (os.isatty(2) and not os.environ.get("CI"))
     records = list(done.values())
-    with runs_path.open("a", encoding="utf-8") as fh, _progress(show, len(todo)) as bar:
-        pending = list(todo)
-        active: list[tuple[RunKey, Any, Any, float]] = []
-        while pending or active:
-            while pending and len(active) < max(1, jobs):
-                key = pending.pop(0)
-                prob = problems[f"{key.benchmark}/{key.robot}"]
-                task = {"robot": key.robot, "scene": scenes[key.benchmark], "planner": key.planner,
-                        "params": planner_params(study, key.planner, key.robot), "time_limit": key.time_limit,
-                        "seed": study.seed + key.run + 1, "start": prob["start"], "goals": prob["goals"],
-                        "lvsf": study.longest_valid_segment_fraction, "simplify": study.simplify,
-                        "objective": study.objective}
-                parent, child = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_worker, args=(child, worker, task), daemon=True)
-                proc.start()
-                child.close()
-                active.append((key, proc, parent, time.monotonic()))
-            time.sleep(0.005)
-            still = []
-            for key, proc, conn, t0 in active:
-                rec = None
-                if conn.poll():
-                    try:
-                        kind, payload = conn.recv()
-                    except (EOFError, OSError):
-                        kind, payload = "crash", None
-                    proc.join(timeout=5)
-                    if proc.is_alive():  # freeing a big roadmap can take a while; don't wait for it
-                        proc.kill()
-                        proc.join()
-                    if kind == "ok":
-                        rec = {**payload, "crashed": False}
-                    elif kind == "error":
-                        rec = _failed(key, "Abort", f"worker error: {payload}")
-                    else:  # the pipe closed without a result: the process died
-                        rec = _failed(key, "Crash", f"worker process died (exit code {proc.exitcode})")
-                        rec["crashed"] = True
-                elif not proc.is_alive():
-                    proc.join()
-                    rec = _failed(key, "Crash", f"worker process died (exit code {proc.exitcode})")
-                    rec["crashed"] = True
-                elif time.monotonic() - t0 > key.time_limit + grace:
-                    proc.kill()
-                    proc.join()
-                    rec = _failed(key, "Timeout", f"killed after {key.time_limit + grace:.0f} s")
-                if rec is None:
-                    still.append((key, proc, conn, t0))
-                    continue
-                conn.close()
+
+    def task_of(key: RunKey) -> dict:
+        prob = problems[f"{key.benchmark}/{key.robot}"]
+        return {"robot": key.robot, "scene": scenes[key.benchmark], "planner": key.planner,
+                "params": planner_params(study, key.planner, key.robot), "time_limit": key.time_limit,
+                "seed": study.seed + key.run + 1, "start": prob["start"], "goals": prob["goals"],
+                "lvsf": study.longest_valid_segment_fraction, "simplify": study.simplify,
+                "objective": study.objective}
+
+    # one write per record on an O_APPEND descriptor: a killed driver leaves whole lines (or, at
+    # worst, one cut line that the next --resume drops and runs again), never a mixed one
+    fd = os.open(runs_path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        with _progress(show, len(todo)) as bar:
+            def emit(key: RunKey, rec: dict) -> None:
                 rec.update(id=key.id, benchmark=key.benchmark, robot=key.robot, time_limit=key.time_limit,
                            planner=key.planner, run=key.run, seed=study.seed + key.run + 1)
-                fh.write(json.dumps(rec, allow_nan=False, default=_json_default) + "\n")
-                fh.flush()
+                os.write(fd, _line(rec).encode("utf-8"))
                 records.append(rec)
                 bar(key)
-            active = still
+
+            if executor.is_ray:
+                _run_ray(todo, task_of, worker, grace, executor, emit)
+            else:
+                _run_local(todo, task_of, worker, grace, jobs, emit)
+    finally:
+        os.close(fd)
     return records
+
+
+def _run_local(todo: list[RunKey], task_of, worker, grace: float, jobs: int, emit) -> None:
+    """Up to `jobs` runs at a time, each in a forked process of this machine."""
+    ctx = mp.get_context("fork")
+    pending = list(todo)
+    active: list[tuple[RunKey, Any, Any, float]] = []
+    while pending or active:
+        while pending and len(active) < max(1, jobs):
+            key = pending.pop(0)
+            parent, child = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_worker, args=(child, worker, task_of(key)), daemon=True)
+            proc.start()
+            child.close()
+            active.append((key, proc, parent, time.monotonic()))
+        time.sleep(0.005)
+        still = []
+        for key, proc, conn, t0 in active:
+            rec = None
+            if conn.poll():
+                try:
+                    kind, payload = conn.recv()
+                except (EOFError, OSError):
+                    kind, payload = "crash", None
+                proc.join(timeout=5)
+                if proc.is_alive():  # freeing a big roadmap can take a while; don't wait for it
+                    proc.kill()
+                    proc.join()
+                if kind == "ok":
+                    rec = {**payload, "crashed": False}
+                elif kind == "error":
+                    rec = _failed(key, "Abort", f"worker error: {payload}")
+                else:  # the pipe closed without a result: the process died
+                    rec = _crashed(str(RunCrashed(proc.exitcode)))
+            elif not proc.is_alive():
+                proc.join()
+                rec = _crashed(str(RunCrashed(proc.exitcode)))
+            elif time.monotonic() - t0 > key.time_limit + grace:
+                proc.kill()
+                proc.join()
+                rec = _failed(key, "Timeout", f"killed after {key.time_limit + grace:.0f} s")
+            if rec is None:
+                still.append((key, proc, conn, t0))
+                continue
+            conn.close()
+            emit(key, rec)
+        active = still
+
+
+def _run_ray(todo: list[RunKey], task_of, worker, grace: float, executor: ExecutorSpec, emit) -> None:
+    """Every run as a Ray task that forks the run's child on its node (run_isolated): a child
+    that dies, a worker or a node that is lost cost a bounded number of retries, then the run is
+    recorded as crashed with the reason."""
+    from grasptool.executor import ray_stream
+
+    items = [(worker, task_of(k), k.time_limit + grace) for k in todo]
+    for index, got in ray_stream(executor, run_isolated, items, names=[k.id for k in todo],
+                                 retry_exceptions=[RunCrashed]):
+        if not isinstance(got, dict):  # a Crashed: the retries are spent
+            cause = got.cause
+            reason = str(cause) if isinstance(cause, RunCrashed) else f"lost after {executor.retries + 1} attempts: {got.reason}"
+            got = _crashed(reason)
+        emit(todo[index], got)
+
+
+def _crashed(reason: str) -> dict:
+    rec = _failed(None, "Crash", reason)
+    rec["crashed"] = True
+    return rec
+
+
+def _line(rec: dict) -> str:
+    return json.dumps(rec, allow_nan=False, default=_json_default) + "\n"
+
+
+def read_runs(path: Path) -> dict[str, dict]:
+    """The records of a runs.jsonl by id (a line cut short by a killed run is left out; a run
+    recorded twice counts once)."""
+    done: dict[str, dict] = {}
+    for line in path.read_text().splitlines():
+        if line.strip():
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut short by an interrupted run: run it again
+            done[rec["id"]] = rec
+    return done
 
 
 def _json_default(v):
@@ -280,7 +375,7 @@ def _json_default(v):
     return str(v)
 
 
-def _failed(key: RunKey, status: str, reason: str) -> dict:
+def _failed(key: RunKey | None, status: str, reason: str) -> dict:
     return {"status": status, "solved": False, "reason": reason, "time": None, "length": None, "crashed": False}
 
 
