@@ -125,3 +125,26 @@ def test_corpus_single_views_collision_free_and_mostly_antipodal():
     print("antipodal fraction per mu:", fraction)
     assert fraction[0.6] >= 0.6
     assert all(fraction[a] <= fraction[b] for a, b in zip(MUS, MUS[1:]))
+
+
+def test_swinging_fingers_go_in_past_the_grasp_and_still_clear_the_table():
+    """The under-actuated hand goes in Gripper.tip_lead(width) past a grasp pose so that its
+    tips close where the grasp says. On a 2 cm slab every side grasp at mid-height would take the
+    open tips below the table: pca finds them with parallel jaws of the same size (no lead) and
+    drops them all for the swinging fingers (3 cm objects' side grasps met the table on the
+    approach when only the pose was checked)."""
+    from grasptool.grasping.types import Grasp
+
+    mesh, table = _on_table(trimesh.creation.box([0.14, 0.035, 0.02]))
+    fetch = load_gripper("lacquey_fetch")
+    jaws = fetch.model_copy(update={"kind": "parallel"})
+    cloud = _view(mesh, [0.05, 0.0, 0.6])
+    flat = plan(cloud, jaws, load_config(), all_candidates=True, table_plane=table)
+    assert flat.grasps, flat.reason
+    for g in flat.grasps:
+        lead = float(fetch.tip_lead(g.width))
+        assert lead > 0.005
+        deep = Grasp(g.position + g.approach * lead, g.quaternion, g.width, g.score)
+        assert deep.lowest_on_approach(fetch, table, 0.10) < 0
+    swing = plan(cloud, fetch, load_config(), all_candidates=True, table_plane=table)
+    assert not swing.grasps and "gripper_below_table" in swing.reason

@@ -73,6 +73,12 @@ contact_band: 0.005
 tip_clearance: 0.003
 min_visible_depth: 0.01
 palm_clearance: 0.005
+# In the table's plane (main_plane: table, the boundary-top row and auto) the object rests on the
+# table and its unseen side reaches down to it: the tips go to table_tip_fraction of the object's
+# height at the grasp above the table, the open tips (which lead the closed ones by the fingers'
+# swing) at least table_tip_clearance above it (not in the thesis; docs/execute.md).
+table_tip_fraction: 0.3
+table_tip_clearance: 0.003
 
 # Output: at most max_grasps, dropping near-copies (centres closer than dedupe_distance with
 # nearly the same closing direction). all_candidates = every feasible pair, ranked, without

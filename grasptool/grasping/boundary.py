@@ -63,6 +63,10 @@ class BoundaryConfig(StrictModel):
     min_visible_depth: float = Field(0.01, ge=0)
     contact_band: float = Field(0.005, ge=0)
     palm_clearance: float = Field(0.005, ge=0)
+    # main_plane table only: the tips' height above the table, as a fraction of the object's
+    # height at the grasp (at least table_tip_clearance); see tip_depths
+    table_tip_fraction: float = Field(0.3, ge=0, le=1)
+    table_tip_clearance: float = Field(0.003, ge=0)
     max_grasps: int = Field(10, ge=1)
     dedupe_distance: float = Field(0.01, ge=0)
     all_candidates: bool = False
@@ -213,9 +217,14 @@ def tip_depths(contour: Contour, centres: np.ndarray, closing: np.ndarray, width
     tip_clearance above far, and no deeper than lets the palm stay palm_clearance above every
     point under it. When the bands show less than min_visible_depth (sides seen straight on),
     the deepest visible point of the whole object stands in for far (a flat object's table side).
+    In the table's plane (main_plane "table") the tips go instead to table_tip_fraction of the
+    object's height at the grasp above the table, at least table_tip_clearance: tips stopped at
+    the seen sides' depth closed over the rounded tops of 3 cm parts and missed, tips 3 mm above
+    the table met it on the approach (public train objects, docs/execute.md).
     Returns (z_tip, depth below top) in plane coordinates."""
     xy, z = contour.local[:, :2], contour.local[:, 2]
     plane = contour.plane
+    on_table = cfg.main_plane == "table" and cfg.table_plane is not None  # plane.z_bottom is the table
     palm_w = max(gripper.outer_width, gripper.max_opening + 2 * gripper.finger_thickness) / 2
     palm_h = (gripper.palm_height or gripper.finger_width) / 2
     z_tip = np.empty(len(centres))
@@ -238,11 +247,36 @@ def tip_depths(contour: Contour, centres: np.ndarray, closing: np.ndarray, width
         under_palm = (a <= palm_w) & (b <= palm_h)
         palm_top = np.where(under_palm, z, np.inf).min(axis=1)
         palm_top = np.where(np.isfinite(palm_top), palm_top, top)
-        tip = np.minimum.reduce([top + cfg.grasp_depth_fraction * (far - top), far - cfg.tip_clearance,
-                                 palm_top + gripper.finger_depth - cfg.palm_clearance])
+        if on_table:
+            # The object rests on the table, so its unseen side reaches down to it: the tips go
+            # to a fixed share of the object's height above the table (near its widest part for
+            # rounded parts), never closer to the table than table_tip_clearance.
+            # The open tips lead the closed ones by the fingers' swing (Gripper.tip_lead).
+            lead = gripper.tip_lead(grasp_opening(widths[sl], gripper, cfg))
+            lift = np.maximum(cfg.table_tip_clearance + lead, cfg.table_tip_fraction * (plane.z_bottom - top))
+            far = np.full_like(top, plane.z_bottom)
+            reach = far - lift
+        else:
+            reach = np.minimum(top + cfg.grasp_depth_fraction * (far - top), far - cfg.tip_clearance)
+        tip = np.minimum(reach, palm_top + gripper.finger_depth - cfg.palm_clearance)
         z_tip[sl] = np.maximum(tip, top)
         depth[sl] = z_tip[sl] - top
     return z_tip, depth
+
+
+def grasp_opening(widths: np.ndarray, gripper: Gripper, cfg: BoundaryConfig) -> np.ndarray:
+    """The grasps' width (the opening they need): contact width + opening_extra, capped at the
+    gripper's (the range check keeps at least contact width + width_clearance)."""
+    return np.minimum(np.asarray(widths, float) + max(cfg.opening_extra, cfg.width_clearance), gripper.max_opening)
+
+
+def clears_table(grasp: Grasp, gripper: Gripper, cfg: BoundaryConfig) -> bool:
+    """The open gripper stays above the table from approach_distance back down to where the
+    executor stops it: the grasp pose plus the fingers' swing (Gripper.tip_lead) further in."""
+    n = np.asarray(cfg.table_plane[:3], float)
+    down = float(n @ grasp.approach) / float(np.linalg.norm(n))
+    lead = float(gripper.tip_lead(grasp.width))
+    return grasp.lowest_on_approach(gripper, cfg.table_plane, cfg.approach_distance) + min(0.0, lead * down) >= 0
 
 
 def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripper, cfg: BoundaryConfig,
@@ -264,9 +298,7 @@ def _grasps(table: PairTable, picks: list[int], contour: Contour, gripper: Gripp
     feasible = table.feasible[p]
     rejected = table.rejected_by() if not feasible.all() else None
     score = np.where(feasible, score, 0.0)
-    # Opening on approach: d + opening_extra, capped at the gripper's (the range check keeps at
-    # least d + width_clearance).
-    opening = np.minimum(table.width[p] + max(cfg.opening_extra, cfg.width_clearance), gripper.max_opening)
+    opening = grasp_opening(table.width[p], gripper, cfg)
     out = []
     for n, q in enumerate(p):  # one Grasp object per output grasp
         metrics = {
@@ -342,7 +374,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None, *, s
     order = table.ranking()
     extent_scale = max(float(contour.plane.extents[0]) / 2, 1e-6)
     if cfg.table_plane is not None and len(order):
-        clear = [g.lowest_on_approach(gripper, cfg.table_plane, cfg.approach_distance) >= 0
+        clear = [clears_table(g, gripper, cfg)
                  for g in _grasps(table, [int(p) for p in order], contour, gripper, cfg, extent_scale)]
         extra["below_table"] = int(len(order) - sum(clear))
         order = order[np.asarray(clear, bool)]

@@ -155,11 +155,14 @@ def _positions(scan, idx, axes, centroid) -> np.ndarray:
     return centroid + local @ axes.T
 
 
-def reject_below_table(scan, axes, centroid, gripper: Gripper, table_plane, approach_distance: float = 0.10) -> None:
+def reject_below_table(scan, axes, centroid, gripper: Gripper, table_plane, approach_distance: float = 0.10,
+                       margin: float = 0.0) -> None:
     """Mark accepted candidates whose open gripper (palm and finger boxes) would reach below
     the table plane [a, b, c, d] (a x + b y + c z + d >= 0 above) at the grasp or on the way in
-    from `approach_distance` back. All candidates of one view share the orientation, so the
-    lowest box corner is one offset for all."""
+    from `approach_distance` back, counting the fingers' swing: the hand goes in
+    Gripper.tip_lead(width) past the grasp pose (width = object width + `margin`, as the grasp's).
+    All candidates of one view share the orientation, so the lowest box corner is one offset
+    for all."""
     if table_plane is None:
         return
     idx = scan.accepted
@@ -170,7 +173,8 @@ def reject_below_table(scan, axes, centroid, gripper: Gripper, table_plane, appr
     n, d = plane[:3] / norm, plane[3] / norm
     probe = Grasp.from_axes(np.zeros(3), axes[:, 0], axes[:, 2], gripper.max_opening, 0.0)
     lowest = probe.lowest_on_approach(gripper, np.r_[n, 0.0], approach_distance)
-    height = _positions(scan, idx, axes, centroid) @ n + d + lowest
+    lead = gripper.tip_lead(scan.width[idx] + margin) * min(0.0, float(n @ probe.approach))
+    height = _positions(scan, idx, axes, centroid) @ n + d + lowest + lead
     scan.status[idx[height < 0]] = pca_scan.BELOW_TABLE
 
 
@@ -218,7 +222,7 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
     if scan is None:  # colinear projection
         return GraspResult(ALGORITHM, [], {"total": sum(timer.t.values())},
                            reason="no outline: the projected points are colinear")
-    reject_below_table(scan, axes, c, gripper, table_plane)
+    reject_below_table(scan, axes, c, gripper, table_plane, margin=cfg.clearance)
     timer.lap("scan")
     order = pca_scan.rank_candidates(scan, cfg.angle_tie)
     if not all_candidates:
@@ -353,7 +357,7 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
         if scan is None:
             per_view.append(None)
             continue
-        reject_below_table(scan, axes, c, gripper, table_plane)
+        reject_below_table(scan, axes, c, gripper, table_plane, margin=cfg.clearance)
         scans.append((v, scan, axes))
         order = pca_scan.rank_candidates(scan, cfg.angle_tie)
         per_view.append(float(scan.angle[order[0]]) if len(order) else None)
