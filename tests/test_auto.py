@@ -103,3 +103,37 @@ def test_geometry_without_a_table_uses_the_lowest_point():
     assert geo["height"] == pytest.approx(0.03, abs=0.002)
     assert geo["narrow_width"] == pytest.approx(0.02, abs=0.002)
     assert geo["wide_width"] == pytest.approx(0.1, abs=0.003)
+
+
+def test_calibrated_rank_puts_every_members_grasps_on_one_scale(gripper):
+    cloud, plane = _object("mug")  # 9.6 cm tall, 7.7 cm across: inside the train objects' range
+    result = auto.plan(cloud, gripper, table_plane=plane)
+    info = result.extra["auto"]
+    assert info["rank"] == "calibrated" and not info["outside_calibration"]
+    assert info["tried"] == auto.AutoConfig().members  # every member ran
+    p = [g.metrics["auto_p"] for g in result.grasps]
+    assert p == sorted(p, reverse=True) and all(0 < v < 1 for v in p)
+    assert info["chosen"] == result.grasps[0].metrics["auto_member"]
+    assert info["first_p"][info["chosen"]] == pytest.approx(max(info["first_p"].values()), abs=1e-6)
+    model, _ = auto.load_calibration()
+    g = result.grasps[0]
+    name = g.metrics["auto_member"]
+    assert g.metrics["auto_p"] == pytest.approx(float(model[name].probability(auto.grasp_score(name, g))))
+
+
+def test_objects_unlike_the_calibrations_keep_the_class_order(gripper):
+    cloud, plane = _object("water_bottle")  # 22 cm tall: taller than any train object
+    info = auto.plan(cloud, gripper, table_plane=plane).extra["auto"]
+    assert info["rank"] == "order" and "height" in info["outside_calibration"]
+
+
+def test_a_bad_calibration_file_is_a_config_error(tmp_path):
+    from grasptool.errors import ConfigError
+
+    bad = tmp_path / "cal.json"
+    bad.write_text('{"schema": "something else", "members": {}}')
+    with pytest.raises(ConfigError, match="not an auto calibration"):
+        auto.load_calibration(bad)
+    bad.write_text('{"schema": "grasptool.auto-calibration/1", "members": {"magic": {}}}')
+    with pytest.raises(ConfigError):
+        auto.load_calibration(bad)

@@ -1,7 +1,17 @@
-# auto: the algorithm chosen per object from its cloud (grasptool/grasping/auto.py, docs/execute.md).
-# The member orders were chosen on the train part of the public objects (results/eval-public/):
-# each object is classed flat, upright or wide, then its members are tried in order and the first
-# that finds grasps answers. The defaults of the model; tests/test_config_defaults.py keeps them equal.
+# auto: several algorithms on one object, their grasps on one scale (grasptool/grasping/auto.py,
+# docs/execute.md). The defaults of the model; tests/test_config_defaults.py keeps them equal.
+
+# calibrated: every member runs and all their grasps are ranked by the modelled chance that they
+# hold (each member's own score through a logistic fit on the public train objects, the model in
+# configs/models/auto_calibration.json, `make train-auto-calibration`); objects outside the fit's
+# range of height and footprint fall back to `order`. order: the object's class (below) gives the
+# members' order and the first member with grasps answers.
+rank: calibrated
+members: [cshape-learned, boundary-top, pca, random]
+calibration: null        # the model JSON; null: configs/models/auto_calibration.json
+
+# The classes and their orders were chosen on the train part of the public objects
+# (results/eval-public/): each object is classed flat, upright or wide.
 
 # flat: the top lies lower above the table than a side grasp's finger band needs (m under the band)
 flat_clearance: 0.003

@@ -1,33 +1,37 @@
-"""`auto`: the algorithm chosen per object from its cloud, then the next ones as fallbacks:
+"""`auto`: several of the thesis's algorithms on one object, their grasps on one scale:
 `plan(cloud, gripper, cfg)`.
 
 The thesis gives each algorithm its objects: C-shapes (chapter 6) for objects a two-finger hand
 closes across from the side, boundary grasps (chapter 4) for flat objects grasped from above,
-PCA grasps (chapter 3) for elongated single views. `choose` reads the cloud's geometry against the
-gripper (the object's height over the table, its narrowest footprint width) and orders the
-members; `plan` runs them in that order and returns the first member's grasps that has any, so
-an object the first member cannot grasp still gets the next member's (a flat 3 cm object, where
-C-shapes would put a horn through the table, gets boundary's top-down grasps).
+PCA grasps (chapter 3) for elongated single views. Their own scores are not on one scale
+(cshape's learned logit or gravity arm, boundary's gravity distance, pca's XOY angle).
 
-Why an ordered fallback and not one score across algorithms: the members' scores are not on one
-scale (cshape's gravity arm or learned logit, boundary's gravity distance, pca's XOY angle). What
-is on one scale is how often a member's *first* grasp held when it offered one, and how many
-poses it offers one on, measured on the train part of the public objects (docs/execute.md,
-"auto"). The default orders follow the chapters' intended objects; of the fallback orders of
-the measured rows, C-shapes then boundary then random was within 2 of 150 train poses of the
-best one (boundary first), and the random sampler last covers what no chapter grasps.
+`rank: calibrated` (the default) runs every member and ranks all their grasps by the chance
+that the grasp holds, read off the member's own score by a one-feature logistic fit per member
+on simulated trials of the public train objects (grasptool.sim.auto_training, the model in
+configs/models/auto_calibration.json; docs/execute.md, "auto"). A member whose score says
+nothing about success gets a flat line at its measured rate.
+
+`rank: order` is the earlier rule: `choose` classes the object by its height over the table and
+its narrowest footprint against the gripper and the members are tried in the class's order; the
+first member with grasps answers (a flat 3 cm object, where C-shapes would put a horn through the
+table, gets boundary's top-down grasps).
 """
 
 from __future__ import annotations
 
+import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
 
 from grasptool.cloud import Cloud
-from grasptool.config import StrictModel
+from grasptool.config import CONFIG_ROOT, StrictModel
+from grasptool.errors import ConfigError
 from grasptool.grasping.types import GraspResult, Gripper
 
 ALGORITHM = "auto"
@@ -45,8 +49,20 @@ MEMBERS = {
 }
 
 
+DEFAULT_CALIBRATION = CONFIG_ROOT / "models" / "auto_calibration.json"
+CALIBRATION_SCHEMA = "grasptool.auto-calibration/1"
+# the score each member's calibration reads: cshape's learned order's modelled probability, the
+# others' own grasp score
+MEMBER_SCORE = {"cshape-learned": "learned_score"}
+
+
 class AutoConfig(StrictModel):
-    """Which member first for which object, and the geometry that decides it."""
+    """How auto ranks its members' grasps, and the geometry of its classes."""
+
+    # calibrated: every member, all grasps by modelled success; order: the class's fallback order
+    rank: Literal["calibrated", "order"] = "calibrated"
+    members: list[str] = Field(default_factory=lambda: ["cshape-learned", "boundary-top", "pca", "random"])
+    calibration: str | None = None  # model JSON; None: configs/models/auto_calibration.json
 
     # a flat object: its top is lower above the table than a side grasp's finger band needs
     # (finger width + this clearance, the evaluation's `fits_gripper` rule read off the cloud)
@@ -65,11 +81,60 @@ class AutoConfig(StrictModel):
 
     @model_validator(mode="after")
     def _known_members(self):
-        for order in (self.upright, self.flat, self.wide):
+        for order in (self.upright, self.flat, self.wide, self.members):
             bad = [m for m in order if m not in MEMBERS]
             if bad or not order:
                 raise ValueError(f"unknown auto members {bad or '(none)'} (known: {', '.join(MEMBERS)})")
         return self
+
+
+@dataclass(frozen=True)
+class MemberCalibration:
+    """p(held) = 1 / (1 + exp(-(intercept + coef * (score - mean) / scale))) of one member's
+    grasp score; coef 0 is the member's measured rate."""
+
+    metric: str
+    intercept: float
+    coef: float
+    mean: float
+    scale: float
+    examples: int
+    held: int
+
+    def probability(self, score) -> np.ndarray:
+        z = self.intercept + self.coef * (np.asarray(score, float) - self.mean) / self.scale
+        return 1.0 / (1.0 + np.exp(-z))
+
+    def to_json(self) -> dict:
+        return {"metric": self.metric, "intercept": float(self.intercept), "coef": float(self.coef),
+                "mean": float(self.mean), "scale": float(self.scale), "examples": int(self.examples),
+                "held": int(self.held)}
+
+
+def load_calibration(path: str | Path | None = None) -> tuple[dict[str, MemberCalibration], dict]:
+    """(member -> calibration, provenance) of the model at `path` (default DEFAULT_CALIBRATION).
+    The provenance's `range` holds the [least, greatest] object geometry (auto.object_geometry's
+    keys) of the poses it was fitted on."""
+    path = Path(path or DEFAULT_CALIBRATION)
+    try:
+        d = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{path}: cannot read the auto calibration ({exc})") from exc
+    if d.get("schema") != CALIBRATION_SCHEMA:
+        raise ConfigError(f"{path}: not an auto calibration (schema {d.get('schema')!r}, expected {CALIBRATION_SCHEMA})")
+    try:
+        members = {k: MemberCalibration(**v) for k, v in d["members"].items()}
+    except (KeyError, TypeError) as exc:
+        raise ConfigError(f"{path}: bad auto calibration entry ({exc})") from exc
+    unknown = sorted(set(members) - set(MEMBERS))
+    if unknown:
+        raise ConfigError(f"{path}: calibration of unknown auto members {unknown}")
+    return members, dict(d.get("provenance", {}))
+
+
+def grasp_score(name: str, grasp) -> float:
+    """The score of `grasp` that member `name`'s calibration reads."""
+    return float(grasp.metrics.get(MEMBER_SCORE.get(name, ""), grasp.score))
 
 
 def load_config(path: str | Path | None = None, overrides: dict | None = None) -> AutoConfig:
@@ -159,8 +224,9 @@ def member_config(name: str, table_plane, extra: dict | None = None):
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: AutoConfig | None = None, *, table_plane=None,
          scene=None, rescan=None) -> GraspResult:
-    """The grasps of the first member (in `choose`'s order) that finds any; each grasp's
-    metrics name its member (`auto_member`). `table_plane` [a, b, c, d] or `scene`
+    """auto's grasps, each with its member (`metrics.auto_member`). `rank: calibrated`: every
+    member's grasps ranked by modelled success (`metrics.auto_p`); `rank: order`: the first
+    member (in `choose`'s order) that finds any. `table_plane` [a, b, c, d] or `scene`
     (grasptool.scene.SceneContext) gives the table; without one the lowest point stands in.
     `rescan(viewpoint) -> Cloud`, when given, lets the pca member move the camera (3.2.3)."""
     cfg = cfg or load_config()
@@ -169,8 +235,21 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: AutoConfig | None = None, *, table
         table_plane = scene.table_plane
     plane = table_plane if table_plane is not None else cfg.table_plane
     kind, order, geo = choose(cloud, gripper, cfg, table_plane=plane)
+    calibration, outside = None, []
+    if cfg.rank == "calibrated":
+        calibration, prov = load_calibration(cfg.calibration)
+        # the fit says nothing about objects unlike any it saw (a 22 cm bottle, where the train
+        # objects stand at most 12 cm): those keep the class's order
+        outside = [k for k, (lo, hi) in prov.get("range", {}).items() if k in geo and not lo <= geo[k] <= hi]
+        if outside:
+            calibration = None
+    if calibration is not None:
+        missing = [m for m in cfg.members if m not in calibration]
+        if missing:
+            raise ConfigError(f"auto members without a calibration: {missing} (retrain: make train-auto-calibration)")
+        order = list(cfg.members)
     timing: dict[str, float] = {"choose": time.perf_counter() - t0}
-    tried, grasps, reasons, chosen = [], [], {}, None
+    tried, grasps, reasons, chosen, first_p = [], [], {}, None, {}
     small = small_object_overrides(geo, gripper, cfg)
     for name in order:
         mod, mcfg = member_config(name, plane, small)
@@ -184,12 +263,24 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: AutoConfig | None = None, *, table
             continue
         for g in result.grasps:
             g.metrics["auto_member"] = name
+            if calibration is not None:
+                g.metrics["auto_p"] = float(calibration[name].probability(grasp_score(name, g)))
+        if calibration is not None:
+            first_p[name] = round(result.grasps[0].metrics["auto_p"], 6)
         grasps += list(result.grasps)
         chosen = chosen or name
-        if not cfg.fill or len(grasps) >= cfg.top_k:
+        if calibration is None and (not cfg.fill or len(grasps) >= cfg.top_k):
             break
+    if calibration is not None and grasps:
+        # one scale: the best modelled chance first; ties keep the members' order, then each
+        # member's own (the sort is stable)
+        grasps.sort(key=lambda g: -round(g.metrics["auto_p"], 9))
+        chosen = grasps[0].metrics["auto_member"]
     timing["total"] = time.perf_counter() - t0
-    extra = {"auto": {"class": kind, "order": order, "small_object": small, "tried": tried, "chosen": chosen,
-                      "geometry": {k: round(v, 5) for k, v in geo.items()}, "no_grasp": reasons}}
+    rank = "calibrated" if calibration is not None else "order"
+    extra = {"auto": {"rank": rank, "outside_calibration": outside, "class": kind, "order": order, "small_object": small, "tried": tried,
+                      "chosen": chosen, "geometry": {k: round(v, 5) for k, v in geo.items()}, "no_grasp": reasons}}
+    if calibration is not None:
+        extra["auto"]["first_p"] = first_p
     reason = None if grasps else "no member found a grasp: " + "; ".join(f"{k}: {v}" for k, v in reasons.items())
     return GraspResult(ALGORITHM, grasps[: cfg.top_k], timing, reason, {}, extra)
