@@ -1,1 +1,9 @@
-"""Object meshes and the bundled cloud corpus."""
+"""Object meshes and the bundled cloud corpus.
+
+The submodules load on first use (lazy_loader, names in __init__.pyi): `from grasptool import corpus`
+costs nothing, `corpus.<module>.<name>` imports that one module when it is first reached.
+"""
+
+import lazy_loader as lazy
+
+__getattr__, __dir__, __all__ = lazy.attach_stub(__name__, __file__)

@@ -15,7 +15,12 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass, replace
 
+import lazy_loader as lazy
 import numpy as np
+
+# The algorithm modules and the core types load on first use (names in __init__.pyi), so the
+# registry costs none of their imports: `grasping.types.load_gripper`, `grasping.cshape.plan`.
+__getattr__, _lazy_dir, _lazy_all = lazy.attach_stub(__name__, __file__)
 
 
 @dataclass(frozen=True)

@@ -1,11 +1,10 @@
 """Motion planning: `Planner(robot, scene)` plans many motions in one process (see
-`grasptool.planning.api`); `planners.plan_motion` plans one."""
+`grasptool.planning.api`); `planners.plan_motion` plans one.
 
+The submodules load on first use (lazy_loader, names in __init__.pyi), so importing one of them,
+or the package on a machine without the OMPL extension, stays cheap.
+"""
 
-def __getattr__(name):
-    # lazy, so that importing a submodule (or the package without the OMPL extension) stays cheap
-    if name == "Planner":
-        from grasptool.planning.api import Planner
+import lazy_loader as lazy
 
-        return Planner
-    raise AttributeError(f"module 'grasptool.planning' has no attribute {name!r}")
+__getattr__, __dir__, __all__ = lazy.attach_stub(__name__, __file__)

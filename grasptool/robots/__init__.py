@@ -1,0 +1,9 @@
+"""Robot models: URDF parsing, the DH-table arm, collision spheres.
+
+The submodules load on first use (lazy_loader, names in __init__.pyi): `from grasptool import robots`
+costs nothing, `robots.<module>.<name>` imports that one module when it is first reached.
+"""
+
+import lazy_loader as lazy
+
+__getattr__, __dir__, __all__ = lazy.attach_stub(__name__, __file__)

@@ -1,0 +1,6 @@
+from . import (
+    build,
+    camera_frame,
+    objects,
+    public,
+)

@@ -1,0 +1,28 @@
+# Loaded on first use (lazy_loader.attach_stub in __init__.py); the registry and plan() live in
+# __init__.py itself.
+from . import (
+    auto,
+    baseline,
+    boundary,
+    boundary_contour,
+    boundary_pairs,
+    concavity,
+    concavity_field,
+    concavity_grasps,
+    concavity_regions,
+    concavity_views,
+    cshape,
+    cshape_config,
+    cshape_geometry,
+    cshape_ranker,
+    cshape_reference,
+    cshape_table,
+    cshape_unseen,
+    pca,
+    pca_move,
+    pca_scan,
+    pinch_statics,
+    quality,
+    types,
+)
+from .types import Box, Grasp, GraspResult, Gripper, load_gripper

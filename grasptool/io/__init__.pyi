@@ -1,0 +1,15 @@
+from . import (
+    atomic,
+    clouds,
+    frames,
+    grasps,
+    inputs,
+    mcapclouds,
+    mcaplog,
+    meshes,
+    pcd,
+    ply,
+    scene_grasps,
+    textrows,
+    tf,
+)

@@ -1,0 +1,16 @@
+from . import (
+    ch4_examples,
+    draw,
+    draw_motion,
+    eval_sensitivity,
+    mcap_features,
+    pictures,
+    real_experiments,
+    report,
+    segment_real,
+    segment_scores,
+    table_3_1,
+    table_3_3,
+    table_3_4,
+    table_6_5,
+)

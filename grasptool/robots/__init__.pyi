@@ -1,0 +1,6 @@
+from . import (
+    dh_urdf,
+    robot,
+    spheres,
+    urdf_model,
+)

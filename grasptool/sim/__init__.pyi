@@ -1,0 +1,15 @@
+from . import (
+    arm,
+    eval_public,
+    evaluate,
+    execute,
+    gripper_urdf,
+    objects,
+    overrides,
+    protocol,
+    ranker_training,
+    recording,
+    report,
+    rest,
+    scene,
+)

@@ -1,0 +1,66 @@
+"""The lazy packages (lazy_loader stubs, grasptool/**/__init__.pyi) and what a call imports.
+
+Start-up time itself is measured by bench/bench_startup.py as a ratio; here the import sets
+are checked: a name in a stub must resolve, and light calls must not load the heavy libraries
+they do not use."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+
+PACKAGES = ["grasptool", "grasptool.io", "grasptool.perception", "grasptool.planning", "grasptool.reports",
+            "grasptool.sim", "grasptool.corpus", "grasptool.robots", "grasptool.grasping"]
+HEAVY = ("scipy", "open3d", "trimesh", "pybullet", "matplotlib", "mcap", "foxglove_schemas_protobuf", "rich",
+         "shapely", "sklearn", "jsonschema", "coacd", "tetgen", "pydantic", "numpy")
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_every_name_in_a_stub_resolves(package):
+    pkg = importlib.import_module(package)
+    stub = Path(pkg.__file__).with_suffix(".pyi")
+    assert stub.exists()
+    # grasptool.grasping keeps its own names (the registry) beside the stub's: its list is _lazy_all
+    names = [n for n in getattr(pkg, "_lazy_all", None) or pkg.__all__ if n != "__version__"]
+    assert names
+    for name in names:
+        assert getattr(pkg, name) is not None, f"{package}.{name}"
+
+
+def test_a_module_missing_from_a_stub_still_imports():
+    # `from package import module` falls back to the import system when the stub does not name it
+    from grasptool.io import textrows
+
+    assert textrows.__name__ == "grasptool.io.textrows"
+
+
+def _loaded_by(*args) -> set[str]:
+    code = ("import sys, json\nfrom grasptool.cli import main\ntry:\n    main(sys.argv[1:])\nexcept SystemExit:\n"
+            "    pass\nprint(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))")
+    env = dict(os.environ, CI="true")
+    proc = subprocess.run([sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True, cwd=ROOT,
+                          env=env, timeout=300)
+    return set(json.loads(proc.stdout.strip().splitlines()[-1])) & set(HEAVY)
+
+
+def test_help_loads_no_library():
+    assert _loaded_by("--help") == set()
+
+
+def test_one_cloud_cshape_loads_only_what_it_uses(tmp_path):
+    loaded = _loaded_by("cshape", ROOT / "clouds" / "mug_notable.pcd", "-o", tmp_path / "g.json")
+    assert (tmp_path / "g.json").exists()
+    # numpy, scipy (KD-tree, image closing), pydantic (configs), jsonschema (the output's check)
+    assert loaded == {"numpy", "scipy", "pydantic", "jsonschema"}
+
+
+def test_compare_help_loads_no_scipy():
+    assert "scipy" not in _loaded_by("compare", "--help")
