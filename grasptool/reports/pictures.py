@@ -1,8 +1,9 @@
 """One picture per corpus object and algorithm (`make reproduce-pictures`), and trajectory strips.
 
 Each algorithm runs through its real command on the bundled clouds of the kind it is made for
-(one batch process per algorithm, grasp JSON + MCAP log per cloud), then `grasptool show --log`
-draws the grasps with the algorithm's intermediate features. --quick takes a handful of objects
+(one batch process per algorithm, grasp JSON + MCAP log per cloud), then the drawing of
+`grasptool show --log` (grasptool.reports.picture_files) draws the grasps with the algorithm's
+intermediate features. --quick takes a handful of objects
 per algorithm. Writes results/pictures/<algorithm>/<object>.png, the JSON/MCAP behind each under
 results/pictures/<algorithm>/data/, and results/pictures/pictures.json (what was drawn, or why not).
 """
@@ -10,12 +11,16 @@ results/pictures/<algorithm>/data/, and results/pictures/pictures.json (what was
 from __future__ import annotations
 
 import argparse
+import json
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+from grasptool.corpus.objects import OBJECTS
+from grasptool.errors import GraspToolError
 from grasptool.io.atomic import write_json
+from grasptool.reports import picture_files
 
 # algorithm -> (corpus groups, cloud variant, objects in --quick mode)
 PLAN: dict[str, tuple[tuple[str, ...], str, tuple[str, ...]]] = {
@@ -31,8 +36,6 @@ SIZE = 560  # px: readable in the report, small enough to embed dozens
 
 
 def objects_for(alg: str, quick: bool) -> list[str]:
-    from grasptool.corpus.objects import OBJECTS
-
     groups, _, quick_list = PLAN[alg]
     if quick:
         return list(quick_list)
@@ -44,13 +47,11 @@ def _grasptool(*args) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "grasptool", *map(str, args)], capture_output=True, text=True)
 
 
-def _show(*args) -> str | None:
-    """`grasptool show ...` in this process; None on success, else the one-line error."""
-    from grasptool.commands.show import show
-    from grasptool.errors import GraspToolError
-
+def _draw(json_path: Path, png: Path, **options) -> str | None:
+    """The picture `grasptool show` draws of `json_path`, in this process; None on success,
+    else the one-line error."""
     try:
-        show.main([str(a) for a in args], standalone_mode=False)
+        picture_files.draw_file(json_path, png, **options)
     except GraspToolError as exc:
         return str(exc)
     return None
@@ -76,12 +77,9 @@ def algorithm_pictures(alg: str, corpus: Path, out: Path, quick: bool) -> list[d
         if not js.exists():
             row["error"] = (run.stderr.strip().splitlines() or [f"exit {run.returncode}"])[-1]
         else:
-            import json
-
             row["status"] = json.loads(js.read_text()).get("status")
             png = out / alg / f"{name}.png"
-            args = [js, "-o", png, "--size", SIZE, "--top", 3] + (["--log", log] if log.exists() else [])
-            row["error"] = _show(*args)
+            row["error"] = _draw(js, png, size_px=SIZE, top_k=3, log_path=log if log.exists() else None)
             if row["error"] is None:
                 row["picture"] = str(png.relative_to(out))
         rows.append(row)
@@ -103,7 +101,7 @@ def trajectory_pictures(out: Path, quick: bool) -> list[dict]:
             row["error"] = (run.stderr.strip().splitlines() or [f"exit {run.returncode}"])[-1]
         else:
             png = out / "planning" / f"{scene}.png"
-            row["error"] = _show(traj, "-o", png, "--poses", 5, "--size", 500)
+            row["error"] = _draw(traj, png, n_poses=5, size_px=500)
             row["status"] = "ok" if run.returncode == 0 else f"exit {run.returncode}"
             if row["error"] is None:
                 row["picture"] = str(png.relative_to(out))
