@@ -5,6 +5,7 @@ equal to the local run's). The cluster is stopped at the end, also when a test f
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import secrets
@@ -27,7 +28,7 @@ from conftest import ROOT, run_grasptool  # noqa: E402
 RAY = str(Path(sys.executable).with_name("ray"))
 # Fields that measure time: they differ between any two runs, local or not.
 TIMING = {"time", "solve_time", "simplify_time", "wall_time", "plan_s", "sim_s", "mean_plan_s", "wall_time_s",
-          "trials_per_s", "time_s"}
+          "trials_per_s", "time_s", "timing_s"}
 # RRTConnect and KPIECE stop at their first path: a pure function of the seed (anytime planners
 # that use the whole limit are not, even between two local runs).
 STUDY = {
@@ -189,6 +190,104 @@ def test_a_planner_study_on_the_cluster_gives_the_local_records(cluster, study_f
     by_id = {x["id"]: without_timing(x) for x in local}
     assert all(x["solved"] for x in remote)
     assert {x["id"]: without_timing(x) for x in remote} == by_id
+
+
+@pytest.fixture
+def driver(cluster, monkeypatch):
+    """This test process as a driver of the cluster (for units that are test functions: shipped
+    to the workers by value), disconnected afterwards."""
+    import ray
+    import ray.cloudpickle
+
+    from grasptool.executor import ExecutorSpec
+
+    monkeypatch.setenv("RAY_AUTH_TOKEN_PATH", cluster.env["RAY_AUTH_TOKEN_PATH"])
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    try:
+        yield ExecutorSpec("ray", cluster.address, retries=2)
+    finally:
+        ray.shutdown()
+        ray.cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+
+
+def abort_on_kpiece(task):
+    """run_one, except that KPIECE kills its process (SIGABRT) and notes each attempt."""
+    from grasptool.planning.benchmark import run_one
+
+    if task["planner"] == "KPIECE":
+        import faulthandler
+
+        from grasptool.planning import _ompl
+
+        with open(task["attempts"], "a") as fh:
+            fh.write(f"{task['seed']}\n")
+        faulthandler.disable()
+        _ompl._abort()
+    return run_one(task)
+
+
+def test_a_run_that_always_crashes_is_retried_then_recorded_and_the_study_goes_on(driver, tmp_path):
+    from grasptool.planning.benchmark import Study, run_study
+
+    attempts = tmp_path / "attempts.txt"
+    study = Study.model_validate({**STUDY, "runs": 2})
+
+    def worker(task):
+        return abort_on_kpiece({**task, "attempts": str(attempts)})
+
+    local = run_study(study, tmp_path / "local", worker=worker, progress=False)
+    assert attempts.read_text().count("\n") == 2  # locally: no retry
+    attempts.unlink()
+    remote = run_study(study, tmp_path / "ray", worker=worker, progress=False, executor=driver)
+    assert sorted(r["id"] for r in remote) == sorted(r["id"] for r in local)
+    crashed = [r for r in remote if r["planner"] == "KPIECE"]
+    assert all(r["crashed"] and r["status"] == "Crash" and r["reason"].startswith("worker process died (exit code")
+               for r in crashed)
+    assert attempts.read_text().count("\n") == 2 * (1 + driver.retries)  # each run: the first try and 2 retries
+    assert {r["id"]: without_timing(r) for r in remote} == {r["id"]: without_timing(r) for r in local}
+
+
+@dataclasses.dataclass(frozen=True)
+class FakePose:
+    object_name: str
+    pose_index: int
+    algorithms: tuple
+
+
+def segfault_on_bad_pose_1(job):
+    """A stand-in for run_pose whose "bad" algorithm kills its Ray worker on pose 1."""
+    if job.pose_index == 1 and "bad" in job.algorithms:
+        import faulthandler
+
+        faulthandler.disable()
+        os.kill(os.getpid(), signal.SIGSEGV)
+    return [{"object": job.object_name, "pose": job.pose_index, "algorithm": a, "status": "ok"}
+            for a in job.algorithms]
+
+
+def test_a_pose_that_kills_its_worker_loses_only_that_algorithm(driver, monkeypatch):
+    from grasptool.commands import evaluate as command
+
+    monkeypatch.setattr(command, "_run", segfault_on_bad_pose_1)
+    jobs = [FakePose("o", k, ("good", "bad")) for k in range(3)]
+    remote = command._map(jobs, 1, executor=driver)
+    local = command._map(jobs, 1)
+    key = lambda r: (r["pose"], r["algorithm"])  # noqa: E731
+    assert sorted(remote, key=key) == sorted(local, key=key)
+    bad = [r for r in remote if r["status"] == "error"]
+    assert [(r["pose"], r["algorithm"]) for r in bad] == [(1, "bad")] and bad[0]["reason"].startswith("crashed")
+
+
+def test_a_batch_command_on_the_cluster_writes_the_local_outputs(cluster, tmp_path):
+    clouds = [ROOT / "clouds" / "mug_table.pcd", ROOT / "clouds" / "golden_box_table.pcd"]
+    for where, run in (("local", run_grasptool), ("ray", cluster.cli)):
+        r = run("pca", *clouds, "-o", tmp_path / where, "--log", tmp_path / where / "logs")
+        assert r.code in (0, 3), r.stderr
+    for cloud in clouds:
+        name = f"{cloud.stem}.json"
+        local, remote = (json.loads((tmp_path / w / name).read_text()) for w in ("local", "ray"))
+        assert without_timing(remote) == without_timing(local)
+        assert (tmp_path / "ray" / "logs" / f"{cloud.stem}.mcap").stat().st_size > 0
 
 
 def test_a_lost_worker_node_costs_retries_only(cluster, local_eval, tmp_path):
