@@ -241,7 +241,7 @@ fidelity-planners: install
 # clouds/public/random_urdfs; even numbers train, odd test): every algorithm, auto and the random
 # baseline, 3 poses, top 1 -> results/eval-public/{train,test}/ and summary.md.
 # QUICK=1: --quick (3 objects, 2 poses, 5 s hold) -> results/eval-public-quick/.
-EVAL_PUBLIC_ALGORITHMS := cshape,cshape-best,cshape-learned,pca,boundary,boundary-top,auto
+EVAL_PUBLIC_ALGORITHMS := cshape,cshape-best,cshape-learned,pca,pca-move,boundary,boundary-top,auto
 EVAL_PUBLIC_OUT = $(if $(filter 1,$(QUICK)),results/eval-public-quick,results/eval-public)
 EVAL_PUBLIC_RUN = $(if $(filter 1,$(QUICK)),--quick,--poses 3 --top 1)
 REPRODUCE_TARGETS += reproduce-eval-public
@@ -253,6 +253,13 @@ reproduce-eval-public: install
 	  --jobs $(JOBS) $(EVAL_PUBLIC_RUN) -o $(EVAL_PUBLIC_OUT)/test
 	$(PY) -m grasptool.sim.eval_public --train $(EVAL_PUBLIC_OUT)/train --test $(EVAL_PUBLIC_OUT)/test \
 	  -o $(EVAL_PUBLIC_OUT)
+
+# auto's calibration (configs/models/auto_calibration.json) from its members' rows on the train part
+# of results/eval-public (never the test part); leave-one-object-out in auto_calibration.md there.
+.PHONY: train-auto-calibration
+train-auto-calibration: install
+	$(PY) -m grasptool.sim.auto_training results/eval-public/train/results.json \
+	  --model configs/models/auto_calibration.json --report results/eval-public/auto_calibration.md
 
 # Mutation fuzzing of every reader and config YAML (tests/fuzzing.py): FUZZ_N cases per format,
 # summary in results/fuzz/summary.json; exit 1 on any crash, hang or bad message.
