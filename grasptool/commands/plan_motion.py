@@ -1,12 +1,14 @@
-"""`grasptool plan-motion`: a collision-free arm motion with one of the 23 OMPL planners."""
+"""`grasptool plan-motion`: a collision-free arm motion with one of the 23 OMPL planners.
+Parses the options and calls grasptool.planning.motion_request (one motion) or
+grasptool.planning.queries (--queries)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import click
-import numpy as np
 
+from grasptool import planning, robots
 from grasptool.commands.common import parse_vector
 from grasptool.errors import InputError, NoResultError
 
@@ -21,26 +23,8 @@ def _params(items) -> dict:
     return out
 
 
-def _joints(text, dof, name):
-    return parse_vector(text, dof, name)
-
-
-def _grasp_goals(path, index, approach, frame_pose):
-    """(pre-grasp pose, grasp pose) 4x4 in the world from a grasp JSON's ranked grasps."""
-    from grasptool.io.grasps import read_grasps
-    from grasptool.robots.robot import pose_to_matrix
-
-    _, grasps = read_grasps(path)
-    if not grasps:
-        raise NoResultError(f"{path}: the grasp file holds no grasp")
-    if index >= len(grasps):
-        raise InputError(f"{path}: --grasp-index {index} but the file has {len(grasps)} grasps")
-    g = grasps[index]
-    world = pose_to_matrix(frame_pose) if frame_pose is not None else np.eye(4)
-    t = world @ pose_to_matrix([*np.asarray(g.position, float), *np.asarray(g.quaternion, float)])
-    pre = t.copy()
-    pre[:3, 3] -= approach * t[:3, 2]  # back off along the approach axis (grasp z)
-    return pre, t
+def _pose(text, name):
+    return None if text is None else robots.robot.pose_to_matrix(parse_vector(text, 7, name))
 
 
 @click.command("plan-motion")
@@ -81,98 +65,34 @@ def plan_motion(robot_ref, scene_ref, start_text, start_pose, goal_text, goal_po
     if queries_path is not None:
         if any(x is not None for x in (start_text, start_pose, goal_text, goal_pose, grasp_path, log_path)):
             raise click.UsageError("--queries takes the starts and goals from its file: no --start/--goal/--grasp/--log")
-        from grasptool.planning.queries import plan_queries
-
-        return plan_queries(robot_ref, scene_ref, queries_path, output, planner=planner, params=_params(param_items),
-                            time_limit=time_limit, seed=seed, lvsf=lvsf, simplify=not no_simplify)
-    from grasptool.planning.checker import make_checker
-    from grasptool.planning.planners import (PlanResult, PlannerCrashed, check_planner, plan_motion as plan,
-                                             pose_states, run_isolated)
-    from grasptool.planning.pybullet_check import densify
-    from grasptool.planning.scene import load_scene
-    from grasptool.planning.trajectory import trajectory_document, write_trajectory, write_trajectory_log
-    from grasptool.robots.robot import load_robot, pose_to_matrix
-
+        return planning.queries.plan_queries(robot_ref, scene_ref, queries_path, output, planner=planner,
+                                             params=_params(param_items), time_limit=time_limit, seed=seed, lvsf=lvsf,
+                                             simplify=not no_simplify)
     if sum(x is not None for x in (goal_text, goal_pose, grasp_path)) > 1:
         raise click.UsageError("give at most one of --goal, --goal-pose, --grasp")
     if start_text is not None and start_pose is not None:
         raise click.UsageError("give at most one of --start, --start-pose")
     if Path(output).suffix.lower() != ".json":
         raise InputError(f"{output}: the trajectory output must be a .json file")
-    check_planner(planner)
-    robot = load_robot(robot_ref)
-    scene = load_scene(scene_ref)
-    problem = scene.problems.get(robot.name)
-    base = pose_to_matrix(problem.base) if problem is not None else np.eye(4)
-    constraint = problem.constraint if problem is not None else None
-    checker = make_checker(robot, scene, base=base, constraint=constraint)
-    if problem is None and (start_text is None and start_pose is None or
-                            goal_text is None and goal_pose is None and grasp_path is None):
-        raise InputError(f"scene {scene.name}: no problem for robot '{robot.name}'; give a start and a goal")
-
-    start = None
-    if start_text is not None:
-        start = _joints(start_text, robot.dof, "--start")
-    elif start_pose is not None:
-        start = pose_states(robot, pose_to_matrix(parse_vector(start_pose, 7, "--start-pose")), checker, base=base,
-                            seed=seed, max_solutions=1, what="start")
-    goal, goal_poses, final = None, [], None
-    if goal_text is not None:
-        goal = _joints(goal_text, robot.dof, "--goal")
-    elif goal_pose is not None:
-        target = pose_to_matrix(parse_vector(goal_pose, 7, "--goal-pose"))
-        goal_poses.append(target)
-        goal = target
-    elif grasp_path is not None:
-        frame = parse_vector(grasp_frame, 7, "--grasp-frame") if grasp_frame is not None else None
-        pre, final = _grasp_goals(grasp_path, grasp_index, approach, frame)
-        goal_poses += [pre, final]
-        goal = pre
+    planning.planners.check_planner(planner)
+    robot = robots.robot.load_robot(robot_ref)
+    scene = planning.scene.load_scene(scene_ref)
+    mr = planning.motion_request
+    grasp = None if grasp_path is None else mr.GraspGoal(
+        grasp_path, grasp_index, approach, None if grasp_frame is None else parse_vector(grasp_frame, 7, "--grasp-frame"))
     params = _params(param_items)
-    try:
-        if isinstance(goal, np.ndarray) and goal.shape == (4, 4):
-            ref = start[0] if isinstance(start, np.ndarray) and start.ndim == 2 else start
-            goal = pose_states(robot, goal, checker, base=base, seed=seed + 1, reference=ref, max_solutions=ik_samples)
-        try:  # in a child process: a crash inside OMPL must not lose the JSON
-            result: PlanResult = run_isolated(
-                plan, robot, scene, planner=planner, params=params, time_limit=time_limit, seed=seed, start=start,
-                goal=goal, longest_valid_segment_fraction=lvsf, simplify=not no_simplify, checker=checker)
-        except PlannerCrashed as exc:
-            q0 = start[0] if isinstance(start, np.ndarray) and start.ndim == 2 else start
-            if q0 is None and problem is not None and problem.start.joints is not None:
-                q0 = np.asarray(problem.start.joints, float)
-            result = PlanResult(planner=planner, status="Crash", solved=False, path=np.zeros((0, robot.dof)),
-                                stats={}, reason=f"{planner} crashed: {exc}", start=q0,
-                                goals=goal if isinstance(goal, np.ndarray) else None)
-    except NoResultError as exc:  # no IK solution: still write the JSON, then exit 3
-        q0 = start[0] if isinstance(start, np.ndarray) and start.ndim == 2 else start
-        if q0 is None and problem is not None and problem.start.joints is not None:
-            q0 = np.asarray(problem.start.joints, float)
-        result = PlanResult(planner=planner, status="No IK solution", solved=False, path=np.zeros((0, robot.dof)),
-                            stats={}, reason=str(exc), start=q0, goals=None)
-    extra = {"scene_file": str(scene_ref), "params_given": params, "grasp": None}
-    if final is not None and result.solved:
-        # straight approach: IK of the grasp pose next to the pre-grasp joints, checked densely
-        sols = robot.ik(final, seed=seed + 2, base=base, reference=result.path[-1], valid=checker.is_valid,
-                        max_solutions=1, restarts=10)
-        approach_ok = False
-        if len(sols.solutions):
-            seg = densify(np.vstack([result.path[-1], sols.solutions[0]]), 0.005)
-            approach_ok = bool(checker.check_many(seg).all()) and float(np.abs(sols.solutions[0] - result.path[-1]).max()) < 0.6
-        extra["grasp"] = {"file": str(grasp_path), "index": grasp_index, "approach_distance": approach,
-                          "approach_ok": approach_ok}
-        if approach_ok:
-            result.path = np.vstack([result.path, sols.solutions[0]])
-        else:
-            result.solved = False
-            result.reason = "the straight approach from the pre-grasp pose to the grasp is blocked or unreachable"
-    doc = trajectory_document(robot, scene, result, base, extra=extra)
-    write_trajectory(output, doc)
+    planned = mr.plan_request(
+        robot, scene, start=parse_vector(start_text, robot.dof, "--start"), start_pose=_pose(start_pose, "--start-pose"),
+        goal=parse_vector(goal_text, robot.dof, "--goal"), goal_pose=_pose(goal_pose, "--goal-pose"), grasp=grasp,
+        planner=planner, params=params, time_limit=time_limit, seed=seed, lvsf=lvsf, simplify=not no_simplify,
+        ik_samples=ik_samples, scene_file=str(scene_ref))
+    doc = planned.doc
+    planning.trajectory.write_trajectory(output, doc)
     if log_path is not None:
-        write_trajectory_log(log_path, robot, scene, doc, base, goal_poses)
-    st = doc["stats"]
-    if not result.solved:
+        planning.trajectory_log.write_trajectory_log(log_path, robot, scene, doc, planned.base, planned.goal_poses)
+    if not planned.result.solved:
         raise NoResultError(f"{planner}: no plan ({doc['reason']}); wrote {output}")
+    st = doc["stats"]
     click.echo(f"{planner}: {len(doc['waypoints'])} waypoints, path length {st['path_length']:.3f} rad, "
                f"solve {st.get('solve_time', 0):.3f} s -> {output}", err=True)
     return 0

@@ -5,10 +5,13 @@ from . import (
     checker,
     draw,
     fidelity,
+    grasp_approach,
+    motion_request,
     planners,
     pybullet_check,
     queries,
     scene,
     trajectory,
+    trajectory_log,
 )
 from .api import Planner
