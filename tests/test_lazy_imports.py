@@ -17,7 +17,7 @@ import pytest
 
 from conftest import ROOT
 
-PACKAGES = ["grasptool", "grasptool.io", "grasptool.perception", "grasptool.planning", "grasptool.reports",
+PACKAGES = ["grasptool", "grasptool.io", "grasptool.perception", "grasptool.perception.scan", "grasptool.planning", "grasptool.reports",
             "grasptool.sim", "grasptool.corpus", "grasptool.robots", "grasptool.grasping"]
 HEAVY = ("scipy", "open3d", "trimesh", "pybullet", "matplotlib", "mcap", "foxglove_schemas_protobuf", "rich",
          "shapely", "sklearn", "jsonschema", "coacd", "tetgen", "pydantic", "numpy")
