@@ -73,3 +73,22 @@ def test_tip_lead_of_swinging_fingers_and_parallel_jaws():
     np.testing.assert_allclose(lead, L * (1 - np.cos(theta)), atol=1e-12)
     jaws = gripper.model_copy(update={"kind": "parallel"})
     assert np.all(jaws.tip_lead(w) == 0)
+
+
+def test_obb_plane_grasps_of_a_thin_object_are_raised_not_dropped_by_the_swing():
+    """In the thesis's OBB plane the tips of the 2.5 cm racket would stop 3 mm above the table;
+    the open fingers go in Gripper.tip_lead further, so the tips are raised until those stay
+    tip_clearance above it, and every grasp still clears the table."""
+    path = "clouds/table_tennis_racket_table.pcd"
+    gt = load_sidecar(path)
+    cloud = read_cloud(path).select(gt.labels > 0)
+    gripper = load_gripper("lacquey_fetch")
+    plane = list(gt.table["plane"])
+    cfg = boundary.load_config(None, {"table_plane": plane})
+    result = boundary.plan(cloud, gripper, cfg)
+    assert result.grasps and result.extra["below_table"] == 0
+    n = np.asarray(plane[:3]) / np.linalg.norm(plane[:3])
+    for g in result.grasps:
+        assert boundary.clears_table(g, gripper, cfg)
+        tip_height = g.position @ n + plane[3] / np.linalg.norm(plane[:3])
+        assert tip_height >= float(gripper.tip_lead(g.width)) + cfg.tip_clearance - 1e-3

@@ -215,7 +215,8 @@ def tip_depths(contour: Contour, centres: np.ndarray, closing: np.ndarray, width
     it): a rounded part's visible surface ends at its outline, a box's seen side wall reaches
     down to its foot. The tips go grasp_depth_fraction of the way from top to far, stay
     tip_clearance above far, and no deeper than lets the palm stay palm_clearance above every
-    point under it. When the bands show less than min_visible_depth (sides seen straight on),
+    point under it, and no deeper than keeps the open fingers tip_clearance above a known table
+    (`table_limit`). When the bands show less than min_visible_depth (sides seen straight on),
     the deepest visible point of the whole object stands in for far (a flat object's table side).
     In the table's plane (main_plane "table") the tips go instead to table_tip_fraction of the
     object's height at the grasp above the table, at least table_tip_clearance: tips stopped at
@@ -258,10 +259,35 @@ def tip_depths(contour: Contour, centres: np.ndarray, closing: np.ndarray, width
             reach = far - lift
         else:
             reach = np.minimum(top + cfg.grasp_depth_fraction * (far - top), far - cfg.tip_clearance)
-        tip = np.minimum(reach, palm_top + gripper.finger_depth - cfg.palm_clearance)
+        tip = np.minimum.reduce([reach, palm_top + gripper.finger_depth - cfg.palm_clearance,
+                                 table_limit(plane, centres[sl], closing[sl], widths[sl], gripper, cfg)])
         z_tip[sl] = np.maximum(tip, top)
         depth[sl] = z_tip[sl] - top
     return z_tip, depth
+
+
+def table_limit(plane, centres: np.ndarray, closing: np.ndarray, widths: np.ndarray, gripper: Gripper,
+                cfg: BoundaryConfig) -> np.ndarray:
+    """Deepest tip (plane coordinate along the approach e3) at which the open fingers, which
+    the executor takes Gripper.tip_lead further in, keep their lowest corner tip_clearance above
+    the table; +inf without a table or for an approach that does not go down towards it."""
+    out = np.full(len(centres), np.inf)
+    if cfg.table_plane is None:
+        return out
+    n = np.asarray(cfg.table_plane[:3], float)
+    norm = float(np.linalg.norm(n))
+    n, d = n / norm, float(cfg.table_plane[3]) / norm
+    down = float(n @ plane.axes[:, 2])  # height gained per metre along the approach (< 0: down)
+    if down >= -1e-9:
+        return out
+    x = closing @ plane.axes[:, :2].T  # closing directions in 3-D
+    y = np.cross(plane.axes[:, 2], x)
+    opening = grasp_opening(widths, gripper, cfg)
+    # the open fingers' lowest corner lies this much below their tips' centre line
+    corner = np.abs(x @ n) * (gripper.max_opening / 2 + gripper.finger_thickness) + np.abs(y @ n) * gripper.finger_width / 2
+    h0 = plane.to_3d(centres, 0.0) @ n + d  # the table's height at z = 0 above each centre
+    # h0 + (z + lead) down - corner >= tip_clearance, with down < 0
+    return (cfg.tip_clearance + corner - h0) / down - gripper.tip_lead(opening)
 
 
 def grasp_opening(widths: np.ndarray, gripper: Gripper, cfg: BoundaryConfig) -> np.ndarray:
