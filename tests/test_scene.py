@@ -327,8 +327,11 @@ def test_grasp_command_on_a_camera_frame_scene(tmp_path, world_scene, cli):
     doc = json.loads(out.read_text())
     assert validation_errors(doc) == []
     assert doc["status"] == "ok" and doc["scene"]["sources"]["up"] == "estimated"
-    assert len(doc["objects"]) == 1 and doc["objects"][0]["grasps"]
-    # extents along the table's axes: the spray bottle stands about 25 cm tall
+    # the default segmentation (LCCP) cuts the spray bottle at its neck: body and trigger head
+    assert 1 <= len(doc["objects"]) <= 2
+    with_grasps = [o for o in doc["objects"] if o["grasps"]]
+    assert with_grasps
+    # extents along the table's axes: the spray bottle's body stands over 20 cm tall
     assert 0.15 < doc["objects"][0]["extents"][2] < 0.35
     assert log.stat().st_size > 1000
     # the same scene given its camera pose: the grasps come in the world, where the corpus has them
@@ -338,8 +341,9 @@ def test_grasp_command_on_a_camera_frame_scene(tmp_path, world_scene, cli):
     assert r.code == 0, r.stderr
     wdoc = json.loads((tmp_path / "world.json").read_text())
     assert wdoc["input"]["frame"] == "world" and wdoc["scene"]["sources"]["viewpoint"] == "extrinsics"
-    g_cam = np.array(doc["objects"][0]["grasps"][0]["position"])
-    g_world = np.array(wdoc["objects"][0]["grasps"][0]["position"])
+    k = with_grasps[0]["id"]
+    g_cam = np.array(doc["objects"][k]["grasps"][0]["position"])
+    g_world = np.array(wdoc["objects"][k]["grasps"][0]["position"])
     np.testing.assert_allclose(pose[:3, :3] @ g_cam + pose[:3, 3], g_world, atol=1e-4)
     # show draws a scene's grasps on its cloud, and refuses a cloud in another frame than the grasps'
     assert cli("show", out, "-o", tmp_path / "scene.png").code == 0

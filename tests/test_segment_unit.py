@@ -106,11 +106,13 @@ def test_segment_nothing_in_range_is_no_result():
 @given(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1), st.floats(0, 2 * np.pi))
 def test_segment_is_invariant_to_rigid_motion(tx, ty, tz, yaw):
     """Moving cloud and viewpoint together moves the object cloud the same way (voxel grids
-    are axis-aligned, so compare with down-sampling off)."""
+    are axis-aligned, so compare with down-sampling off, and with Euclidean clustering: LCCP's
+    supervoxel seeds lie on such a grid too; in the scene's working frame both are frame-free,
+    see test_scene.py)."""
     pts, _, _ = table_scene(seed=11, n_table=6000)
     rot = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
     t = np.array([tx, ty, tz])
-    cfg = SegmentConfig(voxel_size=0.0)
+    cfg = SegmentConfig(voxel_size=0.0, method="euclidean")
     a = segment(Cloud(pts, viewpoint=[0.3, 0, 0.6]), cfg).objects[0].points
     b = segment(Cloud(pts @ rot.T + t, viewpoint=rot @ [0.3, 0, 0.6] + t), cfg).objects[0].points
     assert len(a) == len(b)

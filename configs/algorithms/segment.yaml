@@ -20,7 +20,12 @@ table:
 #   region_growing  normal-smoothness region growing (splits at creases, so boxes fall into faces)
 #   lccp            locally convex connected patches over supervoxels (Stein et al. 2014):
 #                   cuts along concave creases, keeps touching and stacked objects apart
-method: euclidean
+# The default is lccp: on the 45 real mOSD learn scenes it isolates 93 % of the labelled objects
+# against Euclidean's 67 %. It also cuts non-convex objects at their concave joints (a mug's
+# handle, a drill's grip: 9 of the 24 bundled single objects); `grasptool grasp` keeps every
+# grasp clear of the other parts. For one object alone on a table, euclidean keeps it whole.
+# See results/tables/segment_real.md and docs/segment.md.
+method: lccp
 cluster:                   # groups outside [min_points, max_points] are dropped (every method)
   enabled: true
   tolerance: 0.015         # m: max gap inside one object
@@ -39,7 +44,9 @@ lccp:
   iterations: 3            # supervoxel assignment rounds
   link_radius: 0.008       # m: points this close are surface neighbours
   min_shared: 3            # neighbouring point pairs that make two patches adjacent
-  concavity_tolerance_deg: 20.0  # concave edges flatter than this still join (10 split noisy far cylinders)
+  concavity_tolerance_deg: 30.0  # concave edges flatter than this still join (10 split noisy far
+                                 # cylinders; 20 and 30 isolate the same real objects, 30 cuts 9
+                                 # bundled single objects where 20 cut 12; 40 loses 2 real ones)
   sanity_criterion: true   # reject "convex" edges of patches that only meet at a step
   min_segment_points: 40   # smaller segments join the neighbour they share most boundary with
 select: largest            # largest | nearest | all

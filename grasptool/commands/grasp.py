@@ -20,6 +20,10 @@ from grasptool.commands.common import batch_options, gripper_config_options, inp
 from grasptool.grasping import ALGORITHMS
 from grasptool.perception.segment import METHODS
 
+# on a table with several objects each algorithm is asked for this many times its grasps, so that
+# enough stay once those touching a neighbour are dropped
+NEIGHBOUR_CANDIDATES = 4
+
 
 def _grasp_job(job: Job, algorithm: str, gripper_ref: str, config_path: str | None, segment_path: str | None,
                method: str | None, read_opts, min_height: float = 0.01) -> int:
@@ -27,6 +31,7 @@ def _grasp_job(job: Job, algorithm: str, gripper_ref: str, config_path: str | No
     from grasptool.commands.common import require_json_output
     from grasptool.config import default_config_path, load_model
     from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, NoResultError
+    from grasptool.grasping.clearance import keep_clear, with_more_candidates
     from grasptool.grasping.types import load_gripper
     from grasptool.io.atomic import AtomicGroup
     from grasptool.io.scene_grasps import object_record, scene_document, write_scene_grasps
@@ -54,15 +59,22 @@ def _grasp_job(job: Job, algorithm: str, gripper_ref: str, config_path: str | No
         scene = scene.with_table(plane.normal, plane.offset, "segment")
     records, planned_all = [], []
     t = time.perf_counter()
+    heights = [None if scene.table is None else float(scene.height(o.points).max()) for o in objects]
+    real = [h is None or h >= min_height for h in heights]
+    # with neighbours, ask for more grasps: those that would touch a neighbour are dropped
+    crowded = sum(real) > 1
+    plan_cfg, wanted = with_more_candidates(cfg, NEIGHBOUR_CANDIDATES) if crowded else (cfg, None)
     for k, obj in enumerate(objects):
-        height = None if scene.table is None else float(scene.height(obj.points).max())
-        if height is not None and height < min_height:
+        if not real[k]:
             # what segmentation left of the table (a warped edge, a patch past the RANSAC band)
             planned_all.append(None)
-            records.append(object_record(k, obj, scene, reason=f"rises only {1000 * height:.0f} mm above the "
-                                         f"table (< {1000 * min_height:.0f} mm): table, not an object"))
+            records.append(object_record(k, obj, scene, reason=f"rises only {1000 * heights[k]:.0f} mm above "
+                                         f"the table (< {1000 * min_height:.0f} mm): table, not an object"))
             continue
-        planned = grasping.plan(algorithm, obj, gripper, scene, cfg)
+        planned = grasping.plan(algorithm, obj, gripper, scene, plan_cfg)
+        if crowded:
+            others = np.concatenate([o.points for j, o in enumerate(objects) if j != k and real[j]])
+            planned = keep_clear(planned, gripper, others, wanted, getattr(cfg, "approach_distance", 0.10))
         planned_all.append(planned)
         records.append(object_record(k, obj, scene, planned))
     timing["grasp"] = time.perf_counter() - t

@@ -35,7 +35,7 @@ class LCCPConfig(StrictModel):
     iterations: int = Field(3, ge=1, le=20, description="supervoxel assignment rounds")
     link_radius: float = Field(0.008, gt=0, description="points this close are surface neighbours (m)")
     min_shared: int = Field(3, ge=1, description="neighbouring point pairs that make two patches adjacent")
-    concavity_tolerance_deg: float = Field(20.0, ge=0, le=90)
+    concavity_tolerance_deg: float = Field(30.0, ge=0, le=90)
     sanity_criterion: bool = True
     min_segment_points: int = Field(40, ge=0, description="smaller segments join their main neighbour")
 

@@ -1,10 +1,10 @@
 """Pre-processing of thesis section 3.2.2 step 1: distance (pass-through) filter, voxel
 down-sampling, RANSAC table-plane removal, clustering and object selection.
 
-Clustering is the thesis's Euclidean clustering (`method: euclidean`), or, for touching and
-stacked objects, region growing with a normal-smoothness constraint (`region_growing`,
-perception/region_growing.py) or locally convex connected patches over supervoxels (`lccp`,
-perception/lccp.py).
+Clustering is locally convex connected patches over supervoxels (`lccp`, perception/lccp.py,
+the default: it keeps touching and stacked objects apart), the thesis's Euclidean clustering
+(`method: euclidean`), or region growing with a normal-smoothness constraint
+(`region_growing`, perception/region_growing.py).
 
 `segment(cloud, cfg)` returns a `Segmentation` with the chosen object cloud(s), every cluster,
 the table plane, counts and per-stage timings. Pure computation: no files.
@@ -29,6 +29,9 @@ from grasptool.perception.lccp import LCCPConfig, lccp_labels
 from grasptool.perception.region_growing import RegionGrowingConfig, region_growing_labels
 
 METHODS = ("euclidean", "region_growing", "lccp")
+# The thesis's clustering (section 3.2.2): its reproductions pin it. The default is LCCP, chosen
+# by measurement on real cluttered tables (results/tables/segment_real.md, docs/segment.md).
+THESIS_METHOD = "euclidean"
 
 
 class DistanceFilter(StrictModel):
@@ -67,7 +70,7 @@ class SegmentConfig(StrictModel):
     table: TableRemoval = TableRemoval()
     cluster: Clustering = Clustering()
     # how the points above the table are split into objects (see the module docstring)
-    method: Literal["euclidean", "region_growing", "lccp"] = "euclidean"
+    method: Literal["euclidean", "region_growing", "lccp"] = "lccp"
     region_growing: RegionGrowingConfig = RegionGrowingConfig()
     lccp: LCCPConfig = LCCPConfig()
     select: Literal["largest", "nearest", "all"] = "largest"

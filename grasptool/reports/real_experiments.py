@@ -134,12 +134,12 @@ def segmented_scene(cloud):
 
 
 def segment_config():
-    """`segment`'s defaults without the down-sampling: the objects keep the sensor's points, as
-    the thesis's point counts do."""
+    """`segment`'s defaults with the thesis's Euclidean clustering and without the
+    down-sampling: the objects keep the sensor's points, as the thesis's point counts do."""
     from grasptool.config import default_config_path, load_model
-    from grasptool.perception.segment import SegmentConfig
+    from grasptool.perception.segment import THESIS_METHOD, SegmentConfig
 
-    cfg = load_model(SegmentConfig, default_config_path("algorithms", "segment"))
+    cfg = load_model(SegmentConfig, default_config_path("algorithms", "segment"), {"method": THESIS_METHOD})
     return cfg.model_copy(update={"select": "all", "voxel_size": 0.0})
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from grasptool.errors import NoResultError
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
-from grasptool.perception.segment import SegmentConfig, label_scores, segment
+from grasptool.perception.segment import THESIS_METHOD, SegmentConfig, label_scores, segment
 
 
 @dataclass
@@ -44,6 +44,8 @@ def table_scenes(corpus: Path) -> list[Path]:
 
 def markdown(scores: list[SceneScore]) -> str:
     lines = ["# Segmentation on the bundled table scenes", "",
+             f"`segment` with the thesis's clustering (`--method {THESIS_METHOD}`; the default, lccp, is "
+             "measured on these scenes in segment_real.md). "
              "Object points kept and table points left, against the scan sidecars' labels "
              "(issue target: kept ≥ 95 %, table ≤ 2 %; misses in **bold**).", "",
              "| scene | points | object points | clusters | object kept | table left | time ms |",
@@ -65,7 +67,8 @@ def main(argv=None) -> None:
     ap.add_argument("--corpus", default="clouds")
     ap.add_argument("--out", default="results/tables/segment.md")
     args = ap.parse_args(argv)
-    scores = [score_scene(p, SegmentConfig()) for p in table_scenes(Path(args.corpus))]
+    # the thesis's pipeline (its Euclidean clustering); LCCP on these scenes: segment_real.md
+    scores = [score_scene(p, SegmentConfig(method=THESIS_METHOD)) for p in table_scenes(Path(args.corpus))]
     write_text(args.out, markdown(scores))
     print(markdown(scores))
 

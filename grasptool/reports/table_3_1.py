@@ -43,9 +43,11 @@ def object_cloud(path: Path, use_segment: bool = False):
     gt = load_sidecar(path)
     if use_segment:
         from grasptool.config import default_config_path, load_model
-        from grasptool.perception.segment import SegmentConfig, segment
+        from grasptool.perception.segment import THESIS_METHOD, SegmentConfig, segment
 
-        seg = segment(cloud, load_model(SegmentConfig, default_config_path("algorithms", "segment")))
+        # the thesis's pipeline, with its Euclidean clustering
+        seg = segment(cloud, load_model(SegmentConfig, default_config_path("algorithms", "segment"),
+                                        {"method": THESIS_METHOD}))
         plane = None if seg.table is None else np.r_[seg.table.normal, seg.table.offset]
         return seg.objects[0], plane if plane is not None else gt.table_plane, gt
     return cloud.select(gt.labels > 0), gt.table_plane, gt
