@@ -42,7 +42,7 @@ install: system-deps $(STAMP)
 demo: install
 	@mkdir -p $(DEMO_OUT)
 	$(GT) grasp $(DEMO_SCENE) -o $(DEMO_OUT)/scene.json --log $(DEMO_OUT)/scene.mcap
-	$(GT) segment $(DEMO_CLOUD) -o $(DEMO_OUT)/object.pcd --log $(DEMO_OUT)/segment.mcap
+	$(GT) segment $(DEMO_CLOUD) --method euclidean -o $(DEMO_OUT)/object.pcd --log $(DEMO_OUT)/segment.mcap
 	$(GT) cshape $(DEMO_OUT)/object.pcd -o $(DEMO_OUT)/grasps.json --log $(DEMO_OUT)/cshape.mcap
 	$(GT) show $(DEMO_OUT)/grasps.json -o $(DEMO_OUT)/grasps.png --top 3
 	@echo "demo outputs (open the .mcap files in Foxglove):"; ls -1 $(DEMO_OUT) | sed 's|^|  $(DEMO_OUT)/|'
