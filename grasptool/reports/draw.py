@@ -119,40 +119,25 @@ def project(ax, fig, points: np.ndarray) -> np.ndarray:
     return np.column_stack([disp[:, 0], height - disp[:, 1]])
 
 
-def draw_grasps(path, grasps: list[Grasp], gripper: Gripper, cloud_points: np.ndarray | None = None,
-                cloud_colors: np.ndarray | None = None, features: dict | None = None, view: str = "iso",
-                title: str = "", size_px: int = 900, layers: list[Layer] | None = None) -> dict:
-    """Write a PNG of the cloud, the feature layers and the gripper at each grasp.
+def _draw_cloud(ax, cloud_points, cloud_colors) -> np.ndarray | None:
+    """The cloud as small dots (an even stride above MAX_CLOUD_POINTS keeps it deterministic);
+    returns the points drawn, or None."""
+    if cloud_points is None or not len(cloud_points):
+        return None
+    pts = np.asarray(cloud_points, float)
+    cols = cloud_colors
+    if len(pts) > MAX_CLOUD_POINTS:
+        step = int(np.ceil(len(pts) / MAX_CLOUD_POINTS))
+        pts = pts[::step]
+        cols = None if cols is None else np.asarray(cols)[::step]
+    ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=1.5, c=cols if cols is not None else "0.6",
+               depthshade=False, linewidths=0, zorder=1)
+    return pts
 
-    Returns where things landed in the picture: {"grasp_pixels": (K,2) column/row of each grasp
-    position, "finger_pixels": (K,2,2) of its two finger-box centres, "size": (width, height),
-    "labels": legend labels}."""
-    fig = plt.figure(figsize=(size_px / 100, size_px / 100), dpi=100)
-    ax = fig.add_subplot(projection="3d")
-    ax.computed_zorder = False  # draw order = stacking order: cloud, features, then grippers on top
-    extent = []
-    if cloud_points is not None and len(cloud_points):
-        pts = np.asarray(cloud_points, float)
-        cols = cloud_colors
-        if len(pts) > MAX_CLOUD_POINTS:  # an even stride keeps the picture deterministic
-            step = int(np.ceil(len(pts) / MAX_CLOUD_POINTS))
-            pts = pts[::step]
-            cols = None if cols is None else np.asarray(cols)[::step]
-        ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=1.5, c=cols if cols is not None else "0.6",
-                   depthshade=False, linewidths=0, zorder=1)
-        extent.append(pts)
-    all_layers = json_feature_layers(features) + list(layers or [])
-    for ly in all_layers:
-        e = _layer_extent(ly)
-        if e is not None:
-            extent.append(e)
-    boxes_per_grasp = [g.gripper_boxes(gripper, opening=min(max(g.width, gripper.min_opening), gripper.max_opening))
-                       for g in grasps]
-    extent.extend(np.vstack([b.corners() for b in bs]) for bs in boxes_per_grasp)
-    span = float(np.ptp(np.vstack(extent), axis=0).max()) if extent else 0.1
-    for i, ly in enumerate(all_layers):
-        draw_layer(ax, ly, 0.25 * span, z=2 + i)
-    top = 3 + len(all_layers)
+
+def _draw_grippers(ax, grasps: list[Grasp], boxes_per_grasp, top: int):
+    """Each grasp's gripper boxes coloured by score (best last, on top) and its closing line;
+    returns (colour map, lowest score, highest score)."""
     cmap = plt.get_cmap(CMAP)
     scores = np.array([g.score for g in grasps]) if grasps else np.zeros(0)
     lo, hi = (float(scores.min()), float(scores.max())) if len(scores) else (0.0, 1.0)
@@ -168,6 +153,11 @@ def draw_grasps(path, grasps: list[Grasp], gripper: Gripper, cloud_points: np.nd
         ax.add_collection3d(Line3DCollection([closing], colors=[CLOSING_COLOUR], linewidths=2.5,
                                              label="closing line" if rank == 0 else None,
                                              zorder=top + 2 * (len(grasps) - rank) + 1))
+    return cmap, lo, hi
+
+
+def _frame_axes(ax, extent: list, view: str, title: str) -> None:
+    """Equal aspect over everything drawn, the view, axis labels and the title."""
     if extent:
         _equal_aspect(ax, np.vstack(extent))
     elev, azim = VIEWS[view]
@@ -177,24 +167,66 @@ def draw_grasps(path, grasps: list[Grasp], gripper: Gripper, cloud_points: np.nd
     ax.set_zlabel("z [m]")
     if title:
         ax.set_title(textwrap.fill(title, 80), fontsize=9 if len(title) > 80 else 10)
+
+
+def _legend(fig, ax) -> list[str]:
+    """One legend entry per name (merged layers, many candidates), below the axes where it hides
+    nothing; returns the labels."""
     handles, labels = ax.get_legend_handles_labels()
-    unique = dict(zip(labels, handles))  # one entry per name (merged layers, many candidates)
+    unique = dict(zip(labels, handles))
     labels = list(unique)
-    rows = -(-len(labels) // 3)
-    if labels:  # below the axes, where it hides nothing
+    if labels:
         fig.legend(unique.values(), labels, loc="lower center", ncol=3, fontsize=7, frameon=False)
+    return labels
+
+
+def _ticks(ax) -> None:
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.get_major_formatter().set_useOffset(False)
         axis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
     ax.tick_params(labelsize=8)
+
+
+def _score_bar(fig, ax, n_grasps: int, cmap, lo: float, hi: float) -> None:
+    """The colour scale as drawn: cmap(0.25 .. 1.0) over the scores lo .. hi."""
+    sm = ScalarMappable(norm=Normalize(lo - (hi - lo) / 3, hi), cmap=cmap)
+    cb = fig.colorbar(sm, ax=ax, shrink=0.45, pad=0.08, boundaries=np.linspace(lo, hi, 65))
+    cb.set_label(f"grasp score (top {n_grasps})", fontsize=8)
+    cb.ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
+    cb.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.6g"))
+    cb.ax.tick_params(labelsize=7)
+
+
+def draw_grasps(path, grasps: list[Grasp], gripper: Gripper, cloud_points: np.ndarray | None = None,
+                cloud_colors: np.ndarray | None = None, features: dict | None = None, view: str = "iso",
+                title: str = "", size_px: int = 900, layers: list[Layer] | None = None) -> dict:
+    """Write a PNG of the cloud, the feature layers and the gripper at each grasp.
+
+    Returns where things landed in the picture: {"grasp_pixels": (K,2) column/row of each grasp
+    position, "finger_pixels": (K,2,2) of its two finger-box centres, "size": (width, height),
+    "labels": legend labels}."""
+    fig = plt.figure(figsize=(size_px / 100, size_px / 100), dpi=100)
+    ax = fig.add_subplot(projection="3d")
+    ax.computed_zorder = False  # draw order = stacking order: cloud, features, then grippers on top
+    extent = []
+    drawn = _draw_cloud(ax, cloud_points, cloud_colors)
+    if drawn is not None:
+        extent.append(drawn)
+    all_layers = json_feature_layers(features) + list(layers or [])
+    extent.extend(e for e in map(_layer_extent, all_layers) if e is not None)
+    boxes_per_grasp = [g.gripper_boxes(gripper, opening=min(max(g.width, gripper.min_opening), gripper.max_opening))
+                       for g in grasps]
+    extent.extend(np.vstack([b.corners() for b in bs]) for bs in boxes_per_grasp)
+    span = float(np.ptp(np.vstack(extent), axis=0).max()) if extent else 0.1
+    for i, ly in enumerate(all_layers):
+        draw_layer(ax, ly, 0.25 * span, z=2 + i)
+    cmap, lo, hi = _draw_grippers(ax, grasps, boxes_per_grasp, top=3 + len(all_layers))
+    _frame_axes(ax, extent, view, title)
+    labels = _legend(fig, ax)
+    _ticks(ax)
     if len(grasps) > 1 and hi > lo:
-        # the colour scale as drawn: cmap(0.25 .. 1.0) over the scores lo .. hi
-        sm = ScalarMappable(norm=Normalize(lo - (hi - lo) / 3, hi), cmap=cmap)
-        cb = fig.colorbar(sm, ax=ax, shrink=0.45, pad=0.08, boundaries=np.linspace(lo, hi, 65))
-        cb.set_label(f"grasp score (top {len(grasps)})", fontsize=8)
-        cb.ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
-        cb.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.6g"))
-        cb.ax.tick_params(labelsize=7)
+        _score_bar(fig, ax, len(grasps), cmap, lo, hi)
+    rows = -(-len(labels) // 3)
     fig.tight_layout(rect=(0, min((13 * rows + 8) / size_px, 0.4), 1, 1))  # room for the legend rows
     fig.canvas.draw()
     info = {"size": fig.canvas.get_width_height(), "labels": labels,
