@@ -137,6 +137,8 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
            "wall_time_s": round(wall, 3), "trials": n_trials,
            "trials_per_s": round(n_trials / wall, 4) if wall > 0 else None}
     write_json(out / "results.json", doc, one_line=("records",))
+    # the records are all in results.json now: the resume state of an unfinished run goes
+    (out / "records.jsonl").unlink(missing_ok=True)
     write_text(out / "success.md", markdown_table(rows, top_k))
     write_text(out / "success.csv", csv_table(rows, top_k))
     bar_plot(out / "success.png", rows, objects, names)

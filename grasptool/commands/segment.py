@@ -170,8 +170,9 @@ def _plane_entity(plane, inliers: np.ndarray, frame: str):
               help="Expected table normal.")
 @click.option("--method", type=click.Choice(METHODS), default=None,
               cls=ConfigDefault, config=SEGMENT_CONFIG, key="method",
-              help="Clustering: euclidean (the thesis's), region_growing (normal smoothness) or "
-                   "lccp (locally convex patches: keeps touching and stacked objects apart).")
+              help="Clustering: lccp (locally convex patches: keeps touching and stacked objects apart), "
+                   "euclidean (the thesis's: keeps a lone non-convex object whole) or region_growing "
+                   "(normal smoothness).")
 @click.option("--cluster-tolerance", type=float, default=None,
               cls=ConfigDefault, config=SEGMENT_CONFIG, key="cluster.tolerance",
               help="Euclidean cluster gap (m).")
@@ -188,8 +189,9 @@ def _plane_entity(plane, inliers: np.ndarray, frame: str):
 def segment(inputs, output, jobs, log, read_opts, config_path, min_distance, max_distance,
             voxel_size, table, plane_threshold, normal_hint, method, cluster_tolerance, min_cluster_points,
             select, write_clusters, seed):
-    """Distance filter, voxel down-sampling, RANSAC table removal and Euclidean clustering
-    (thesis 3.2.2 step 1). Writes the object cloud(s) and OUT.segment.json with counts and timings."""
+    """Distance filter, voxel down-sampling, RANSAC table removal and clustering into objects
+    (thesis 3.2.2 step 1; --method). Writes the object cloud(s) and OUT.segment.json with counts
+    and timings."""
     hint = parse_vector(normal_hint, 3, "--normal-hint")
     if hint is not None and not np.linalg.norm(hint) > 1e-12:
         raise click.BadParameter(f"{normal_hint!r}: the table normal must not be zero", param_hint="--normal-hint")
