@@ -2,20 +2,22 @@
 
 from __future__ import annotations
 
+import json
+import time
 from pathlib import Path
 
 import click
 
+from grasptool import grasping, sim  # lazy packages: their modules load when first used, not at --help
 from grasptool.commands.common import top_k_option
 from grasptool.errors import InputError
-from grasptool.executor import LOCAL, executor_options
+from grasptool.executor import LOCAL, RecordLog, executor_options, fingerprint
+from grasptool.io.atomic import write_json, write_text
 from grasptool.sim.overrides import parse_sets
 
 
 def _run(job):  # top level: picklable for the process pool
-    from grasptool.sim.evaluate import run_pose
-
-    return run_pose(job)
+    return sim.evaluate.run_pose(job)
 
 
 @click.command("evaluate")
@@ -61,27 +63,9 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
     success-rate tables per object and algorithm, each rate with its Wilson 95% interval.
     Missing algorithms are "not available" rows. Each pose's records are appended to
     records.jsonl as it finishes (the state --resume goes on from)."""
-    import json
-    import time
-
-    from grasptool.executor import RecordLog, fingerprint
-    from grasptool.grasping.types import load_gripper
-    from grasptool.io.atomic import write_json, write_text
-    from grasptool.sim.evaluate import (ALGORITHMS, BASELINE, FITS, PoseJob, aggregate, bar_plot, corpus_sidecars,
-                                        csv_table, markdown_table, rate_cell)
-    from grasptool.sim.protocol import load_object_physics, load_protocol
-
-    names = [a.strip() for a in algorithms.split(",") if a.strip()]
-    unknown = [a for a in names if a not in ALGORITHMS]
-    if unknown or not names:
-        raise InputError(f"unknown algorithm {', '.join(unknown) or '(none)'} (known: {', '.join(ALGORITHMS)})")
-    if not no_baseline and BASELINE not in names:
-        names.append(BASELINE)
-    load_gripper(gripper)  # fail early on a bad gripper
-    sidecars = corpus_sidecars(Path(corpus))
-    objects = [json.loads(p.read_text())["objects"][0]["name"] for p in sidecars]
-    if object_names is not None:
-        sidecars, objects = _only(sidecars, objects, object_names)
+    names = _algorithm_names(algorithms, no_baseline)
+    grasping.load_gripper(gripper)  # fail early on a bad gripper
+    sidecars, objects = _corpus(Path(corpus), object_names)
     protocol_sets, physics_sets = parse_sets(set_items)
     overrides = {}
     if quick:
@@ -94,37 +78,21 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
         overrides["hold_time"] = hold_time
     # loaded (and validated) here, once: a bad file or key fails before any trial, and the
     # workers get the effective values
-    protocol = load_protocol(protocol_path, overrides).model_dump(mode="json")
-    physics = load_object_physics(physics_path, physics_sets).model_dump(mode="json")
+    protocol = sim.protocol.load_protocol(protocol_path, overrides).model_dump(mode="json")
+    physics = sim.protocol.load_object_physics(physics_path, physics_sets).model_dump(mode="json")
     if log_failures:
         Path(log_failures).mkdir(parents=True, exist_ok=True)
-    job_list = [PoseJob(p, name, k, seed, tuple(names), gripper, top_k, protocol=protocol,
+    job_list = [sim.evaluate.PoseJob(p, name, k, seed, tuple(names), gripper, top_k, protocol=protocol,
                         physics=physics, log_failures=str(log_failures) if log_failures else None)
                 for p, name in zip(sidecars, objects) for k in range(first_pose, first_pose + poses)]
     out = Path(output)
     if out.exists() and not out.is_dir():
         raise InputError(f"{out}: exists and is not a directory")
-    # the resume state: one line per finished pose, written as it finishes
-    log = RecordLog(out / "records.jsonl", resume)
-    records, todo = [], []
-    for job in job_list:
-        entry = log.finished(_key(job), fingerprint(job))
-        if entry is not None:
-            records.extend(entry["records"])
-        else:
-            todo.append(job)
-    if resume:
-        click.echo(f"resuming: {len(job_list) - len(todo)} of {len(job_list)} poses done, {len(todo)} to run",
-                   err=True)
     t0 = time.perf_counter()
-    try:
-        records += _map(todo, jobs, executor=executor,
-                        on_done=lambda job, recs: log.append(_key(job), fingerprint(job), records=recs))
-    finally:
-        log.close()
+    records = _run_resumable(job_list, out, resume, jobs, executor)
     wall = time.perf_counter() - t0
     records.sort(key=lambda r: (objects.index(r["object"]), r["pose"], names.index(r["algorithm"])))
-    rows = aggregate(records, names, objects, top_k)
+    rows = sim.evaluate.aggregate(records, names, objects, top_k)
     n_trials = sum(len(r.get("trials", [])) for r in records)
     doc = {"schema": "grasptool.evaluation/1", "corpus": str(corpus), "gripper": gripper, "poses": poses,
            "first_pose": first_pose, "top_k": top_k, "seed": seed,
@@ -136,23 +104,75 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
            "algorithms": names, "objects": objects, "table": rows, "records": records,
            "wall_time_s": round(wall, 3), "trials": n_trials,
            "trials_per_s": round(n_trials / wall, 4) if wall > 0 else None}
-    write_json(out / "results.json", doc, one_line=("records",))
-    # the records are all in results.json now: the resume state of an unfinished run goes
-    (out / "records.jsonl").unlink(missing_ok=True)
-    write_text(out / "success.md", markdown_table(rows, top_k))
-    write_text(out / "success.csv", csv_table(rows, top_k))
-    bar_plot(out / "success.png", rows, objects, names)
-    for r in rows:
-        if r["object"] in ("ALL", FITS):
-            rate = ("not available" if r.get("status") != "ok"
-                    else f"{rate_cell(r['top1_success'] or 0.0, r.get('top1_ci'))} top-1")
-            where = "" if r["object"] == "ALL" else f" ({r['object']})"
-            click.echo(f"{r['algorithm']}: {rate}{where}", err=True)
+    _write_results(out, doc, rows, objects, names, top_k)
+    _say_rates(rows)
     if log_failures:
         n_logs = sum(1 for r in records for t in r.get("trials", []) if "log" in t)
         click.echo(f"{n_logs} failed trials logged -> {log_failures}/", err=True)
     click.echo(f"{n_trials} trials in {wall:.1f} s -> {out}/", err=True)
     return 0
+
+
+def _algorithm_names(algorithms: str, no_baseline: bool) -> list[str]:
+    """The --algorithm list checked against the rows evaluate knows, with the baseline added."""
+    names = [a.strip() for a in algorithms.split(",") if a.strip()]
+    known = sim.evaluate.ALGORITHMS
+    unknown = [a for a in names if a not in known]
+    if unknown or not names:
+        raise InputError(f"unknown algorithm {', '.join(unknown) or '(none)'} (known: {', '.join(known)})")
+    if not no_baseline and sim.evaluate.BASELINE not in names:
+        names.append(sim.evaluate.BASELINE)
+    return names
+
+
+def _corpus(corpus: Path, object_names: str | None) -> tuple[list, list[str]]:
+    """The corpus's sidecars and their objects' names (only the --objects ones when given)."""
+    sidecars = sim.evaluate.corpus_sidecars(corpus)
+    objects = [json.loads(p.read_text())["objects"][0]["name"] for p in sidecars]
+    if object_names is not None:
+        sidecars, objects = _only(sidecars, objects, object_names)
+    return sidecars, objects
+
+
+def _run_resumable(job_list, out: Path, resume: bool, jobs: int, executor) -> list[dict]:
+    """Every pose's records: the ones records.jsonl already holds for these settings (--resume),
+    then the rest run, each pose appended to records.jsonl as it finishes."""
+    log = RecordLog(out / "records.jsonl", resume)
+    records, todo = [], []
+    for job in job_list:
+        entry = log.finished(_key(job), fingerprint(job))
+        if entry is not None:
+            records.extend(entry["records"])
+        else:
+            todo.append(job)
+    if resume:
+        click.echo(f"resuming: {len(job_list) - len(todo)} of {len(job_list)} poses done, {len(todo)} to run",
+                   err=True)
+    try:
+        records += _map(todo, jobs, executor=executor,
+                        on_done=lambda job, recs: log.append(_key(job), fingerprint(job), records=recs))
+    finally:
+        log.close()
+    return records
+
+
+def _write_results(out: Path, doc: dict, rows, objects, names, top_k: int) -> None:
+    write_json(out / "results.json", doc, one_line=("records",))
+    # the records are all in results.json now: the resume state of an unfinished run goes
+    (out / "records.jsonl").unlink(missing_ok=True)
+    write_text(out / "success.md", sim.evaluate.markdown_table(rows, top_k))
+    write_text(out / "success.csv", sim.evaluate.csv_table(rows, top_k))
+    sim.evaluate.bar_plot(out / "success.png", rows, objects, names)
+
+
+def _say_rates(rows) -> None:
+    """One line per algorithm: its top-1 success over all objects and over the fit ones."""
+    for r in rows:
+        if r["object"] in ("ALL", sim.evaluate.FITS):
+            rate = ("not available" if r.get("status") != "ok"
+                    else f"{sim.evaluate.rate_cell(r['top1_success'] or 0.0, r.get('top1_ci'))} top-1")
+            where = "" if r["object"] == "ALL" else f" ({r['object']})"
+            click.echo(f"{r['algorithm']}: {rate}{where}", err=True)
 
 
 def _only(sidecars: list, objects: list[str], names: str) -> tuple[list, list[str]]:
