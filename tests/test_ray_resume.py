@@ -83,6 +83,7 @@ def test_a_killed_evaluation_resumes_with_every_pose_once(tmp_path):
     assert len(keys) == len(set(keys)) == 4
     assert without_timing(got["records"]) == without_timing(want["records"])
     assert without_timing(got["table"]) == without_timing(want["table"])
+    assert not (out / "records.jsonl").exists()  # finished: results.json holds every record
     # other settings are another run: nothing of the first is kept
     r = run_grasptool(*EVAL, "-o", out, "--resume", "--seed", "1", "--poses", "1")
     assert r.code == 0 and "resuming: 0 of 1 poses done" in r.stderr, r.stderr
@@ -105,3 +106,11 @@ def test_record_log_drops_a_cut_line_and_keeps_one_entry_per_unit(tmp_path):
     assert path.read_text().count("\n") == 2
     RecordLog(path, resume=False).close()  # without --resume the old state is gone
     assert path.read_text() == ""
+
+
+@pytest.mark.parametrize("command", [("pca", str(ROOT / "clouds" / "mug_table.pcd")),
+                                     ("benchmark-planners", "smoke", "-o", "unused")])
+def test_a_ray_address_without_the_ray_executor_is_a_usage_error(cli, command, tmp_path):
+    r = cli(*command, "--ray-address", "auto", cwd=tmp_path)
+    assert r.code == 2 and "--ray-address needs --executor ray" in r.stderr, r
+    assert not (tmp_path / "unused").exists()
