@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 from grasptool.cloud import Cloud
 from grasptool.errors import InputError
@@ -34,7 +35,7 @@ from grasptool.grasping.cshape_table import Table, find_table
 from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
 from grasptool.grasping.cshape_ranker import load_model, reorder
 from grasptool.grasping.pinch_statics import pinch_levers
-from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.grasping.types import Grasp, GraspResult, Gripper, lowest_on_approach
 from grasptool.perception.features import local_pca
 from grasptool.perception.segment import voxel_downsample
 
@@ -320,12 +321,15 @@ def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
     yk = out["y"][alive]
     pos = p + y_mid[:, None] * yk + z_grasp[:, None] * n
     grasps: list[Grasp | None] = [None] * len(alive)
-    for j in np.flatnonzero(reason == 0):  # few survivors per normal: a loop over candidates
-        gr = Grasp.from_axes(pos[j], yk[j], -n, width[j], 1.0 - sigma[j] / np.pi)
-        if cfg.check_gripper_boxes and _boxes_blocked(gr, scene):
+    ok = np.flatnonzero(reason == 0)  # few survivors per normal
+    made = Grasp.many_from_axes(pos[ok], yk[ok], np.broadcast_to(-n, (len(ok), 3)), width[ok],
+                                1.0 - sigma[ok] / np.pi)
+    blocked = _boxes_blocked(made, scene) if cfg.check_gripper_boxes else np.zeros(len(ok), bool)
+    for j, gr, bl in zip(ok, made, blocked):
+        if bl:
             reason[j] = R["gripper_collision"]
-            continue
-        grasps[j] = gr
+        else:
+            grasps[j] = gr
 
     for key, val in (("width", width), ("sigma", sigma), ("variance", variance),
                      ("variance_sum", v_l * n_l + v_r * n_r), ("k_theta", k_l), ("k_xi", k_r),
@@ -383,20 +387,28 @@ def _fit_circles(y, z, mask):
     return cy, cz, radius, resid
 
 
-def _boxes_blocked(grasp: Grasp, scene: Scene) -> bool:
-    """The gripper's palm and fingers (open, on approach) must hold no cloud or manmade point
-    and stay above the table all the way in from `approach_distance` back."""
-    boxes = grasp.gripper_boxes(scene.gripper)
-    for box in boxes:
-        r = float(np.linalg.norm(box.half_extents))
-        near = scene.obstacle_tree.query_ball_point(box.center, r)
-        if near and box.contains(scene.obstacles[np.asarray(near)]).any():
-            return True
+def _boxes_blocked(grasps: list[Grasp], scene: Scene) -> np.ndarray:
+    """Per grasp: the gripper's palm and fingers (open, on approach) hold a cloud or manmade
+    point, or do not stay above the table all the way in from `approach_distance` back.
+    The rotations are converted in one call and each box's nearby obstacles found in one tree
+    query for all grasps, then each box is tested exactly."""
+    out = np.zeros(len(grasps), bool)
+    if not grasps:
+        return out
+    rots = Rotation.from_quat(np.array([g.quaternion for g in grasps])).as_matrix()
+    boxes = [g.gripper_boxes(scene.gripper, rotation=rot) for g, rot in zip(grasps, rots)]
+    for b in range(len(boxes[0])):
+        r = float(np.linalg.norm(boxes[0][b].half_extents))
+        near = scene.obstacle_tree.query_ball_point(np.array([bx[b].center for bx in boxes]), r)
+        for j, idx in enumerate(near):
+            if idx and not out[j] and boxes[j][b].contains(scene.obstacles[np.asarray(idx)]).any():
+                out[j] = True
     if scene.table is not None:
         plane = np.r_[scene.table.normal, scene.table.offset]
-        if grasp.lowest_on_approach(scene.gripper, plane, scene.cfg.approach_distance) < scene.cfg.table.clearance:
-            return True
-    return False
+        for j in np.flatnonzero(~out):
+            out[j] = (lowest_on_approach(boxes[j], rots[j][:, 2], plane, scene.cfg.approach_distance)
+                      < scene.cfg.table.clearance)
+    return out
 
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, scene=None) -> GraspResult:

@@ -85,6 +85,24 @@ class Box:
         return np.all(np.abs(local) <= self.half_extents + margin, axis=1)
 
 
+def gripper_box_layout(gripper: Gripper, opening: float | None = None) -> list[tuple[str, list, list]]:
+    """The palm and the two fingers in the grasp frame: (name, centre, half extents) each, the
+    fingers opened to `opening` (default: the gripper's max opening)."""
+    opening = gripper.max_opening if opening is None else opening
+    t = gripper.finger_thickness
+    fd, pd = gripper.finger_depth, gripper.palm_depth
+    fy = gripper.finger_width
+    return [
+        ("finger_left", [-(opening / 2 + t / 2), 0.0, -fd / 2], [t / 2, fy / 2, fd / 2]),
+        ("finger_right", [opening / 2 + t / 2, 0.0, -fd / 2], [t / 2, fy / 2, fd / 2]),
+        (
+            "palm",
+            [0.0, 0.0, -fd - pd / 2],
+            [max(gripper.outer_width, opening + 2 * t) / 2, (gripper.palm_height or fy) / 2, pd / 2],
+        ),
+    ]
+
+
 @dataclass
 class Grasp:
     position: np.ndarray
@@ -108,6 +126,23 @@ class Grasp:
             q = -q
         return Grasp(np.asarray(position, float), q, float(width), float(score), dict(metrics or {}))
 
+    @staticmethod
+    def many_from_axes(positions, closings, approaches, widths, scores) -> list["Grasp"]:
+        """`from_axes` for many grasps at once (the same values: the axes are orthogonalised
+        per grasp as there, and only the rotation conversion, the costly part, is batched)."""
+        rots = []
+        for x, z in zip(np.asarray(closings, float), np.asarray(approaches, float)):
+            x = x / np.linalg.norm(x)
+            z = z - x * np.dot(z, x)
+            z = z / np.linalg.norm(z)
+            rots.append(np.column_stack([x, np.cross(z, x), z]))
+        if not rots:
+            return []
+        q = Rotation.from_matrix(np.stack(rots)).as_quat()
+        q[q[:, 3] < 0] *= -1  # canonical sign, as from_axes
+        return [Grasp(np.asarray(p, float), qi, float(w), float(s), {})
+                for p, qi, w, s in zip(positions, q, widths, scores)]
+
     @property
     def rotation(self) -> np.ndarray:
         return Rotation.from_quat(self.quaternion).as_matrix()
@@ -120,36 +155,21 @@ class Grasp:
     def approach(self) -> np.ndarray:
         return self.rotation[:, 2]
 
-    def gripper_boxes(self, gripper: Gripper, opening: float | None = None) -> list[Box]:
+    def gripper_boxes(self, gripper: Gripper, opening: float | None = None, rotation: np.ndarray | None = None) -> list[Box]:
         """Palm and the two fingers as world-frame boxes, fingers opened to `opening`
-        (default: the gripper's max opening, i.e. the pose on approach)."""
-        opening = gripper.max_opening if opening is None else opening
-        rot = self.rotation
-        t = gripper.finger_thickness
-        fd, pd = gripper.finger_depth, gripper.palm_depth
-        fy = gripper.finger_width
-        local = [
-            ("finger_left", [-(opening / 2 + t / 2), 0.0, -fd / 2], [t / 2, fy / 2, fd / 2]),
-            ("finger_right", [opening / 2 + t / 2, 0.0, -fd / 2], [t / 2, fy / 2, fd / 2]),
-            (
-                "palm",
-                [0.0, 0.0, -fd - pd / 2],
-                [max(gripper.outer_width, opening + 2 * t) / 2, (gripper.palm_height or fy) / 2, pd / 2],
-            ),
-        ]
+        (default: the gripper's max opening, i.e. the pose on approach). `rotation`: this
+        grasp's rotation matrix, when the caller has converted many at once."""
+        rot = self.rotation if rotation is None else rotation
         return [
-            Box(self.position + rot @ np.array(c), rot, np.array(h), name) for name, c, h in local
+            Box(self.position + rot @ np.array(c), rot, np.array(h), name)
+            for name, c, h in gripper_box_layout(gripper, opening)
         ]
 
     def lowest_on_approach(self, gripper: Gripper, plane, distance: float) -> float:
         """Least signed height above `plane` [a, b, c, d] of the open gripper's boxes while
         it comes in along the approach from `distance` back (the pre-grasp) to this pose.
         Heights change linearly along the straight approach, so the two ends bound it."""
-        plane = np.asarray(plane, float)
-        norm = np.linalg.norm(plane[:3])
-        n, d = plane[:3] / norm, plane[3] / norm
-        lowest = min(float((b.corners() @ n).min()) for b in self.gripper_boxes(gripper)) + d
-        return lowest + min(0.0, -distance * float(n @ self.approach))
+        return lowest_on_approach(self.gripper_boxes(gripper), self.approach, plane, distance)
 
     def to_json(self) -> dict:
         return {
@@ -189,6 +209,15 @@ def _jsonable(v):
     if isinstance(v, float) and not np.isfinite(v):
         return None
     return v
+
+
+def lowest_on_approach(boxes: list[Box], approach: np.ndarray, plane, distance: float) -> float:
+    """`Grasp.lowest_on_approach` from the grasp's boxes and approach direction."""
+    plane = np.asarray(plane, float)
+    norm = np.linalg.norm(plane[:3])
+    n, d = plane[:3] / norm, plane[3] / norm
+    lowest = min(float((b.corners() @ n).min()) for b in boxes) + d
+    return lowest + min(0.0, -distance * float(n @ approach))
 
 
 @dataclass
