@@ -8,10 +8,12 @@ from pathlib import Path
 import click
 import numpy as np
 
+from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import (ConfigDefault, all_candidates_option, batch_options, finish_grasp_job,
                                        gripper_config_options, input_options, log_grasps, require_json_output,
                                        top_k_option, warn_if_whole_scene)
+from grasptool.config import resolve_named
 
 
 # colour of each rejection reason in the log (grasptool.grasping.cshape.REASONS)
@@ -25,17 +27,12 @@ REASON_COLORS = {
 
 
 def load_config(path: str | None, overrides: dict):
-    from grasptool.grasping.cshape_config import load_config
-
-    return load_config(path, overrides)
+    return grasping.cshape_config.load_config(path, overrides)
 
 
 def _cshape_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts) -> int:
-    from grasptool import grasping
-    from grasptool.grasping.types import load_gripper
-
     require_json_output(job.output)
-    gripper = load_gripper(gripper_ref)
+    gripper = grasping.load_gripper(gripper_ref)
     cfg = load_config(config_path, overrides)
     cloud, scene = read_opts.load(job.input, seed=cfg.seed)
     warn_if_whole_scene(job.input, cloud, scene)
@@ -47,19 +44,17 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
     """The input cloud, the normals, the boundary and the manmade unseen part, the table, every
     tested C-shape coloured by the reason it was rejected (one entity per reason), and the
     chosen grasps as gripper boxes."""
-    from grasptool.grasping.cshape_geometry import CShape, c_polygon
-    from grasptool.io.mcaplog import GREY, RED, McapLog, entity, line_list, line_strip, text
-
+    ml = io.mcaplog
     frame = cloud.frame
     f = result.features
-    with McapLog(path) as log:
+    with ml.McapLog(path) as log:
         log.cloud("/cshape/input", cloud.points, frame=frame, t=0.0)
         if "cloud" in f:
             log.cloud("/cshape/object", f["cloud"], colors=(0.3, 0.8, 0.4), frame=frame, t=0.1)
         if "normals" in f:
             p, n = f["normals"]["points"], f["normals"]["normals"]
-            log.scene("/cshape/normals", [entity("normals", line_list(np.stack([p, p + 0.02 * n], axis=1), RED, 0.001),
-                                                 frame=frame)], t=0.2)
+            lines = ml.line_list(np.stack([p, p + 0.02 * n], axis=1), ml.RED, 0.001)
+            log.scene("/cshape/normals", [ml.entity("normals", lines, frame=frame)], t=0.2)
         if "boundary" in f:
             log.cloud("/cshape/boundary", f["boundary"], colors=(0.9, 0.2, 0.2), frame=frame, t=0.3)
         if "unseen" in f:
@@ -72,11 +67,12 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
             u /= np.linalg.norm(u)
             v = np.cross(n, u)
             sq = [centre + 0.2 * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-            log.scene("/cshape/table", [entity("table", line_strip(sq, GREY, closed=True), frame=frame)], t=0.3)
+            log.scene("/cshape/table", [ml.entity("table", ml.line_strip(sq, ml.GREY, closed=True), frame=frame)],
+                      t=0.3)
         cs = f.get("cshapes")
         if cs is not None and len(cs["reason"]):
-            c = CShape(cs["w"], cs["r1"], cs["r2"])
-            poly = c_polygon(c)
+            geometry = grasping.cshape_geometry
+            poly = geometry.c_polygon(geometry.CShape(cs["w"], cs["r1"], cs["r2"]))
             ents = []
             for code, name in enumerate(cs["reasons"]):
                 idx = np.flatnonzero(cs["reason"] == code)[:max_cshapes]
@@ -86,13 +82,13 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
                 pts = (cs["centre"][idx, None, :] + poly[None, :, 0:1] * cs["y"][idx, None, :]
                        + poly[None, :, 1:2] * cs["z"][idx, None, :])
                 seg = np.stack([pts, np.roll(pts, -1, axis=1)], axis=2).reshape(-1, 2, 3)
-                ents.append(entity(f"cshape_{name}", line_list(seg, REASON_COLORS.get(name, GREY), 0.0007), frame=frame))
+                lines = ml.line_list(seg, REASON_COLORS.get(name, ml.GREY), 0.0007)
+                ents.append(ml.entity(f"cshape_{name}", lines, frame=frame))
             log.scene("/cshape/candidates", ents, t=0.5)
         if result.grasps:
             g = result.grasps[0]
-            log.scene("/cshape/label", [entity("label", text(g.position + 0.03 * -g.approach,
-                                                             f"σ={g.metrics.get('sigma', 0):.3f} w={g.width:.3f}"),
-                                               frame=frame)], t=1.0)
+            label = ml.text(g.position + 0.03 * -g.approach, f"σ={g.metrics.get('sigma', 0):.3f} w={g.width:.3f}")
+            log.scene("/cshape/label", [ml.entity("label", label, frame=frame)], t=1.0)
         log_grasps(log, "/cshape", result, gripper, frame, max_grippers,
                    note=f"; rejected {result.extra.get('rejected', {})}")
 
@@ -123,9 +119,6 @@ def cshape(inputs, output, jobs, log, read_opts, gripper_ref, config_path, mode,
     object's normals at angles δ about each, centred by the YOZ projection, rejected when cloud
     or manmade unseen points fall inside it, then by local variance and force balance.
     Writes one grasp JSON per input; exit 3 when no C-shape passes."""
-    from grasptool.config import resolve_named
-    from grasptool.grasping.types import load_gripper
-
     if rank is not None or all_candidates:  # an order, or all of them, means every candidate is ranked
         if mode == "first":
             given = "--rank" if rank is not None else "--all-candidates"
@@ -135,7 +128,7 @@ def cshape(inputs, output, jobs, log, read_opts, gripper_ref, config_path, mode,
     overrides = {"mode": mode, "rank": rank, "top_k": top_k, "seed": seed,
                  "all_candidates": True if all_candidates else None,
                  "include_rejected": True if include_rejected else None}
-    load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    grasping.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
     load_config(config_path, overrides)
     gripper_path = str(resolve_named("grippers", gripper_ref))
     planned = plan_outputs(expand_inputs(inputs), output, ".json", log)

@@ -15,104 +15,60 @@ from pathlib import Path
 import click
 import numpy as np
 
+from grasptool import grasping, io, perception  # lazy packages: their modules load when first used
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import batch_options, gripper_config_options, input_options
-from grasptool.grasping import ALGORITHMS
+from grasptool.commands.common import batch_options, gripper_config_options, input_options, require_json_output
+from grasptool.commands.segment import plane_entity
+from grasptool.config import default_config_path, load_model, resolve_named
+from grasptool.errors import EXIT_NO_RESULT, EXIT_OK
+from grasptool.io.atomic import AtomicGroup
 from grasptool.perception.segment import METHODS
-
-# on a table with several objects each algorithm is asked for this many times its grasps, so that
-# enough stay once those touching a neighbour are dropped
-NEIGHBOUR_CANDIDATES = 4
-
 
 def _grasp_job(job: Job, algorithm: str, gripper_ref: str, config_path: str | None, segment_path: str | None,
                method: str | None, read_opts, min_height: float = 0.01) -> int:
-    from grasptool import grasping
-    from grasptool.commands.common import require_json_output
-    from grasptool.config import default_config_path, load_model
-    from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, NoResultError
-    from grasptool.grasping.clearance import keep_clear, with_more_candidates
-    from grasptool.grasping.types import load_gripper
-    from grasptool.io.atomic import AtomicGroup
-    from grasptool.io.scene_grasps import object_record, scene_document, write_scene_grasps
-    from grasptool.perception.in_scene import segment_in_scene
-    from grasptool.perception.segment import SegmentConfig
-
     require_json_output(job.output)
     t0 = time.perf_counter()
-    gripper = load_gripper(gripper_ref)
-    seg_cfg = load_model(SegmentConfig, segment_path or default_config_path("algorithms", "segment"),
+    gripper = grasping.load_gripper(gripper_ref)
+    seg_cfg = load_model(perception.segment.SegmentConfig, segment_path or default_config_path("algorithms", "segment"),
                          {"select": "all", "method": method})
     cfg = grasping.load_config(algorithm, config_path)
     cloud, scene = read_opts.load(job.input, seed=seg_cfg.seed)
-    timing = {"read": time.perf_counter() - t0}
-    t = time.perf_counter()
-    try:
-        seg = segment_in_scene(cloud, scene, seg_cfg)
-        objects, plane = seg.objects, seg.table
-        seg_info = {"method": seg_cfg.method, "counts": seg.counts, "timing_s": seg.timing_s}
-    except NoResultError as exc:
-        objects, plane = [], None
-        seg_info = {"method": seg_cfg.method, "reason": str(exc)}
-    timing["segment"] = time.perf_counter() - t
-    if plane is not None:
-        scene = scene.with_table(plane.normal, plane.offset, "segment")
-    records, planned_all = [], []
-    t = time.perf_counter()
-    heights = [None if scene.table is None else float(scene.height(o.points).max()) for o in objects]
-    real = [h is None or h >= min_height for h in heights]
-    # with neighbours, ask for more grasps: those that would touch a neighbour are dropped
-    crowded = sum(real) > 1
-    plan_cfg, wanted = with_more_candidates(cfg, NEIGHBOUR_CANDIDATES) if crowded else (cfg, None)
-    for k, obj in enumerate(objects):
-        if not real[k]:
-            # what segmentation left of the table (a warped edge, a patch past the RANSAC band)
-            planned_all.append(None)
-            records.append(object_record(k, obj, scene, reason=f"rises only {1000 * heights[k]:.0f} mm above "
-                                         f"the table (< {1000 * min_height:.0f} mm): table, not an object"))
-            continue
-        planned = grasping.plan(algorithm, obj, gripper, scene, plan_cfg)
-        if crowded:
-            others = np.concatenate([o.points for j, o in enumerate(objects) if j != k and real[j]])
-            planned = keep_clear(planned, gripper, others, wanted, getattr(cfg, "approach_distance", 0.10))
-        planned_all.append(planned)
-        records.append(object_record(k, obj, scene, planned))
-    timing["grasp"] = time.perf_counter() - t
-    timing["total"] = time.perf_counter() - t0
-    doc = scene_document(algorithm=algorithm, input_path=job.input, cloud=cloud, scene=scene, gripper=gripper,
-                         config=cfg, objects=records, segmentation=seg_info, timing_s=timing)
+    read_s = time.perf_counter() - t0
+    found = grasping.scene_plan.plan_scene(cloud, scene, gripper, algorithm, cfg, seg_cfg, min_height)
+    timing = {"read": read_s, **found.timing_s, "total": time.perf_counter() - t0}
+    sg = io.scene_grasps
+    doc = sg.scene_document(algorithm=algorithm, input_path=job.input, cloud=cloud, scene=found.scene, gripper=gripper,
+                            config=cfg, objects=found.records, segmentation=found.segmentation, timing_s=timing)
     with AtomicGroup() as group:  # the JSON and its log together, or neither
-        write_scene_grasps(group.path(job.output), doc)
+        sg.write_scene_grasps(group.path(job.output), doc)
         if job.log is not None:
-            write_log(group.path(job.log), cloud, scene, plane, objects, planned_all, gripper)
+            write_log(group.path(job.log), cloud, found.scene, found.plane, found.objects, found.planned, gripper)
     return EXIT_OK if doc["status"] == "ok" else EXIT_NO_RESULT
 
 
 def write_log(path: Path, cloud, scene, plane, objects, planned, gripper, max_grippers: int = 3) -> None:
     """The scene, the table, each object in its own colour and its best grasps (the best of
     each in red), in the input's frame."""
-    from grasptool.commands.segment import _plane_entity
-    from grasptool.io.mcaplog import BLUE, RED, McapLog, entity, text
-
+    ml = io.mcaplog
     palette = np.array([[0.9, 0.3, 0.2], [0.2, 0.6, 0.9], [0.3, 0.8, 0.3], [0.9, 0.7, 0.1],
                         [0.7, 0.3, 0.8], [0.1, 0.8, 0.8]])
     frame = cloud.frame
-    with McapLog(path) as log:
+    with ml.McapLog(path) as log:
         log.cloud("/grasp/input", cloud.points, frame=frame, t=0.0)
         if plane is not None:
             near = np.abs(cloud.points @ plane.normal + plane.offset) <= 0.005
             if near.sum() >= 3:
-                log.scene("/grasp/table", [_plane_entity(plane, cloud.points[near], frame)], t=0.5)
+                log.scene("/grasp/table", [plane_entity(plane, cloud.points[near], frame)], t=0.5)
         for k, (obj, p) in enumerate(zip(objects, planned)):
             log.cloud(f"/grasp/objects/{k}", obj.points, colors=tuple(palette[k % len(palette)]), frame=frame, t=1.0)
             if p is None:  # not an object (see the JSON's reason)
                 continue
             for j, g in enumerate(p.result.grasps[:max_grippers]):
-                log.gripper(f"/grasp/objects/{k}/grasps/{j}", g, gripper, color=BLUE if j else RED, frame=frame,
+                log.gripper(f"/grasp/objects/{k}/grasps/{j}", g, gripper, color=ml.BLUE if j else ml.RED, frame=frame,
                             t=2.0, id=f"object{k}_grasp{j}")
             label = f"object {k}: {len(p.result.grasps)} grasps" + (f" ({p.result.reason})" if p.result.reason else "")
-            log.scene(f"/grasp/objects/{k}/label", [entity(f"label{k}", text(obj.points.mean(axis=0), label),
-                                                           frame=frame)], t=2.0)
+            log.scene(f"/grasp/objects/{k}/label", [ml.entity(f"label{k}", ml.text(obj.points.mean(axis=0), label),
+                                                              frame=frame)], t=2.0)
         log.log("info", f"{len(objects)} objects; up from {scene.sources.get('up')}, table from "
                         f"{scene.sources.get('table')}", t=2.0)
 
@@ -122,7 +78,7 @@ def write_log(path: Path, cloud, scene, plane, objects, planned, gripper, max_gr
 @batch_options
 @input_options
 @gripper_config_options("<algorithm>")
-@click.option("--algorithm", "-a", type=click.Choice(sorted(ALGORITHMS)), default="cshape", show_default=True,
+@click.option("--algorithm", "-a", type=click.Choice(sorted(grasping.ALGORITHMS)), default="cshape", show_default=True,
               help="The algorithm that plans each object (thesis ch. 3 pca, 4 boundary, 5 concavity, 6 cshape; "
                    "random: the antipodal baseline).")
 @click.option("--segment-config", "segment_path", type=click.Path(dir_okay=False), default=None,
@@ -137,11 +93,7 @@ def grasp(inputs, output, jobs, log, read_opts, gripper_ref, config_path, algori
     command line, the file or the data, then segmentation (distance filter, down-sampling, table
     removal, clusters) and the algorithm on each object with its table. Writes one JSON per scene
     (schema grasptool.scene-grasps/1) with an `objects` list; exit 3 when no object got a grasp."""
-    from grasptool import grasping
-    from grasptool.config import resolve_named
-    from grasptool.grasping.types import load_gripper
-
-    load_gripper(gripper_ref)  # a bad gripper or config: one error before any input is read
+    grasping.load_gripper(gripper_ref)  # a bad gripper or config: one error before any input is read
     grasping.load_config(algorithm, config_path)
     gripper_path = str(resolve_named("grippers", gripper_ref))
     planned = plan_outputs(expand_inputs(inputs), output, ".grasps.json", log)

@@ -124,11 +124,11 @@ def _write_log(path: Path, result) -> None:
         for i, o in enumerate(result.objects):
             log.cloud(f"/segment/object/{i}", o.points, frame=frame, t=5.0)
         if result.table is not None and "table" in result.stages:
-            log.scene("/segment/table_plane", [_plane_entity(result.table, result.stages["table"].points, frame)], t=3.0)
+            log.scene("/segment/table_plane", [plane_entity(result.table, result.stages["table"].points, frame)], t=3.0)
         log.log("info", " ".join(f"{k}={v}" for k, v in result.counts.items()), t=5.0)
 
 
-def _plane_entity(plane, inliers: np.ndarray, frame: str):
+def plane_entity(plane, inliers: np.ndarray, frame: str):
     """The table plane as a thin box spanning its inliers (for Foxglove's 3-D panel)."""
     from grasptool.grasping.types import Box
     from grasptool.io.mcaplog import box, entity

@@ -6,6 +6,7 @@ from . import (
     boundary,
     boundary_contour,
     boundary_pairs,
+    clearance,
     concavity,
     concavity_field,
     concavity_grasps,
@@ -23,6 +24,7 @@ from . import (
     pca_scan,
     pinch_statics,
     quality,
+    scene_plan,
     types,
 )
 from .types import Box, Grasp, GraspResult, Gripper, load_gripper
