@@ -55,13 +55,14 @@ test: install
 bench: install
 	@mkdir -p results/bench
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b --out results/bench || exit 1; done
+	$(PY) bench/summary.py --out results/bench
 
 clouds: install
 	$(PY) -m grasptool.corpus.build --out clouds
 	$(PY) -m grasptool.corpus.camera_frame --corpus clouds --out clouds/camera
 
 clean:
-	rm -rf results/demo results/bench .pytest_cache
+	rm -rf results/demo .pytest_cache
 
 # ---- reproductions: each adds its target to REPRODUCE_TARGETS above this line ----
 # QUICK=1: every reproduce-* target runs a short version and writes to a `*-quick` folder, never

@@ -5,8 +5,9 @@ The nine objects are rendered like the corpus at VGA (4.6k-11.5k object points, 
 4.4k-12.5k). Timed: `cshape.plan` in mode first (one run per seed) and best, and
 `cshape_reference.plan_reference` (dense normals, a Python loop over candidates with a convex
 hull each, as the thesis describes the steps) in both modes. Reported as ratios; the targets
-(first: median <= 50 ms, max <= 150 ms; best <= 300 ms) are printed as met or not, never
-asserted. Writes <out>/cshape.json.
+(first: median <= 50 ms, max <= 150 ms; best: max <= 300 ms, median <= 60 ms) are printed as
+met or not, never asserted. The k-NN floor (a KD-tree and the 30 nearest neighbours of every
+point, what any normal-based search pays) is timed on the same clouds in the same run. Writes <out>/cshape.json.
 
     python bench/bench_cshape.py [--out results/bench] [--seeds 10] [--quick]
 """
@@ -18,6 +19,7 @@ import json
 import os
 import platform
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +29,22 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from grasptool.io.atomic import write_json  # noqa: E402
 from grasptool.reports.table_6_5 import THESIS, measure, render_objects  # noqa: E402
 
-TARGETS = {"first_median_s": 0.050, "first_max_s": 0.150, "best_max_s": 0.300}
+TARGETS = {"first_median_s": 0.050, "first_max_s": 0.150, "best_max_s": 0.300, "best_median_s": 0.060}
+
+
+def knn_floor(points: np.ndarray, repeat: int, k: int = 30) -> dict:
+    """The floor any normal-based planner pays: a KD-tree of the cloud and the k nearest
+    neighbours of every point (median wall and CPU seconds of `repeat` runs)."""
+    from scipy.spatial import cKDTree
+
+    walls, cpus = [], []
+    for _ in range(max(1, repeat)):
+        w, c = time.perf_counter(), time.process_time()
+        cKDTree(points).query(points, k=k)
+        walls.append(time.perf_counter() - w)
+        cpus.append(time.process_time() - c)
+    return {"wall_s": float(np.median(walls)), "cpu_s": float(np.median(cpus))}
+
 
 
 def main(argv=None) -> int:
@@ -46,10 +63,12 @@ def main(argv=None) -> int:
     objects = render_objects(names)
     rows = []
     for name, (cloud, plane, _) in objects.items():
+        knn = knn_floor(cloud.points, seeds)
         fast = measure(cloud, plane, gripper, seeds)
         naive = measure(cloud, plane, gripper, max(1, seeds // 5), planner=plan_reference)
         label, t_points, t_time = THESIS[name]
-        row = {"object": name, "points": len(cloud), "thesis_points": t_points, "thesis_time_s": t_time}
+        row = {"object": name, "points": len(cloud), "thesis_points": t_points, "thesis_time_s": t_time,
+               "knn_floor_s": knn["wall_s"], "knn_floor_cpu_s": knn["cpu_s"]}
         for mode in ("first", "best"):
             f, n = fast[mode], naive[mode]
             row[mode] = {
@@ -60,6 +79,7 @@ def main(argv=None) -> int:
             }
             row[mode]["naive_over_ours"] = row[mode]["naive_cpu_median_s"] / row[mode]["cpu_median_s"]
             row[mode]["thesis_over_ours"] = t_time / row[mode]["median_s"]
+            row[mode]["ours_over_knn_floor_cpu"] = row[mode]["cpu_median_s"] / knn["cpu_s"]
             row[mode]["points_per_s"] = len(cloud) / row[mode]["median_s"]
         rows.append(row)
         print(f"{name:22s} {len(cloud):6d} pts  first {1e3 * row['first']['median_s']:7.1f} ms "
@@ -79,6 +99,9 @@ def main(argv=None) -> int:
         "best_cpu_median_s": agg("best", "cpu_median_s"), "best_cpu_max_s": agg("best", "cpu_max_s", np.max),
         "thesis_over_ours_first_median": agg("first", "thesis_over_ours"),
         "naive_over_ours_first_median": agg("first", "naive_over_ours"),
+        "knn_floor_cpu_median_s": float(np.median([r["knn_floor_cpu_s"] for r in rows])),
+        "first_over_knn_floor_cpu_median": agg("first", "ours_over_knn_floor_cpu"),
+        "best_over_knn_floor_cpu_median": agg("best", "ours_over_knn_floor_cpu"),
         "naive_over_ours_best_median": agg("best", "naive_over_ours"),
         "points_per_s_first_median": agg("first", "points_per_s"),
         "thesis_points_per_s_median": float(np.median([r["thesis_points"] / r["thesis_time_s"] for r in rows])),

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 from pathlib import Path
 
@@ -62,6 +63,7 @@ def main():
         "median_s": med,
         "median_points_per_s": statistics.median(r["points_per_s"] for r in rows),
         "median_ratio_open3d_over_ours": statistics.median(r["ratio_open3d_over_ours"] for r in rows),
+        "load_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
         "rows": rows,
     }
     out = Path(args.out)

@@ -80,6 +80,7 @@ def corpus_trials(results: Path, objects: list[str], clouds: Path) -> tuple[list
     dropped to rest with the default physics, as the evaluation does), so every `--set` variant
     runs the same poses."""
     import json
+import os
 
     from grasptool.sim.evaluate import PoseJob, place_object, sim_object
 
@@ -177,7 +178,8 @@ def main() -> None:
     worst = max(r["wall_s"] for r in fast)
     doc = {"benchmark": "sim", "protocol": {"time_step": ours.time_step, "solver_iterations": ours.solver_iterations,
                                             "hold_time": ours.hold_time},
-           "target_s": TARGET_S, "worst_trial_s": worst, "meets_target": worst <= TARGET_S, "cases": fast}
+           "target_s": TARGET_S, "worst_trial_s": worst, "meets_target": worst <= TARGET_S,
+           "load_1min": os.getloadavg()[0], "cpus": os.cpu_count(), "cases": fast}
     write_json(Path(args.out) / "sim.json", doc)
     for r in fast:
         print(f"{r['object']:9s} {r['gripper']:14s} {r['wall_s']:.3f} s/trial wall, {r['cpu_s']:.3f} s CPU ({r['trials_per_s']:.2f} trials/s, "

@@ -79,6 +79,7 @@ def main() -> None:
         "cshape_startup_s": round(med["grasptool cshape one.pcd -o g.json"] - work, 4),
         "targets_s": {"grasptool --help": 0.15, "grasptool cshape one.pcd -o g.json": 0.4},
         "top_imports_of_cshape_ms": imports,
+        "load_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
     }
     Path(args.out).mkdir(parents=True, exist_ok=True)
     path = Path(args.out) / "startup.json"
