@@ -114,3 +114,13 @@ def test_a_ray_address_without_the_ray_executor_is_a_usage_error(cli, command, t
     r = cli(*command, "--ray-address", "auto", cwd=tmp_path)
     assert r.code == 2 and "--ray-address needs --executor ray" in r.stderr, r
     assert not (tmp_path / "unused").exists()
+
+
+def test_the_ray_executor_without_ray_installed_says_how_to_install_it(monkeypatch):
+    from grasptool.errors import InputError
+    from grasptool.executor import ExecutorSpec, connect
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # what `import ray` meets where Ray is not installed
+    with pytest.raises(InputError, match=r"pip install 'grasptool\[ray\]'") as err:
+        connect(ExecutorSpec("ray"))
+    assert err.value.exit_code == 2
