@@ -279,16 +279,22 @@ def test_a_pose_that_kills_its_worker_loses_only_that_algorithm(driver, monkeypa
     assert [(r["pose"], r["algorithm"]) for r in bad] == [(1, "bad")] and bad[0]["reason"].startswith("crashed")
 
 
-def test_a_batch_command_on_the_cluster_writes_the_local_outputs(cluster, tmp_path):
-    clouds = [ROOT / "clouds" / "mug_table.pcd", ROOT / "clouds" / "golden_box_table.pcd"]
+@pytest.mark.parametrize("command, inputs, extra", [
+    ("pca", ["clouds/mug_table.pcd", "clouds/golden_box_table.pcd"], []),
+    # TetGen runs in a forked child of the Ray task, as of a local worker
+    ("concavity", ["clouds/meshes/golden_box.obj"], ["--sample-points", "5000"]),
+])
+def test_a_batch_command_on_the_cluster_writes_the_local_outputs(cluster, tmp_path, command, inputs, extra):
+    paths = [ROOT / p for p in inputs]
     for where, run in (("local", run_grasptool), ("ray", cluster.cli)):
-        r = run("pca", *clouds, "-o", tmp_path / where, "--log", tmp_path / where / "logs")
+        out = tmp_path / where
+        r = run(command, *paths, "-o", f"{out}{os.sep}", "--log", out / "logs", *extra)
         assert r.code in (0, 3), r.stderr
-    for cloud in clouds:
-        name = f"{cloud.stem}.json"
+    for path in paths:
+        name = f"{path.stem}.json"
         local, remote = (json.loads((tmp_path / w / name).read_text()) for w in ("local", "ray"))
         assert without_timing(remote) == without_timing(local)
-        assert (tmp_path / "ray" / "logs" / f"{cloud.stem}.mcap").stat().st_size > 0
+        assert (tmp_path / "ray" / "logs" / f"{path.stem}.mcap").stat().st_size > 0
 
 
 def test_a_lost_worker_node_costs_retries_only(cluster, local_eval, tmp_path):
