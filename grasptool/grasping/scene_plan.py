@@ -2,9 +2,10 @@
 working frame, then the algorithm on each object with the table it stands on.
 
 Clusters that rise less than `min_height` above the table are what segmentation left of the
-table (a warped edge, a patch past the RANSAC band): reported, not planned. With neighbours on
-the table each algorithm is asked for more grasps, and those whose open gripper would touch a
-neighbour along the approach are dropped (grasptool.grasping.clearance).
+table (a warped edge, a patch past the RANSAC band): reported, not planned. With anything else
+standing on the table (the other objects, and points segmentation made no object of) each
+algorithm is asked for more grasps, and those whose open gripper would touch it along the
+approach are dropped (grasptool.grasping.clearance).
 """
 
 from __future__ import annotations
