@@ -29,10 +29,25 @@ STUDY = {
 }  # RRTConnect and KPIECE, 6 runs each: 12 records
 
 
+def _session(sid: int) -> list[int]:
+    """The live processes of a session (the driver and every process it started)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if os.getsid(int(entry.name)) == sid and "Z" not in (entry / "stat").read_text().split(")")[1][:3]:
+                    pids.append(int(entry.name))
+            except (OSError, IndexError):
+                continue
+    return pids
+
+
 def _kill_when(args: list, state: Path, lines: int, timeout: float = 180.0) -> int:
-    """Start the CLI, SIGKILL it once `state` holds `lines` lines; the lines it held then."""
+    """Start the CLI, SIGKILL it (the driver alone) once `state` holds `lines` lines; its worker
+    processes must then end on their own within a few seconds. Returns the lines held then."""
     proc = subprocess.Popen([sys.executable, "-m", "grasptool", *map(str, args)], cwd=ROOT,
-                            env=dict(os.environ, CI="true"), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                            env=dict(os.environ, CI="true"), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            start_new_session=True)
     try:
         deadline = time.monotonic() + timeout
         while not (state.exists() and state.read_bytes().count(b"\n") >= lines):
@@ -42,10 +57,16 @@ def _kill_when(args: list, state: Path, lines: int, timeout: float = 180.0) -> i
             time.sleep(0.02)
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(10)
+        deadline = time.monotonic() + 20
+        while _session(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not _session(proc.pid), "worker processes outlived the killed driver"
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+        for pid in _session(proc.pid):  # none if the test passed; never left behind if it failed
+            os.kill(pid, signal.SIGKILL)
         proc.stderr.close()
     return state.read_bytes().count(b"\n")
 

@@ -239,8 +239,11 @@ def _run_pool(job_list, jobs: int, finished) -> list:
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
+    import os
+
     left = []
-    with ProcessPoolExecutor(max_workers=max(1, min(jobs, len(job_list)))) as pool:
+    with ProcessPoolExecutor(max_workers=max(1, min(jobs, len(job_list))), initializer=_die_with_driver,
+                             initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(_run, job): i for i, job in enumerate(job_list)}
         for fut in as_completed(futures):
             try:
@@ -281,6 +284,18 @@ def _map_ray(job_list, executor, finished) -> None:
                 got_by_alg[index] = [{"object": job.object_name, "pose": job.pose_index,
                                       "algorithm": job.algorithms[index], "status": "error", "reason": reason}]
         finished(job, [r for i in range(len(singles)) for r in got_by_alg[i]])
+
+
+def _die_with_driver(driver_pid: int) -> None:
+    """A pool worker ends with the evaluation: the kernel sends it SIGTERM when the driver dies,
+    even by SIGKILL (a pool worker would otherwise wait for work forever, holding its memory)."""
+    import os
+
+    from grasptool.batch import _die_with_parent
+
+    _die_with_parent()
+    if os.getppid() != driver_pid:  # the driver died before the request took effect
+        os._exit(143)
 
 
 def _per_algorithm(job) -> list[dict]:
