@@ -79,6 +79,11 @@ REPRODUCE_TARGETS += reproduce-segment-real
 # Objects isolated per method on the real, labelled mOSD learn scenes (clouds/real/mosd_learn).
 reproduce-segment-real: install
 	$(PY) -m grasptool.reports.segment_real --data clouds/real/mosd_learn --corpus clouds --out $(TABLES)/segment_real.md $(call IF_QUICK,--quick)
+REPRODUCE_TARGETS += reproduce-grasp-real
+.PHONY: reproduce-grasp-real
+# `grasptool grasp` end to end on the real mOSD learn scenes: each object's best grasp judged on the real points.
+reproduce-grasp-real: install
+	$(PY) -m grasptool.reports.grasp_real --data clouds/real/mosd_learn --out $(TABLES)/grasp_real.md $(call IF_QUICK,--quick)
 # Thesis chapter 4 (boundary grasping): examples of Fig 4.3-4.20 -> results/tables/ch4_examples.md
 REPRODUCE_TARGETS += reproduce-ch4
 .PHONY: reproduce-ch4
