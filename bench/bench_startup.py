@@ -1,12 +1,18 @@
-"""Benchmark start-up: the wall time of a whole CLI call, as a user waits for it, against the
-bare interpreter (`python -c pass`) measured interleaved in the same run.
+"""Benchmark start-up: the wall and CPU time of a whole CLI call, as a user waits for it, against
+the bare interpreter (`python -c pass`) and against the imports the call cannot do without,
+all measured interleaved in the same run.
 
-Calls timed: `grasptool --help`, `grasptool cshape ONE.pcd -o g.json` (a bundled object cloud),
-and the same cshape call's work alone (its `timing_s.total` from the JSON), so the gap between
-the two is start-up (imports, config, writing). Targets of the issue: `--help` <= 0.15 s and
-the one-cloud call <= 0.4 s wall on an idle machine; reported here as ratios to `python -c pass`
-(which a busy machine slows as much), next to the absolute medians. Where the imports go:
-`python -X importtime -m grasptool cshape ...` (the top entries are written to the JSON).
+Calls timed: `grasptool --help`, `grasptool cshape --help`, `grasptool cshape ONE.pcd -o g.json`
+(a bundled object cloud) and the cshape call's work alone (its `timing_s.total` from the JSON).
+The floor is `python -c "import <what the call needs>"`: numpy, scipy.spatial (the KD-tree the
+C-shape search queries; importing it loads scipy.sparse, scipy.linalg and scipy.special too),
+scipy.ndimage (the closing of the unseen part's image), pydantic and yaml (the configs), click,
+and jsonschema (every grasp JSON is checked before it is written). No start-up work can go below
+it without another KD-tree. Targets of the issue: `--help` <= 0.15 s and the one-cloud call
+<= 0.4 s wall on an idle machine; reported here as ratios to `python -c pass` (which a busy machine
+slows as much), next to the absolute medians, and as CPU seconds (user + system, which a busy
+machine inflates less than wall time). Where the imports go: `python -X importtime -m grasptool
+cshape ...` (the top entries are written to the JSON).
 """
 
 from __future__ import annotations
@@ -22,13 +28,17 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-CLOUD = ROOT / "clouds" / "golden_box_notable.pcd"
+CLOUD = ROOT / "clouds" / "mug_notable.pcd"
+FLOOR_IMPORTS = "numpy, scipy.spatial, scipy.ndimage, pydantic, yaml, click, jsonschema"
 
 
-def _wall(cmd: list[str], env: dict) -> float:
+def _timed(cmd: list[str], env: dict) -> tuple[float, float]:
+    """(wall s, CPU s of the child: user + system)."""
     t = time.perf_counter()
-    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, check=False)
-    return time.perf_counter() - t
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    _, _, usage = os.wait4(proc.pid, 0)
+    proc.returncode = 0
+    return time.perf_counter() - t, usage.ru_utime + usage.ru_stime
 
 
 def top_imports(cmd: list[str], env: dict, n: int = 12) -> list[dict]:
@@ -53,40 +63,50 @@ def main() -> None:
     env = dict(os.environ, CI="true")
     env.pop("GRASPTOOL_DEBUG", None)
     py = sys.executable
+    one = "grasptool cshape one.pcd -o g.json"
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "g.json"
         calls = {
             "python -c pass": [py, "-c", "pass"],
+            "imports the call needs (floor)": [py, "-c", f"import {FLOOR_IMPORTS}"],
             "grasptool --help": [py, "-m", "grasptool", "--help"],
-            "grasptool cshape one.pcd -o g.json": [py, "-m", "grasptool", "cshape", str(CLOUD), "-o", str(out)],
+            "grasptool cshape --help": [py, "-m", "grasptool", "cshape", "--help"],
+            one: [py, "-m", "grasptool", "cshape", str(CLOUD), "-o", str(out)],
         }
-        times: dict[str, list[float]] = {k: [] for k in calls}
+        wall: dict[str, list[float]] = {k: [] for k in calls}
+        cpu: dict[str, list[float]] = {k: [] for k in calls}
         for cmd in calls.values():  # warm the file cache
-            _wall(cmd, env)
+            _timed(cmd, env)
         for _ in range(args.repeat):  # interleaved: a busy moment slows every call alike
             for name, cmd in calls.items():
-                times[name].append(_wall(cmd, env))
+                w, c = _timed(cmd, env)
+                wall[name].append(w)
+                cpu[name].append(c)
         work = json.loads(out.read_text())["timing_s"]["total"]
-        imports = top_imports(calls["grasptool cshape one.pcd -o g.json"], env)
-    med = {k: statistics.median(v) for k, v in times.items()}
-    base = med["python -c pass"]
+        imports = top_imports(calls[one], env)
+    med = {k: statistics.median(v) for k, v in wall.items()}
+    med_cpu = {k: statistics.median(v) for k, v in cpu.items()}
+    base, floor = med["python -c pass"], med["imports the call needs (floor)"]
     result = {
         "cloud": str(CLOUD.relative_to(ROOT)),
         "repeat": args.repeat,
+        "floor_imports": FLOOR_IMPORTS,
         "median_s": {k: round(v, 4) for k, v in med.items()},
+        "median_cpu_s": {k: round(v, 4) for k, v in med_cpu.items()},
         "ratio_to_python": {k: round(v / base, 2) for k, v in med.items()},
         "cshape_work_s": round(work, 4),
-        "cshape_startup_s": round(med["grasptool cshape one.pcd -o g.json"] - work, 4),
-        "targets_s": {"grasptool --help": 0.15, "grasptool cshape one.pcd -o g.json": 0.4},
+        "cshape_startup_s": round(med[one] - work, 4),
+        "cshape_above_floor_s": round(med[one] - work - floor, 4),
+        "targets_s": {"grasptool --help": 0.15, one: 0.4},
         "top_imports_of_cshape_ms": imports,
-        "load_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
     }
     Path(args.out).mkdir(parents=True, exist_ok=True)
     path = Path(args.out) / "startup.json"
     path.write_text(json.dumps(result, indent=2) + "\n")
     for k, v in med.items():
-        print(f"{k:40s} {v:7.3f} s   x{v / base:5.2f} of python -c pass")
-    print(f"cshape work {work:.3f} s; start-up and writing {med['grasptool cshape one.pcd -o g.json'] - work:.3f} s")
+        print(f"{k:36s} {v:7.3f} s wall  {med_cpu[k]:6.3f} s CPU   x{v / base:5.2f} of python -c pass")
+    print(f"cshape work {work:.3f} s; start-up and writing {med[one] - work:.3f} s, of which {floor:.3f} s "
+          f"are the imports the call needs")
     print("heaviest imports of the cshape call (ms):", ", ".join(f"{r['module']} {r['ms']}" for r in imports[:6]))
     print(f"-> {path}")
 
