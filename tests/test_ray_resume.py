@@ -145,3 +145,26 @@ def test_the_ray_executor_without_ray_installed_says_how_to_install_it(monkeypat
     with pytest.raises(InputError, match=r"pip install 'grasptool\[ray\]'") as err:
         connect(ExecutorSpec("ray"))
     assert err.value.exit_code == 2
+
+
+def test_tables_only_tabulates_the_complete_groups_of_a_stopped_study(cli, tmp_path):
+    pytest.importorskip("grasptool.planning._ompl", reason="OMPL extension not built")
+    study = tmp_path / "two-limits.yaml"
+    skip = {p: {"skip": True} for p in STUDY["planners"]} | {"KPIECE": {"skip": True}}
+    study.write_text(yaml.safe_dump({**STUDY, "runs": 2, "time_limits": [0.5, 1.0], "planners": skip}))
+    out = tmp_path / "out"
+    r = cli("benchmark-planners", study, "-o", out, "--no-db")
+    assert r.code == 0, r.stderr
+    lines = (out / "runs.jsonl").read_text().splitlines()
+    assert len(lines) == 4  # RRTConnect, 2 runs at 0.5 s and 2 at 1 s
+    (out / "runs.jsonl").write_text("\n".join(lines[:3]) + "\n")  # stopped before the last 1 s run
+    for stale in out.glob("*_ur5_*s.*"):
+        stale.unlink()
+    r = cli("benchmark-planners", study, "-o", out, "--no-db", "--tables-only")
+    assert r.code == 0 and "3 of 4 runs done; tables of the 1 complete benchmark/limit groups (2 runs)" in r.stderr, r
+    assert (out / "S1_ur5_0.5s.log").exists() and not (out / "S1_ur5_1s.log").exists()
+    assert (out / "runs.jsonl").read_text().count("\n") == 3  # nothing was run
+    r = cli("benchmark-planners", study, "-o", out, "--no-db", "--resume")
+    assert r.code == 0 and (out / "S1_ur5_1s.log").exists(), r.stderr
+    r = cli("benchmark-planners", study, "-o", tmp_path / "none", "--tables-only")
+    assert r.code == 2 and "no runs to make tables of" in r.stderr, r

@@ -20,8 +20,11 @@ from grasptool.executor import executor_options
 @click.option("--runs", type=click.IntRange(min=1), default=None, help="Runs per planner (default: the study's).")
 @click.option("--quick", is_flag=True, help="2 runs per planner and at most 1 s per run: a look at the whole study.")
 @click.option("--no-db", is_flag=True, help="Skip the Planner Arena database (ompl_benchmark_statistics).")
+@click.option("--tables-only", is_flag=True,
+              help="Run nothing: the tables, CSV, logs and plots of the folder's runs.jsonl as it is, over the "
+                   "benchmark/limit groups whose runs are all done (a study stopped part-way; --resume goes on).")
 @executor_options
-def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db, executor):
+def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db, tables_only, executor):
     """Run every planner of a study on its benchmarks; write runs.jsonl, runs.csv, OMPL .log
     files (+ benchmark.db), tables.md beside the papers' numbers and box plots (PNG)."""
     from grasptool.planning.bench_report import write_outputs
@@ -29,6 +32,8 @@ def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db, ex
 
     study = load_study(study_path)
     out = check_output_dir(Path(out_dir))
+    if tables_only:
+        return _tables_only(study, out, runs, quick, database=not no_db)
     t0 = time.perf_counter()
     records = run_study(study, out, jobs=jobs, resume=resume, runs=runs, quick=quick, executor=executor)
     summary = write_outputs(study, records, out, total_time=time.perf_counter() - t0, database=not no_db)
@@ -36,4 +41,22 @@ def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db, ex
     solved = sum(bool(r.get("solved")) for r in records)
     click.echo(f"{study.name}: {len(records)} runs ({solved} solved, {crashed} crashed) -> {out}/tables.md; "
                f"{summary['database']}", err=True)
+    return 0
+
+
+def _tables_only(study, out: Path, runs, quick: bool, database: bool) -> int:
+    from grasptool.errors import InputError
+    from grasptool.planning.bench_report import write_outputs
+    from grasptool.planning.benchmark import complete_groups, read_runs, run_keys
+
+    path = out / "runs.jsonl"
+    if not path.is_file():
+        raise InputError(f"{path}: no runs to make tables of")
+    done = list(read_runs(path).values())
+    keys = run_keys(study, runs, quick)
+    records = complete_groups(keys, done)
+    run_time = sum(r.get("wall_time") or 0.0 for r in done)
+    summary = write_outputs(study, records, out, total_time=run_time, database=database)
+    click.echo(f"{study.name}: {len(done)} of {len(keys)} runs done; tables of the {summary['groups']} complete "
+               f"benchmark/limit groups ({len(records)} runs) -> {out}/tables.md", err=True)
     return 0

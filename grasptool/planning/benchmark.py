@@ -182,6 +182,34 @@ class RunCrashed(RuntimeError):
         return f"worker process died (exit code {self.exitcode})"
 
 
+def run_keys(study: Study, runs: int | None = None, quick: bool = False) -> list[RunKey]:
+    """Every run of the study (`runs` per planner; `quick`: 2 runs of at most 1 s at each
+    benchmark's shortest limit, a look at the whole study)."""
+    if quick:
+        runs = runs or 2
+    keys = study_keys(study, runs)
+    if quick:
+        shortest = {}
+        for k in keys:
+            shortest[k.benchmark] = min(shortest.get(k.benchmark, k.time_limit), k.time_limit)
+        keys = [RunKey(k.benchmark, k.robot, min(k.time_limit, 1.0), k.planner, k.run) for k in keys
+                if k.time_limit == shortest[k.benchmark]]
+    return keys
+
+
+def complete_groups(keys: list[RunKey], records: list[dict]) -> list[dict]:
+    """The records of the (benchmark, robot, time limit) groups in which every run of `keys` is
+    done: the tables of a study stopped part-way hold those groups only, never a planner with
+    some of its runs missing."""
+    import collections
+
+    ids = {k.id for k in keys}
+    need = collections.Counter((k.benchmark, k.robot, k.time_limit) for k in keys)
+    mine = [r for r in records if r["id"] in ids]
+    have = collections.Counter((r["benchmark"], r["robot"], r["time_limit"]) for r in mine)
+    return [r for r in mine if have[(r["benchmark"], r["robot"], r["time_limit"])] == need[(r["benchmark"], r["robot"], r["time_limit"])]]
+
+
 def run_isolated(worker: Callable[[dict], dict], task: dict, timeout: float) -> dict:
     """One run in a forked child, as the local loop runs it, waiting at most `timeout` seconds:
     its record ("ok"), an Abort record (the run raised) or a Timeout record. A child that dies
@@ -221,15 +249,7 @@ def run_study(study: Study, out_dir: Path, *, jobs: int = 1, resume: bool = Fals
     finishes. Returns all records (old ones included on resume)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     runs_path = out_dir / "runs.jsonl"
-    if quick:
-        runs = runs or 2
-    keys = study_keys(study, runs)
-    if quick:  # a look at the whole study: each benchmark's shortest limit, at most 1 s
-        shortest = {}
-        for k in keys:
-            shortest[k.benchmark] = min(shortest.get(k.benchmark, k.time_limit), k.time_limit)
-        keys = [RunKey(k.benchmark, k.robot, min(k.time_limit, 1.0), k.planner, k.run) for k in keys
-                if k.time_limit == shortest[k.benchmark]]
+    keys = run_keys(study, runs, quick)
     done: dict[str, dict] = {}
     if runs_path.exists():
         if not resume:
