@@ -8,20 +8,18 @@ from pathlib import Path
 import click
 import numpy as np
 
+from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job,
                                        gripper_config_options, input_options, log_grasps, require_json_output,
                                        top_k_option, warn_if_whole_scene)
+from grasptool.config import resolve_named
 
 
 def _boundary_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts) -> int:
-    from grasptool import grasping
-    from grasptool.grasping.boundary import load_config
-    from grasptool.grasping.types import load_gripper
-
     require_json_output(job.output)
-    gripper = load_gripper(gripper_ref)
-    cfg = load_config(config_path, overrides)
+    gripper = grasping.load_gripper(gripper_ref)
+    cfg = grasping.boundary.load_config(config_path, overrides)
     cloud, scene = read_opts.load(job.input)
     warn_if_whole_scene(job.input, cloud, scene)
     planned = grasping.plan("boundary", cloud, gripper, scene, cfg)
@@ -31,36 +29,35 @@ def _boundary_job(job: Job, gripper_ref: str, config_path: str | None, overrides
 def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None:
     """Input cloud, the chapter-4 features (OBB, main plane, hull, step points, finger
     candidates with their grasping directions, gravity centre) and the best grasps."""
-    from grasptool.grasping.types import Box
-    from grasptool.io.mcaplog import (BLUE, GREEN, GREY, RED, YELLOW, McapLog, box, entity, line_list,
-                                      line_strip, sphere)
-
+    ml = io.mcaplog
     frame = cloud.frame
     f = result.features
-    with McapLog(path) as log:
+    with ml.McapLog(path) as log:
         log.cloud("/boundary/input", cloud.points, frame=frame, t=0.0)
         if "obb" in f:
             o = f["obb"]
             ax, ext = np.asarray(o["rotation"]), np.asarray(o["extents"])
-            ents = [entity("obb", box(Box(np.asarray(o["center"]), ax, ext / 2), (0.6, 0.6, 0.6, 0.25)), frame=frame)]
+            obb = grasping.Box(np.asarray(o["center"]), ax, ext / 2)
+            ents = [ml.entity("obb", ml.box(obb, (0.6, 0.6, 0.6, 0.25)), frame=frame)]
             c0 = np.asarray(f["main_plane"]["origin"])
             corners = [c0 + ax[:, 0] * sx * ext[0] / 2 + ax[:, 1] * sy * ext[1] / 2
                        for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-            ents.append(entity("main_plane", line_strip(corners, GREY, closed=True), frame=frame))
+            ents.append(ml.entity("main_plane", ml.line_strip(corners, ml.GREY, closed=True), frame=frame))
             log.scene("/boundary/obb", ents, t=0.1)
             log.cloud("/boundary/projected", f["projected"], colors=(0.4, 0.6, 1.0), frame=frame, t=0.2)
-            log.scene("/boundary/hull", [entity("hull", line_strip(f["hull"], GREEN, closed=True), frame=frame)], t=0.3)
-            log.scene("/boundary/step_points", [entity("step_points", *[sphere(p, 0.002, RED) for p in f["step_points"]],
-                                                       frame=frame)], t=0.4)
+            hull = ml.line_strip(f["hull"], ml.GREEN, closed=True)
+            log.scene("/boundary/hull", [ml.entity("hull", hull, frame=frame)], t=0.3)
+            steps = [ml.sphere(p, 0.002, ml.RED) for p in f["step_points"]]
+            log.scene("/boundary/step_points", [ml.entity("step_points", *steps, frame=frame)], t=0.4)
             fc = np.asarray(f["finger_candidates"])
             if len(fc):
                 mids = fc.mean(axis=1)
                 dirs = np.stack([mids, mids + 0.01 * np.asarray(f["finger_directions"])], axis=1)
                 log.scene("/boundary/finger_candidates", [
-                    entity("fingers", line_list(fc, (0.6, 0.2, 0.8, 1.0), 0.003), frame=frame),
-                    entity("directions", line_list(dirs, BLUE, 0.001), frame=frame)], t=0.5)
-            log.scene("/boundary/gravity_center", [entity("gravity", sphere(f["gravity_center"], 0.004, YELLOW),
-                                                          frame=frame)], t=0.6)
+                    ml.entity("fingers", ml.line_list(fc, (0.6, 0.2, 0.8, 1.0), 0.003), frame=frame),
+                    ml.entity("directions", ml.line_list(dirs, ml.BLUE, 0.001), frame=frame)], t=0.5)
+            gravity = ml.sphere(f["gravity_center"], 0.004, ml.YELLOW)
+            log.scene("/boundary/gravity_center", [ml.entity("gravity", gravity, frame=frame)], t=0.6)
         log_grasps(log, "/boundary", result, gripper, frame, max_grippers)
 
 
@@ -81,15 +78,11 @@ def boundary(inputs, output, jobs, log, read_opts, gripper_ref, config_path, all
     candidates along the concave hull, pairs filtered by force balance, torque, grasp range,
     variance and operability, ranked by the distance of the gravity centre to the grasp line.
     Writes one grasp JSON per input; exit 3 when no pair passes."""
-    from grasptool.config import resolve_named
-    from grasptool.grasping.boundary import load_config
-    from grasptool.grasping.types import load_gripper
-
     overrides = {"all_candidates": True if all_candidates else None,
                  "include_rejected": True if include_rejected else None, "step_radius": step_radius,
                  "max_grasps": max_grasps}
-    load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
-    load_config(config_path, overrides)
+    grasping.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    grasping.boundary.load_config(config_path, overrides)
     gripper_path = str(resolve_named("grippers", gripper_ref))
     planned = plan_outputs(expand_inputs(inputs), output, ".json", log)
     fn = functools.partial(_boundary_job, gripper_ref=gripper_path, config_path=config_path,

@@ -6,12 +6,19 @@ import functools
 from pathlib import Path
 
 import click
+import lazy_loader as lazy
 import numpy as np
 
+from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import CLOUD_SUFFIXES, Job, expand_inputs, plan_outputs, run_batch
+from grasptool.cloud import Cloud
 from grasptool.commands.common import (batch_options, finish_grasp_job, gripper_config_options, input_options,
                                        log_grasps, require_json_output, top_k_option, warn_if_whole_scene)
+from grasptool.config import resolve_named
 from grasptool.errors import InputError
+
+trimesh = lazy.load("trimesh")  # a mesh given as INPUT is sampled
+matplotlib = lazy.load("matplotlib")  # the log's concavity colours
 
 MESH_INPUT_SUFFIXES = (".obj", ".stl", ".off", ".glb", ".gltf")
 
@@ -21,18 +28,11 @@ def _read_input(path: Path, read_opts, mesh_path: str | None, sample_points: int
     (and the mesh used as the model), or with --fuse-views rendered by the ring of virtual
     cameras and merged (the model then reconstructed from that cloud). --mesh gives the model
     for a cloud input."""
-    from grasptool.cloud import Cloud
-    from grasptool.io.meshes import load_mesh
-
     mesh, scene = None, None
     if path.suffix.lower() in MESH_INPUT_SUFFIXES:
-        import trimesh
-
-        m = load_mesh(path)
+        m = io.meshes.load_mesh(path)
         if fuse:
-            from grasptool.grasping.concavity_views import fuse_views
-
-            cloud = fuse_views(m, cfg.views, seed=cfg.seed)
+            cloud = grasping.concavity_views.fuse_views(m, cfg.views, seed=cfg.seed)
         else:
             pts, face = trimesh.sample.sample_surface(m, sample_points, seed=cfg.seed)
             cloud = Cloud(points=pts, normals=m.face_normals[face], frame="world", source=str(path))
@@ -40,19 +40,16 @@ def _read_input(path: Path, read_opts, mesh_path: str | None, sample_points: int
     else:
         cloud, scene = read_opts.load(path, seed=cfg.seed)
     if mesh_path is not None:
-        m = load_mesh(mesh_path)
+        m = io.meshes.load_mesh(mesh_path)
         mesh = (np.asarray(m.vertices), np.asarray(m.faces))
     return cloud, mesh, scene
 
 
 def _concavity_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts,
                    mesh_path: str | None, sample_points: int, fuse: bool = False) -> int:
-    from grasptool import grasping
-    from grasptool.grasping.concavity import load_config
-    from grasptool.grasping.types import load_gripper
     require_json_output(job.output)
-    gripper = load_gripper(gripper_ref)
-    cfg = load_config(config_path, overrides)
+    gripper = grasping.load_gripper(gripper_ref)
+    cfg = grasping.concavity.load_config(config_path, overrides)
     cloud, mesh, scene = _read_input(job.input, read_opts, mesh_path, sample_points, cfg, fuse)
     warn_if_whole_scene(job.input, cloud, scene)
     planned = grasping.plan("concavity", cloud, gripper, scene, cfg, mesh=mesh)
@@ -64,28 +61,22 @@ def concavity_colors(values: np.ndarray) -> np.ndarray:
     v = np.asarray(values, float)
     span = float(v.max() - v.min()) if v.size else 0.0
     t = (v - v.min()) / span if span > 0 else np.zeros_like(v)
-    import matplotlib
-
     return matplotlib.colormaps["jet"](t)[:, :3]
 
 
 def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None:
     """Input cloud, mesh, hull, concavity per point (colour), salient concavities, per concavity
     its OBB, hulls, boundary, step points and chords, and the best grasps."""
-    from grasptool.grasping.types import Box
-    from grasptool.io.mcaplog import GREEN, GREY, RED, YELLOW, McapLog, box, entity, line_list, line_strip
-    from grasptool.io.mcaplog import mesh as mesh_prim
-    from grasptool.io.mcaplog import sphere
-
+    ml = io.mcaplog
     frame = cloud.frame
     f = result.features
     palette = [(0.9, 0.2, 0.2, 1), (0.2, 0.7, 0.3, 1), (0.2, 0.4, 0.9, 1), (0.9, 0.6, 0.1, 1),
                (0.6, 0.2, 0.8, 1), (0.1, 0.7, 0.8, 1), (0.8, 0.8, 0.2, 1), (0.5, 0.5, 0.5, 1)]
-    with McapLog(path) as log:
+    with ml.McapLog(path) as log:
         log.cloud("/concavity/input", cloud.points, frame=frame, t=0.0)
         if "mesh_vertices" in f:
-            log.scene("/concavity/mesh", [entity("mesh", mesh_prim(f["mesh_vertices"], f["mesh_faces"], (0.7, 0.7, 0.7, 0.5)),
-                                                 frame=frame)], t=0.1)
+            surface = ml.mesh(f["mesh_vertices"], f["mesh_faces"], (0.7, 0.7, 0.7, 0.5))
+            log.scene("/concavity/mesh", [ml.entity("mesh", surface, frame=frame)], t=0.1)
         if "concavity" in f:
             log.cloud("/concavity/values", cloud.points, colors=concavity_colors(f["concavity"]), frame=frame, t=0.2)
         labels = f.get("labels")
@@ -98,17 +89,17 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
             rid = rf["id"]
             col = palette[rid % len(palette)]
             o = rf["obb"]
-            prims = [box(Box(o.center, o.rotation, o.extents / 2), (col[0], col[1], col[2], 0.2))]
+            prims = [ml.box(grasping.Box(o.center, o.rotation, o.extents / 2), (col[0], col[1], col[2], 0.2))]
             if "hull_c" in rf:
-                prims.append(line_strip(rf["hull_c"], GREEN, closed=True))
-                prims.append(line_strip(rf["hull_e"], GREY, closed=True))
+                prims.append(ml.line_strip(rf["hull_c"], ml.GREEN, closed=True))
+                prims.append(ml.line_strip(rf["hull_e"], ml.GREY, closed=True))
             for p in rf.get("step_points", np.zeros((0, 3))):
-                prims.append(sphere(p, 0.002, RED))
+                prims.append(ml.sphere(p, 0.002, ml.RED))
             if len(rf.get("boundary", [])):
-                prims.append(line_strip(rf["boundary"], YELLOW, thickness=0.001))
+                prims.append(ml.line_strip(rf["boundary"], ml.YELLOW, thickness=0.001))
             if "chords" in rf and len(rf["chords"]):
-                prims.append(line_list(rf["chords"], (0.6, 0.2, 0.8, 1.0), 0.001))
-            ents.append(entity(f"concavity{rid}", *prims, frame=frame))
+                prims.append(ml.line_list(rf["chords"], (0.6, 0.2, 0.8, 1.0), 0.001))
+            ents.append(ml.entity(f"concavity{rid}", *prims, frame=frame))
         if ents:
             log.scene("/concavity/regions", ents, t=0.4)
         log_grasps(log, "/concavity", result, gripper, frame, max_grippers)
@@ -133,13 +124,9 @@ def concavity(inputs, output, jobs, log, read_opts, gripper_ref, config_path, me
     concavity as the shortest distance from the hull through that space, salient concavities,
     their boundary, chords of the hand's width, collision and force-balance checks.
     Writes one grasp JSON per input; exit 3 when no grasp is found (e.g. a box: no concavity)."""
-    from grasptool.config import resolve_named
-    from grasptool.grasping.concavity import load_config
-    from grasptool.grasping.types import load_gripper
-
     overrides = {"max_grasps": max_grasps}
-    load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
-    load_config(config_path, overrides)
+    grasping.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    grasping.concavity.load_config(config_path, overrides)
     if mesh_path is not None and not Path(mesh_path).exists():
         raise InputError(f"{mesh_path}: mesh file not found")
     gripper_path = str(resolve_named("grippers", gripper_ref))
