@@ -16,6 +16,7 @@ e.g. decomposition.max_convex_hull=64) to compare decompositions on the same tri
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import tempfile
 import time
@@ -80,7 +81,6 @@ def corpus_trials(results: Path, objects: list[str], clouds: Path) -> tuple[list
     dropped to rest with the default physics, as the evaluation does), so every `--set` variant
     runs the same poses."""
     import json
-import os
 
     from grasptool.sim.evaluate import PoseJob, place_object, sim_object
 

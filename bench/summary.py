@@ -24,6 +24,16 @@ from pathlib import Path
 
 import numpy as np
 
+# What the golden tests said of an option (tests/test_concavity_golden.py: 9k-point clouds, the
+# Franka hand), beside what the benchmark measures.
+OPTION_NOTES = {
+    "poisson depth 5": "not adopted: two golden tests fail at depth 5, a mug and a teddy-bear grasp "
+                       "not antipodal on the true mesh at μ 0.6",
+    "ball pivoting": "not adopted: holes let distances run through the mug's wall",
+    "TetGen on a coarser surface (cluster voxel 6.5 mm)": "not adopted: the torus's inner equator drops "
+                                                          "to 13.5 mm of the analytic 15 mm",
+}
+
 # the committed evaluations whose trial times the README quotes
 EVALUATIONS = {"eval": "poses 0–9", "eval-heldout": "poses 10–19", "eval-fresh": "poses 20–29"}
 
@@ -84,7 +94,9 @@ def concavity_rows(out: Path) -> list[list[str]]:
     acc = d["torus_accuracy"]
     rows.append(["concavity distances, torus inner equator", "error against the analytic 15 mm",
                  f"{100 * acc['ours_mean_rel_error']:.3f} % error", "naive: Dijkstra on the tetrahedra's edges, "
-                 f"{100 * acc['dijkstra_mean_rel_error']:.2f} % error", ratio(d["naive_error_over_ours"]) + " less error",
+                 f"{100 * acc['dijkstra_mean_rel_error']:.2f} % error",
+                 # ours is exact to rounding there: a ratio to ~0 says nothing
+                 ratio(d["naive_error_over_ours"]) + " less error" if acc["ours_mean_rel_error"] > 1e-4 else "–",
                  load(d)])
     return rows
 
@@ -104,13 +116,15 @@ def concavity_option_rows(out: Path) -> list[list[str]]:
         invalid = [r["object"] for r in rs if not r["grasps_valid_on_true_mesh"]]
         fallback = [r["object"] for r in rs if r["free_space"] != "tetgen"]
         peaks = ", ".join(f"{r['object']} {r['peak_mm']:.1f} (default {base_peaks[r['object']]:.1f})" for r in rs
-                          if abs(r["peak_mm"] - base_peaks[r["object"]]) > 0.05 * max(base_peaks[r["object"]], 1.0))
+                          if base_peaks[r["object"]] >= 5 and abs(r["peak_mm"] - base_peaks[r["object"]]) > 0.05 * base_peaks[r["object"]])
         outcome = "; ".join(x for x in (
             f"grasps failing the true-mesh checks: {', '.join(invalid)}" if invalid else "every grasp passes the true-mesh checks",
             f"TetGen failed, Delaunay fallback: {', '.join(fallback)}" if fallback else "",
             f"peak concavity (mm) moved > 5 %: {peaks}" if peaks else "") if x)
+        note = OPTION_NOTES.get(label)
         rows.append([f"concavity option: {label}", f"the same {len(rs)} clouds, median CPU", secs(med),
-                     f"default in the same run: {secs(base)}", ratio(base / med) + f" ({outcome})",
+                     f"default in the same run: {secs(base)}",
+                     ratio(base / med) + f" less CPU ({outcome}{'; ' + note if note else ''})",
                      f"{statistics.median(r['load_1min'] for r in rs):.1f}"])
     return rows
 
@@ -162,7 +176,7 @@ def sim_rows(out: Path) -> list[list[str]]:
     for r in d["cases"]:
         rows.append([f"execute, one trial ({r['object']}, {r['gripper']})",
                      f"full protocol, {d['protocol']['hold_time']:.0f} s hold, DIRECT mode",
-                     f"{secs(r['wall_s'])} ({r['trials_per_s']:.1f} trials/s)",
+                     f"{secs(r['wall_s'])} wall, {secs(r['cpu_s'])} CPU ({r['trials_per_s']:.1f} trials/s)",
                      f"pybullet's default solver (1/240 s, 50 iterations), same run: {secs(r['baseline_wall_s'])}",
                      ratio(r["speedup_vs_default_solver"]) + " faster", load(d)])
     return rows
@@ -173,10 +187,14 @@ def startup_rows(out: Path) -> list[list[str]]:
     if d is None:
         return []
     base = d["median_s"]["python -c pass"]
+    cpu = d.get("median_cpu_s", {})
     rows = []
     for call in ("grasptool --help", "grasptool cshape one.pcd -o g.json"):
-        rows.append([f"start-up: `{call}` (median wall)", "whole CLI call", secs(d["median_s"][call]),
-                     f"`python -c pass`, interleaved: {secs(base)}", ratio(d["ratio_to_python"][call]), load(d)])
+        if call not in d["median_s"]:
+            continue
+        ours = secs(d["median_s"][call]) + (f" wall, {secs(cpu[call])} CPU" if call in cpu else "")
+        rows.append([f"start-up: `{call}` (median)", "whole CLI call", ours,
+                     f"`python -c pass`, interleaved: {secs(base)}", ratio(d["median_s"][call] / base), load(d)])
     return rows
 
 
@@ -224,6 +242,10 @@ def trial_time_rows(results: Path) -> list[list[str]]:
                      f"{secs(float(np.percentile(w, 95)), 's')}, max {secs(float(w.max()), 's')}",
                      "target: ≤ 2 s per trial; speed issue: median ≤ 300 ms",
                      f"{int((w > 2).sum())} of {len(w)} above 2 s", "2 busy cores (as the run recorded)"])
+        if d.get("wall_time_s"):
+            rows.append([f"evaluate, whole run ({folder}, committed)", f"{d['trials']} trials on 2 processes",
+                         f"{d['wall_time_s']:.0f} s ({d['trials_per_s']:.1f} trials/s)", "–", "–",
+                         "2 busy cores (as the run recorded)"])
     return rows
 
 
