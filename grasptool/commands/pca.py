@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import functools
+from dataclasses import replace
 from pathlib import Path
 
 import click
 import numpy as np
+from scipy.spatial.transform import Rotation
 
+from grasptool import grasping, io, perception  # lazy packages: their modules load when first used
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch, warn
 from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job, input_options,
                                        parse_vector, top_k_option, warn_if_whole_scene)
+from grasptool.config import default_config_path, load_model
 from grasptool.errors import InputError
 from grasptool.perception.sidecar import sidecar_rescan, sidecar_table, sidecar_viewpoints
 
@@ -35,17 +39,10 @@ def parse_two_camera(value: str | None):
 
 def _pca_job(job: Job, cfg, gripper, read_opts, two_camera, all_candidates: bool,
              rescan_mode: bool | None, do_segment: bool, table_plane) -> int:
-    from dataclasses import replace
-
-    from grasptool import grasping
-    from grasptool.grasping.pca import drawable_features
-
     cloud, scene = read_opts.load(job.input)
     if do_segment:
-        from grasptool.config import default_config_path, load_model
-        from grasptool.perception.segment import SegmentConfig, segment
-
-        seg = segment(cloud, load_model(SegmentConfig, default_config_path("algorithms", "segment")))
+        seg_cfg = load_model(perception.segment.SegmentConfig, default_config_path("algorithms", "segment"))
+        seg = perception.segment.segment(cloud, seg_cfg)
         cloud = seg.objects[0]
         if table_plane is None and seg.table is not None:
             table_plane, source = np.r_[seg.table.normal, seg.table.offset], "segment"
@@ -76,13 +73,12 @@ def _pca_job(job: Job, cfg, gripper, read_opts, two_camera, all_candidates: bool
                             rescan=rescan)
     if scene.table is not None:
         planned.result.extra["table_plane"] = scene.table_plane
-    planned.working.extra["features"] = drawable_features(planned.working)
+    planned.working.extra["features"] = grasping.pca.drawable_features(planned.working)
     return finish_grasp_job(job, cloud, planned, gripper, cfg, _write_log, scene=scene)
 
 
 def _write_log(path: Path, cloud, result, gripper) -> None:
-    from grasptool.io import mcaplog as ml
-
+    ml = io.mcaplog
     frame = cloud.frame
     feats = result.extra.get("features", {})
     with ml.McapLog(path) as log:
@@ -129,8 +125,6 @@ def _write_log(path: Path, cloud, result, gripper) -> None:
 
 
 def _quat(axes):
-    from scipy.spatial.transform import Rotation
-
     return Rotation.from_matrix(np.asarray(axes)).as_quat()
 
 
@@ -173,11 +167,8 @@ def pca(inputs, output, jobs, log, read_opts, gripper, config_path, all_candidat
     scan lines, force balance on XOY and XOZ (thesis chapter 3). Writes one grasp JSON per input;
     exit code 3 when no grasp is found (the JSON then says why and, for a single view, how to
     move the camera)."""
-    from grasptool.grasping.pca import load_config
-    from grasptool.grasping.types import load_gripper
-
-    grip = load_gripper(gripper)
-    cfg = load_config(config_path, {"scan_step": scan_step, "zdif_max": zdif_max, "max_grasps": top_k})
+    grip = grasping.load_gripper(gripper)
+    cfg = grasping.pca.load_config(config_path, {"scan_step": scan_step, "zdif_max": zdif_max, "max_grasps": top_k})
     cams = parse_two_camera(two_camera)
     paths = expand_inputs(inputs)
     planned = plan_outputs(paths, output, ".json", log)

@@ -6,8 +6,11 @@ from pathlib import Path
 
 import click
 import numpy as np
+from scipy.spatial.transform import Rotation
 
+from grasptool import io, perception  # lazy packages: their modules load when first used, not at --help
 from grasptool.commands.common import parse_vector
+from grasptool.config import load_model
 from grasptool.errors import InputError
 
 CLOUD_OUT = (".pcd", ".ply", ".npy")
@@ -25,8 +28,6 @@ def _numbers(text: str, name: str, counts: tuple[int, ...]) -> np.ndarray:
 
 def _object_pose(text: str) -> np.ndarray:
     """x,y,z | x,y,z,yaw_deg | x,y,z,qx,qy,qz,qw -> 4x4 mesh -> world."""
-    from scipy.spatial.transform import Rotation
-
     v = _numbers(text, "--object-pose", (3, 4, 7))
     T = np.eye(4)
     T[:3, 3] = v[:3]
@@ -80,10 +81,7 @@ def scan(mesh, output, camera, pose, look_from, look_at, up, distance, azimuth, 
 
     The table top is the plane z = 0; the cloud's viewpoint is the camera position. The sidecar
     holds the object's mesh path and pose, the camera(s) and which points are object or table."""
-    from grasptool.config import load_model
-    from grasptool.io.meshes import load_mesh
-    from grasptool.perception import scan as sc
-
+    sc = perception.scan
     if output.suffix.lower() not in CLOUD_OUT:
         raise InputError(f"{output}: output format must be one of {', '.join(CLOUD_OUT)}")
     if pose is not None and look_from is not None:
@@ -105,7 +103,7 @@ def scan(mesh, output, camera, pose, look_from, look_at, up, distance, azimuth, 
         if (size <= 0).any():
             raise click.BadParameter("--table-size must be positive")
         tbl = sc.Table(size=tuple(size))
-    m = load_mesh(mesh, scale=mesh_scale)
+    m = io.meshes.load_mesh(mesh, scale=mesh_scale)
     T = _object_pose(object_pose) if object_pose else sc.place_on_table(m, yaw_deg=yaw)
     obj = [sc.SceneObject(name or mesh.stem, m, T, mesh_path=mesh, mesh_scale=mesh_scale)]
 

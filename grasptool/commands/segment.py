@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import functools
+import json
 from pathlib import Path
 
 import click
 import numpy as np
 
+from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import ConfigDefault, batch_options, input_options, parse_vector
 from grasptool.config import default_config_path, load_model
 from grasptool.errors import EXIT_OK, InputError, NoResultError
+from grasptool.io.atomic import AtomicGroup, write_json
+from grasptool.io.clouds import write_cloud
 from grasptool.perception.in_scene import segment_in_scene
 from grasptool.perception.segment import METHODS, SegmentConfig
 
@@ -26,8 +30,6 @@ def sidecar_of(job: Job) -> list[Path]:
 
 def _earlier_outputs(job: Job) -> set[Path]:
     """The object clouds an earlier run wrote for this output (its sidecar lists them)."""
-    import json
-
     found = {job.output} if job.output.exists() else set()
     try:
         doc = json.loads(sidecar_of(job)[0].read_text("utf-8"))
@@ -38,9 +40,6 @@ def _earlier_outputs(job: Job) -> set[Path]:
 
 
 def _segment_job(job: Job, cfg: SegmentConfig, read_opts, write_clusters: bool) -> int:
-    from grasptool.io.atomic import AtomicGroup, write_json
-    from grasptool.io.clouds import write_cloud
-
     if job.output.suffix.lower() not in CLOUD_OUT:
         raise InputError(f"{job.output}: output format must be one of {', '.join(CLOUD_OUT)}")
     cloud, scene = read_opts.load(job.input, seed=cfg.seed)
@@ -81,8 +80,6 @@ def _segment_job(job: Job, cfg: SegmentConfig, read_opts, write_clusters: bool) 
 
 
 def _write_summary(path: Path, job: Job, cloud, scene, cfg, result, outputs: list[str]) -> None:
-    from grasptool.io.atomic import write_json
-
     summary = {
         "schema": "grasptool.segment/1",
         "status": "ok",
@@ -109,12 +106,10 @@ def _input_info(job: Job, cloud) -> dict:
 
 
 def _write_log(path: Path, result) -> None:
-    from grasptool.io.mcaplog import McapLog
-
     palette = np.array([[0.9, 0.3, 0.2], [0.2, 0.6, 0.9], [0.3, 0.8, 0.3], [0.9, 0.7, 0.1],
                         [0.7, 0.3, 0.8], [0.1, 0.8, 0.8]])
     frame = result.stages["input"].frame
-    with McapLog(path) as log:
+    with io.mcaplog.McapLog(path) as log:
         for i, name in enumerate(("input", "distance_filter", "downsample", "table")):
             if name in result.stages:
                 log.cloud(f"/segment/{name}", result.stages[name].points, frame=frame, t=float(i))
@@ -130,9 +125,6 @@ def _write_log(path: Path, result) -> None:
 
 def plane_entity(plane, inliers: np.ndarray, frame: str):
     """The table plane as a thin box spanning its inliers (for Foxglove's 3-D panel)."""
-    from grasptool.grasping.types import Box
-    from grasptool.io.mcaplog import box, entity
-
     z = plane.normal
     x = np.cross(z, [1.0, 0, 0] if abs(z[0]) < 0.9 else [0, 1.0, 0])
     x /= np.linalg.norm(x)
@@ -141,7 +133,8 @@ def plane_entity(plane, inliers: np.ndarray, frame: str):
     lo, hi = local.min(axis=0), local.max(axis=0)
     centre = inliers.mean(axis=0) + rot @ np.r_[(lo[:2] + hi[:2]) / 2, 0.0]
     half = np.r_[(hi[:2] - lo[:2]) / 2, 0.001]
-    return entity("table", box(Box(centre, rot, half, "table"), rgba=(0.6, 0.5, 0.4, 0.4)), frame=frame)
+    slab = io.mcaplog.box(grasping.Box(centre, rot, half, "table"), rgba=(0.6, 0.5, 0.4, 0.4))
+    return io.mcaplog.entity("table", slab, frame=frame)
 
 
 @click.command("segment")
