@@ -96,13 +96,15 @@ def plan_motion(robot: Robot, scene: Scene, *, planner: str = "RRTConnect", para
                 time_limit: float = 5.0, seed: int | None = 0, start=None, goal=None,
                 longest_valid_segment_fraction: float = 0.005, simplify: bool = True, simplify_time: float = 1.0,
                 dense_step: float = 0.005, ik_solutions: int = 4, checker=None,
-                objective: str | None = None, dense_shortcuts: bool = True) -> PlanResult:
+                objective: str | None = None, dense_shortcuts: bool = True, certify: bool = True) -> PlanResult:
     """Plan from `start` to `goal` (joint vectors, (K, dof) goal sets, StateSpecs or None for the
     scene's problem). `seed=None` leaves OMPL's random seed alone. `objective="path_length"`
     gives OMPL a path-length optimisation objective as MoveIt does for every planner (PRM and
     LazyPRM then improve their path until the time limit instead of stopping at the first one).
     `dense_shortcuts=False` simplifies as before (OMPL's motion checks at twice `dense_step`,
-    then the final dense check of every segment): the benchmark's baseline."""
+    then the final dense check of every segment): the benchmark's baseline. `certify=False` checks
+    every dense grid state one by one instead of certifying stretches of a segment at once (the
+    same verdict; the benchmark's previous set-up)."""
     check_planner(planner)
     problem = scene.problems.get(robot.name)
     base = pose_to_matrix(problem.base) if problem is not None else np.eye(4)
@@ -126,7 +128,8 @@ def plan_motion(robot: Robot, scene: Scene, *, planner: str = "RRTConnect", para
         raw = extension().plan(chk, planner, q0, np.ascontiguousarray(goals, float), param_strings(params),
                                float(time_limit), -1 if seed is None else int(seed),
                                float(longest_valid_segment_fraction), bool(simplify), float(simplify_time),
-                               float(dense_step), 1e-6, objective or "", dense_shortcuts=bool(dense_shortcuts))
+                               float(dense_step), 1e-6, objective or "", dense_shortcuts=bool(dense_shortcuts),
+                               certify=bool(certify))
     except ValueError as exc:  # unknown parameter, bad value, wrong number of joints
         raise InputError(str(exc)) from None
     stats = {k: v for k, v in raw.items() if k not in ("path", "raw_path")}

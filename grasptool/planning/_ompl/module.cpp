@@ -357,8 +357,11 @@ static std::string segmentKey(const double *a, const double *b, int dof) {
 // check does not check them again.
 class DenseMotionValidator : public ob::MotionValidator {
 public:
-    DenseMotionValidator(const ob::SpaceInformationPtr &si, std::shared_ptr<gt::RobotChecker> c, double step)
-        : ob::MotionValidator(si), c_(std::move(c)), step_(step), dof_(c_->dof()) {}
+    // certify: each shortcut's whole grid by RobotChecker::segmentValid (the final check then skips
+    // the segments kept); otherwise its even grid states one by one (the final check adds the odd).
+    DenseMotionValidator(const ob::SpaceInformationPtr &si, std::shared_ptr<gt::RobotChecker> c, double step,
+                         bool certify)
+        : ob::MotionValidator(si), c_(std::move(c)), step_(step), dof_(c_->dof()), certify_(certify) {}
     bool checkMotion(const ob::State *s1, const ob::State *s2) const override {
         // OMPL's simplifier asks about the same pair of states again in later passes (reducing
         // vertices retries pairs while nothing changes): answered from memory.
@@ -368,7 +371,8 @@ public:
         if (invalid_segments_.count(key)) return ++invalid_, false;
         // the even states of the dense grid (at most 2 x step apart): as coarse as the earlier
         // simplifier's checks; the final check does the odd ones of the segments kept
-        const bool ok = c_->isValid(b) && interiorValid(*c_, a, b, dof_, gridSteps(a, b, dof_, step_), 2, 0, q_);
+        const int n = gridSteps(a, b, dof_, step_);
+        const bool ok = c_->isValid(b) && (certify_ ? c_->segmentValid(a, b, n) : interiorValid(*c_, a, b, dof_, n, 2, 0, q_));
         if (ok) {
             valid_segments_.insert(std::move(key));
             ++valid_;
@@ -401,21 +405,23 @@ public:
         return valid_segments_.count(segmentKey(a, b, dof_)) > 0 || valid_segments_.count(segmentKey(b, a, dof_)) > 0;
     }
     double step() const { return step_; }
+    bool certifies() const { return certify_; }
 
 private:
     static const double *values(const ob::State *s) { return s->as<ob::RealVectorStateSpace::StateType>()->values; }
     std::shared_ptr<gt::RobotChecker> c_;
     double step_;
     int dof_;
+    bool certify_;
     mutable std::vector<double> q_;
     mutable std::set<std::string> valid_segments_, invalid_segments_;
 };
 
 // Every state of `p` and every state of each segment's dense grid (steps of at most `step`, L2,
 // radians) valid; of the segments the simplifier checked (`known`), only the grid states it did
-// not check.
+// not check (none when it certified them whole). `certify`: segments by segmentValid.
 static bool denseValid(const gt::RobotChecker &c, const og::PathGeometric &p, int dof, double step,
-                       const DenseMotionValidator *known = nullptr) {
+                       const DenseMotionValidator *known = nullptr, bool certify = false) {
     std::vector<double> q(dof);
     const std::size_t n = p.getStateCount();
     if (n == 0) return false;
@@ -426,11 +432,12 @@ static bool denseValid(const gt::RobotChecker &c, const og::PathGeometric &p, in
         const double *b = p.getState(i + 1)->as<ob::RealVectorStateSpace::StateType>()->values;
         const int steps = gridSteps(a, b, dof, step);
         if (known != nullptr && known->step() == step && known->known(a, b)) {
+            if (known->certifies()) continue;  // its whole grid was certified
             // the simplifier checked the even grid states (the grid is symmetric: a -> b or b -> a)
             if (!interiorValid(c, a, b, dof, steps, 2, 1, q)) return false;
             continue;
         }
-        if (!interiorValid(c, a, b, dof, steps, 1, 0, q)) return false;
+        if (certify ? !c.segmentValid(a, b, steps) : !interiorValid(c, a, b, dof, steps, 1, 0, q)) return false;
     }
     return true;
 }
@@ -514,7 +521,7 @@ static void simplifyPath(const ob::SpaceInformationPtr &si, const ob::GoalPtr &g
 static py::dict plan(const PyChecker &checker, const std::string &name, const Arr &start_a, const Arr &goals_a,
                      const std::map<std::string, std::string> &params, double time_limit, long long seed,
                      double lvsf, bool simplify, double simplify_time, double dense_step, double goal_threshold,
-                     const std::string &objective, bool dense_shortcuts) {
+                     const std::string &objective, bool dense_shortcuts, bool certify) {
     const auto call_start = std::chrono::steady_clock::now();
     const double call_cpu_start = threadCpuSeconds();
     const auto &c = checker.impl;
@@ -645,7 +652,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         // benchmark's baseline: OMPL's checks at twice the dense step, then every segment again.
         std::shared_ptr<DenseMotionValidator> dense_mv;
         if (dense_shortcuts) {
-            dense_mv = std::make_shared<DenseMotionValidator>(si, c, dense_step);
+            dense_mv = std::make_shared<DenseMotionValidator>(si, c, dense_step, certify);
             si->setMotionValidator(dense_mv);
         } else {
             auto space = si->getStateSpace();
@@ -657,7 +664,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         simplify_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         // OMPL 1.5's simplifier can return a path failing its own check: keep the raw path then.
         stages.begin("final_check");
-        if (dense_shortcuts ? denseValid(*c, p, dof, dense_step, dense_mv.get())
+        if (dense_shortcuts ? denseValid(*c, p, dof, dense_step, dense_mv.get(), certify)
                       : p.check() && denseValid(*c, p, dof, dense_step)) {
             final_path = p;
             simplified_used = true;
@@ -669,7 +676,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
     }
     if (!simplified_used) {
         stages.begin("final_check_raw");
-        dense_ok = denseValid(*c, final_path, dof, dense_step);
+        dense_ok = denseValid(*c, final_path, dof, dense_step, nullptr, certify && dense_shortcuts);
         stages.end();
     }
     out["simplify_time"] = simplify_s;
@@ -783,6 +790,19 @@ PYBIND11_MODULE(_ompl, m) {
             return true;
         }, py::arg("path"), py::arg("step") = 0.005,
              "Whether every state at joint steps of at most `step` along the polyline is valid")
+        .def("segment_valid", [](const PyChecker &c, const Arr &a, const Arr &b, double step, bool certify) {
+            // One segment's dense grid as the planner's final check sees it: both ends and every
+            // state at steps of at most `step` between them (an even number of equal steps).
+            // certify=True certifies stretches (RobotChecker::segmentValid), False checks each state.
+            const int dof = c.impl->dof();
+            auto va = toVec(a, dof, "a"), vb = toVec(b, dof, "b");
+            if (step <= 0) throw std::invalid_argument("step must be positive");
+            if (!c.impl->isValid(va.data()) || !c.impl->isValid(vb.data())) return false;
+            const int n = gridSteps(va.data(), vb.data(), dof, step);
+            std::vector<double> q;
+            return certify ? c.impl->segmentValid(va.data(), vb.data(), n)
+                           : interiorValid(*c.impl, va.data(), vb.data(), dof, n, 1, 0, q);
+        }, py::arg("a"), py::arg("b"), py::arg("step") = 0.005, py::arg("certify") = true)
         .def("classify_many", &classifyMany, py::arg("states"), py::arg("broad_phase") = true,
              "Reason flags (0 valid, 1 limits, 2 environment, 4 self, 8 constraint); broad_phase=False tests "
              "every sphere without the bounding spheres (the reference the planners' checker must match)")
@@ -808,6 +828,6 @@ PYBIND11_MODULE(_ompl, m) {
           py::arg("params") = std::map<std::string, std::string>{}, py::arg("time_limit") = 5.0,
           py::arg("seed") = -1, py::arg("longest_valid_segment_fraction") = 0.005, py::arg("simplify") = true,
           py::arg("simplify_time") = 1.0, py::arg("dense_step") = 0.005, py::arg("goal_threshold") = 1e-6,
-          py::arg("objective") = std::string(), py::arg("dense_shortcuts") = true);
+          py::arg("objective") = std::string(), py::arg("dense_shortcuts") = true, py::arg("certify") = true);
     m.def("_abort", []() { std::abort(); }, "Abort the process (to test crash isolation)");
 }

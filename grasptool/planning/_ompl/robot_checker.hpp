@@ -146,6 +146,7 @@ public:
                 throw std::invalid_argument("self-collision pair refers to an unknown link");
             if (count_[p.first] > 0 && count_[p.second] > 0) self_pairs_.push_back(p);
         }
+        pairShared();
     }
     std::size_t numSelfSpherePairs() const {
         std::size_t n = 0;
@@ -238,6 +239,72 @@ public:
 
     bool isValid(const double *q) const { return classify(q) == OK; }
 
+    // Whether every interior state of the grid a + (k / n)(b - a), 0 < k < n, is valid: the same
+    // verdict as isValid on each of them, with most states certified instead of checked. For a
+    // stretch of the grid around its middle state, each link's bounding sphere there, grown by how
+    // far any point of the link can move within the stretch (reach bound below), covers the link
+    // at every state of the stretch; a link (or link pair) whose grown bound is clear of every
+    // obstacle (of the other link) needs no check anywhere in the stretch, and what is not clear
+    // is checked exactly at the middle state and the two halves are tried again (bisection order:
+    // a blocked segment is usually blocked near its middle, found first). Joint limits are convex,
+    // so they are tested on every state without forward kinematics. Falls back to checking every
+    // state when the bound does not hold (prismatic joints) or an orientation constraint is set.
+    bool segmentValid(const double *a, const double *b, int n) const {
+        if (n < 2) return true;
+        seg_q_.resize(dof_);
+        for (int k = 1; k < n; ++k) {
+            interpolate(a, b, static_cast<double>(k) / n, seg_q_.data());
+            if (!withinLimits(seg_q_.data())) return false;
+        }
+        if (!certifiable_ || c_link_ >= 0) {
+            for (int k = 1; k < n; ++k) {
+                interpolate(a, b, static_cast<double>(k) / n, seg_q_.data());
+                if (!isValid(seg_q_.data())) return false;
+            }
+            return true;
+        }
+        // how far each centre (bound, group, sphere) can move per unit of t along the segment
+        seg_dq_.resize(dof_);
+        for (int j = 0; j < dof_; ++j) seg_dq_[j] = std::abs(b[j] - a[j]);
+        auto motion = [&](const std::vector<double> &reach, std::vector<double> &out) {
+            out.resize(reach.size() / dof_);
+            for (std::size_t i = 0; i < out.size(); ++i) {
+                double m = 0;
+                for (int j = 0; j < dof_; ++j) m += reach[i * dof_ + j] * seg_dq_[j];
+                out[i] = m;
+            }
+        };
+        motion(reach_bound_, motion_bound_);
+        motion(reach_group_, motion_group_);
+        motion(reach_sphere_, motion_sphere_);
+        // A self pair's distance changes only with the joints that do not move both links (the
+        // others move the pair rigidly): each link's centres grown by that relative motion.
+        pair_motion_.resize(self_pairs_.size());
+        for (std::size_t i = 0; i < self_pairs_.size(); ++i) {
+            const std::vector<char> &shared = pair_shared_[i];
+            auto &out = pair_motion_[i];
+            out.clear();
+            for (int l : {self_pairs_[i].first, self_pairs_[i].second}) {
+                auto rel = [&](const double *reach) {
+                    double m = 0;
+                    for (int j = 0; j < dof_; ++j)
+                        if (!shared[j]) m += reach[j] * seg_dq_[j];
+                    out.push_back(m);
+                };
+                rel(&reach_bound_[l * dof_]);
+                for (int g = gfirst_[l]; g < gfirst_[l] + gcount_[l]; ++g) rel(&reach_group_[g * dof_]);
+                for (int k = first_[l]; k < first_[l] + count_[l]; ++k) rel(&reach_sphere_[k * dof_]);
+            }
+        }
+        const int depth = 3 + static_cast<int>(std::log2(static_cast<double>(n)));  // bisection depth bound
+        if (static_cast<int>(env_active_.size()) < depth + 1) env_active_.resize(depth + 1), pair_active_.resize(depth + 1);
+        env_active_[0] = env_links_;
+        pair_active_[0].resize(self_pairs_.size());
+        for (std::size_t i = 0; i < self_pairs_.size(); ++i) pair_active_[0][i] = static_cast<int>(i);
+        seg_a_ = a, seg_b_ = b, seg_n_ = n;
+        return certify(1, n - 1, 0);
+    }
+
     const std::vector<Sphere> &spheres() const { return spheres_; }
     unsigned long long checks() const { return checks_; }
     void resetChecks() { checks_ = 0; }
@@ -279,6 +346,95 @@ private:
         return true;
     }
 
+    static void interpolate(const double *a, const double *b, double t, double *q, int dof) {
+        for (int k = 0; k < dof; ++k) q[k] = a[k] + t * (b[k] - a[k]);
+    }
+    void interpolate(const double *a, const double *b, double t, double *q) const { interpolate(a, b, t, q, dof_); }
+
+    // Grid states lo..hi of the current segment (segmentValid), links env_active_[depth] and pairs
+    // pair_active_[depth] not yet certified there.
+    bool certify(int lo, int hi, int depth) const {
+        const int m = lo + (hi - lo) / 2;
+        interpolate(seg_a_, seg_b_, static_cast<double>(m) / seg_n_, seg_q_.data());
+        ++checks_;  // one forward kinematics: counted as a check
+        forward(seg_q_.data(), frames_);
+        ++epoch_;
+        for (int l : sphere_links_) bound_w_[l] = frames_[l] * bound_c_[l];
+        const double h = static_cast<double>(std::max(m - lo, hi - m)) / seg_n_;  // farthest t from m
+        std::vector<int> &env_out = env_active_[depth + 1], &pair_out = pair_active_[depth + 1];
+        env_out.clear();
+        pair_out.clear();
+        // grown by how far a centre can move within the stretch: clear, the link is clear at every
+        // state of the stretch; else the exact test at m, and the halves are tried again
+        for (int l : env_active_[depth]) {
+            if (h > 0 && !linkHitsEnvironment(l, h)) continue;
+            if (linkHitsEnvironment(l)) return false;
+            if (h > 0) env_out.push_back(l);
+        }
+        for (int i : pair_active_[depth]) {
+            const int a = self_pairs_[i].first, b = self_pairs_[i].second;
+            if (h > 0 && !linksTouchGrown(i, h)) continue;
+            if (linksTouch(a, b)) return false;
+            if (h > 0) pair_out.push_back(i);
+        }
+        if (env_out.empty() && pair_out.empty()) return true;
+        // the children read env_active_[depth + 1], which only deeper levels write
+        if (lo < m && !certify(lo, m - 1, depth + 1)) return false;
+        if (m < hi && !certify(m + 1, hi, depth + 1)) return false;
+        return true;
+    }
+
+    // reach_*[x * dof + j]: an upper bound, over all configurations, on the distance from joint
+    // j's axis to centre x (a link's bound, a group's, a sphere's; 0 when joint j does not move
+    // it). A joint step dq moves a point by at most its distance to the axis times |dq|, so along a
+    // straight joint-space motion the centre moves at most sum_j reach_xj |dq_j|. The axis of link
+    // i's joint passes through frame i's origin, and the distance from there to a point p of link
+    // l is at most the sum of the origin offsets along the chain between them plus |p| in l's frame.
+    void reachOf(int l, double local_norm, double *out) const {
+        double below = local_norm;  // frame i origin -> the centre, for i walking up from l
+        for (int j = 0; j < dof_; ++j) out[j] = 0;
+        for (int i = l; i >= 0; i = links_[i].parent) {
+            if (links_[i].q_index >= 0) out[links_[i].q_index] += below;
+            below += links_[i].origin.translation().norm();
+        }
+    }
+    // pair_shared_[i][j]: joint j moves both links of self pair i.
+    void pairShared() {
+        pair_shared_.assign(self_pairs_.size(), std::vector<char>(dof_, 0));
+        // the joints of common ancestors, unless the same joint value also drives a link on only
+        // one of the two chains (a mimic joint)
+        for (std::size_t i = 0; i < self_pairs_.size(); ++i) {
+            std::vector<char> on_a(links_.size(), 0), on_b(links_.size(), 0);
+            for (int k = self_pairs_[i].first; k >= 0; k = links_[k].parent) on_a[k] = 1;
+            for (int k = self_pairs_[i].second; k >= 0; k = links_[k].parent) on_b[k] = 1;
+            auto &shared = pair_shared_[i];
+            for (std::size_t k = 0; k < links_.size(); ++k)
+                if (on_a[k] && on_b[k] && links_[k].q_index >= 0) shared[links_[k].q_index] = 1;
+            for (std::size_t k = 0; k < links_.size(); ++k)
+                if ((on_a[k] != on_b[k]) && links_[k].q_index >= 0) shared[links_[k].q_index] = 0;
+        }
+    }
+    void buildReach() {
+        certifiable_ = true;
+        for (const auto &l : links_)
+            if (l.prismatic && l.q_index >= 0) certifiable_ = false;  // the chain lengths change
+        reach_bound_.assign(links_.size() * dof_, 0.0);
+        reach_group_.assign(groups_.size() * dof_, 0.0);
+        reach_sphere_.assign(local_.size() * dof_, 0.0);
+        for (int l : sphere_links_) {
+            reachOf(l, bound_c_[l].norm(), &reach_bound_[l * dof_]);
+            for (int g = gfirst_[l]; g < gfirst_[l] + gcount_[l]; ++g) {
+                reachOf(l, groups_[g].center.norm(), &reach_group_[g * dof_]);
+                for (int k = groups_[g].first; k < groups_[g].first + groups_[g].count; ++k)
+                    reachOf(l, local_[k].norm(), &reach_sphere_[k * dof_]);
+            }
+        }
+        pairShared();
+        motion_bound_.assign(links_.size(), 0.0);
+        motion_group_.assign(groups_.size(), 0.0);
+        motion_sphere_.assign(local_.size(), 0.0);
+    }
+
     bool constraintOk() const {
         if (c_link_ < 0) return true;
         const Vec3 a = (frames_[c_link_] * c_offset_).linear() * c_axis_;
@@ -300,43 +456,85 @@ private:
         for (int k = groups_[g].first; k < groups_[g].first + groups_[g].count; ++k) world_[k] = f * local_[k];
     }
 
-    bool linkHitsEnvironment(int l) const {
+    // `grow` (segmentValid) adds to every radius of link l's hierarchy: false then means the
+    // link is clear at every state where no centre has moved further than `grow`.
+    // A grown test (segmentValid, h > 0) adds to each radius of link l's hierarchy how far its
+    // centre can move within h of the segment's t (motion_*): false then means the link is clear
+    // at every state of that stretch. h = 0 is the plain test.
+    bool linkHitsEnvironment(int l, double h = 0) const {
         const Vec3 &bc = bound_w_[l];
-        const double br = bound_r_[l] + padding_;
+        const double br = bound_r_[l] + padding_ + grow(motion_bound_[l], h);
         for (const auto &o : obstacles_) {
             if (!sphereHits(o, bc, br)) continue;
             placeGroups(l);
             for (int g = gfirst_[l]; g < gfirst_[l] + gcount_[l]; ++g) {
                 const Group &G = groups_[g];
-                if (G.count > 1 && !sphereHits(o, gworld_[g], G.radius + padding_)) continue;
+                if (G.count > 1 && !sphereHits(o, gworld_[g], G.radius + padding_ + grow(motion_group_[g], h))) continue;
                 placeSpheres(l, g);
                 for (int k = G.first; k < G.first + G.count; ++k)
-                    if (sphereHits(o, world_[k], radius_[k] + padding_)) return true;
+                    if (sphereHits(o, world_[k], radius_[k] + padding_ + grow(motion_sphere_[k], h))) return true;
             }
         }
         return false;
     }
 
-    bool linksTouch(int a, int b) const {
+    bool linksTouch(int a, int b, double h = 0) const {
         const Vec3 &ca = bound_w_[a], &cb = bound_w_[b];
-        if (!spheresTouch(ca, bound_r_[a], cb, bound_r_[b])) return false;
+        const double rb = bound_r_[b] + grow(motion_bound_[b], h);
+        if (!spheresTouch(ca, bound_r_[a] + grow(motion_bound_[a], h), cb, rb)) return false;
         placeGroups(a);
         placeGroups(b);
         for (int ga = gfirst_[a]; ga < gfirst_[a] + gcount_[a]; ++ga) {
             const Group &A = groups_[ga];
-            if (!spheresTouch(gworld_[ga], A.radius, cb, bound_r_[b])) continue;
+            const double ra = A.radius + grow(motion_group_[ga], h);
+            if (!spheresTouch(gworld_[ga], ra, cb, rb)) continue;
             for (int gb = gfirst_[b]; gb < gfirst_[b] + gcount_[b]; ++gb) {
                 const Group &B = groups_[gb];
-                if (!spheresTouch(gworld_[ga], A.radius, gworld_[gb], B.radius)) continue;
+                if (!spheresTouch(gworld_[ga], ra, gworld_[gb], B.radius + grow(motion_group_[gb], h))) continue;
                 placeSpheres(a, ga);
                 placeSpheres(b, gb);
                 for (int i = A.first; i < A.first + A.count; ++i)
                     for (int j = B.first; j < B.first + B.count; ++j)
-                        if (spheresTouch(world_[i], radius_[i], world_[j], radius_[j])) return true;
+                        if (spheresTouch(world_[i], radius_[i] + grow(motion_sphere_[i], h), world_[j],
+                                         radius_[j] + grow(motion_sphere_[j], h)))
+                            return true;
             }
         }
         return false;
     }
+
+    // linksTouch grown for pair i's relative motion (pair_motion_[i], see segmentValid).
+    bool linksTouchGrown(int i, double h) const {
+        const int a = self_pairs_[i].first, b = self_pairs_[i].second;
+        const double *ma = pair_motion_[i].data(), *mb = ma + 1 + gcount_[a] + count_[a];
+        // layout per link: bound, its groups, its spheres (in group order)
+        const Vec3 &ca = bound_w_[a], &cb = bound_w_[b];
+        const double rb = bound_r_[b] + grow(mb[0], h);
+        if (!spheresTouch(ca, bound_r_[a] + grow(ma[0], h), cb, rb)) return false;
+        placeGroups(a);
+        placeGroups(b);
+        const int sa = 1 + gcount_[a] - first_[a], sb = 1 + gcount_[b] - first_[b];
+        for (int ga = gfirst_[a]; ga < gfirst_[a] + gcount_[a]; ++ga) {
+            const Group &A = groups_[ga];
+            const double ra = A.radius + grow(ma[1 + ga - gfirst_[a]], h);
+            if (!spheresTouch(gworld_[ga], ra, cb, rb)) continue;
+            for (int gb = gfirst_[b]; gb < gfirst_[b] + gcount_[b]; ++gb) {
+                const Group &B = groups_[gb];
+                if (!spheresTouch(gworld_[ga], ra, gworld_[gb], B.radius + grow(mb[1 + gb - gfirst_[b]], h))) continue;
+                placeSpheres(a, ga);
+                placeSpheres(b, gb);
+                for (int x = A.first; x < A.first + A.count; ++x)
+                    for (int y = B.first; y < B.first + B.count; ++y)
+                        if (spheresTouch(world_[x], radius_[x] + grow(ma[sa + x], h), world_[y],
+                                         radius_[y] + grow(mb[sb + y], h)))
+                            return true;
+            }
+        }
+        return false;
+    }
+
+    // How far a centre moving motion per unit t can get within h of t (0 for the plain test).
+    static double grow(double motion, double h) { return h > 0 ? motion * h + kSlack : 0.0; }
 
     static void bound(const std::vector<Vec3> &c, const std::vector<double> &r, int first, int count, Vec3 &center,
                       double &radius) {
@@ -393,6 +591,7 @@ private:
         bound_w_.resize(L);
         for (std::size_t l = 0; l < L; ++l)
             if (count_[l] > 0) sphere_links_.push_back(static_cast<int>(l));
+        buildReach();
     }
 
     void rebuildObstacles() {
@@ -461,6 +660,16 @@ private:
     std::vector<int> gfirst_, gcount_;
     std::vector<Vec3> bound_c_;
     std::vector<double> bound_r_;
+    // Segment certification (segmentValid): reach bounds, and per call the motion per unit t of
+    // each link's bound, the segment, and the links / pairs still to check at each depth.
+    std::vector<double> reach_bound_, reach_group_, reach_sphere_;
+    std::vector<std::vector<char>> pair_shared_;
+    mutable std::vector<std::vector<double>> pair_motion_;
+    bool certifiable_ = true;
+    mutable std::vector<double> motion_bound_, motion_group_, motion_sphere_, seg_q_, seg_dq_;
+    mutable const double *seg_a_ = nullptr, *seg_b_ = nullptr;
+    mutable int seg_n_ = 0;
+    mutable std::vector<std::vector<int>> env_active_, pair_active_;
     // Scratch buffers: planning is single-threaded per checker.
     mutable std::vector<Iso> frames_;
     mutable std::vector<Vec3> world_, gworld_, bound_w_;
