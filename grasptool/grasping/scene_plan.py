@@ -14,6 +14,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from grasptool import grasping
 from grasptool.errors import NoResultError
@@ -69,18 +70,36 @@ def plan_scene(cloud, scene, gripper, algorithm: str, cfg, seg_cfg, min_height: 
     if plane is not None:
         scene = scene.with_table(plane.normal, plane.offset, "segment")
     t = time.perf_counter()
-    planned, records = _plan_objects(objects, scene, gripper, algorithm, cfg, min_height)
+    planned, records = _plan_objects(objects, scene, gripper, algorithm, cfg, min_height,
+                                     _standing_points(seg if objects else None, scene, min_height))
     timing["grasp"] = time.perf_counter() - t
     return SceneGrasps(scene, plane, objects, planned, records, seg_info, timing)
 
 
-def _plan_objects(objects, scene, gripper, algorithm, cfg, min_height):
+def _standing_points(seg, scene, min_height: float) -> np.ndarray:
+    """Every down-sampled scene point standing at least `min_height` above the table: the
+    objects, and what segmentation made no object of (clusters under min_points, stray points),
+    which a gripper must not run into either. Without a table: the objects' points."""
+    if seg is None:
+        return np.zeros((0, 3))
+    if scene.table is None:
+        return np.concatenate([o.points for o in seg.objects])
+    pts = seg.stages["downsample"].points
+    return pts[scene.height(pts) >= min_height]
+
+
+def _obstacles(standing: np.ndarray, obj: np.ndarray) -> np.ndarray:
+    """`standing` without the object's own points (they are the same points, so 1 mm tells them)."""
+    if len(standing) == 0:
+        return standing
+    d, _ = cKDTree(obj).query(standing, k=1, distance_upper_bound=1e-3)
+    return standing[~np.isfinite(d)]
+
+
+def _plan_objects(objects, scene, gripper, algorithm, cfg, min_height, standing):
     """(Planned or None per object, JSON record per object)."""
     heights = [None if scene.table is None else float(scene.height(o.points).max()) for o in objects]
     real = [h is None or h >= min_height for h in heights]
-    # with neighbours, ask for more grasps: those that would touch a neighbour are dropped
-    crowded = sum(real) > 1
-    plan_cfg, wanted = with_more_candidates(cfg, NEIGHBOUR_CANDIDATES) if crowded else (cfg, None)
     planned_all, records = [], []
     for k, obj in enumerate(objects):
         if not real[k]:
@@ -88,9 +107,11 @@ def _plan_objects(objects, scene, gripper, algorithm, cfg, min_height):
             records.append(object_record(k, obj, scene, reason=f"rises only {1000 * heights[k]:.0f} mm above "
                                          f"the table (< {1000 * min_height:.0f} mm): table, not an object"))
             continue
+        others = _obstacles(standing, obj.points)
+        # with anything else on the table, ask for more grasps: those that would touch it are dropped
+        plan_cfg, wanted = with_more_candidates(cfg, NEIGHBOUR_CANDIDATES) if len(others) else (cfg, None)
         planned = grasping.plan(algorithm, obj, gripper, scene, plan_cfg)
-        if crowded:
-            others = np.concatenate([o.points for j, o in enumerate(objects) if j != k and real[j]])
+        if len(others):
             planned = keep_clear(planned, gripper, others, wanted, getattr(cfg, "approach_distance", 0.10))
         planned_all.append(planned)
         records.append(object_record(k, obj, scene, planned))
