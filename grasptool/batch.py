@@ -12,9 +12,11 @@ in flight are removed, the finished outputs stay, a summary says what was done, 
 code is 130 (SIGINT) or 143 (SIGTERM). Workers die with their parent even when it is killed.
 
 With `--executor ray` each input is a Ray task (grasptool.executor): the task writes the job's
-outputs into a temporary folder of its node and hands their bytes back, and the driver writes
-them where they belong, one atomic file at a time; only the inputs must be readable on every
-node (the same path, e.g. a shared folder).
+outputs into temporary folders of its node and hands back every file written there, and the
+driver writes them where they belong, one atomic file at a time; only the inputs must be
+readable on every node (the same path, e.g. a shared folder). Files an earlier run left beside
+the outputs are not removed on the driver's side (a local run removes the object clouds of an
+earlier segment run that found more objects).
 """
 
 from __future__ import annotations
@@ -608,32 +610,55 @@ def _parallel(run: _Run, todo: list[int], fn, n: int, outputs_of) -> None:
 
 # ---- Ray tasks ----------------------------------------------------------------------------------
 
-def run_remote_job(fn, job: Job, outputs_of=None) -> tuple[int, str | None, float, list[bytes | None], str]:
-    """One job inside a Ray task: fn runs with its outputs in a temporary folder of this node;
-    returns (exit code, message, seconds, the bytes of each of job_outputs(job) or None, what the
-    job wrote on stderr: its warnings, shown by the driver)."""
+# Outputs whose text may name the output folder (a segment sidecar lists its clouds): written
+# back with the driver's folder in place of the task's temporary one.
+TEXT_SUFFIXES = (".json", ".yaml", ".yml", ".txt", ".md", ".csv")
+
+
+def run_remote_job(fn, job: Job, outputs_of=None) -> tuple[int, str | None, float, list[tuple[str, bytes]], str]:
+    """One job inside a Ray task: fn runs with its output and log folders replaced by temporary
+    folders of this node. Returns (exit code, message, seconds, every file it wrote there as
+    (the path it belongs at, its bytes), what the job wrote on stderr: its warnings, shown by the
+    driver). Text outputs and messages name the driver's folders, as a local run's do."""
     import contextlib
     import io
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="grasptool-job-") as tmp:
+        folders = [(Path(tmp, "out"), job.output.parent)]
+        if job.log is not None:
+            folders.append((Path(tmp, "log"), job.log.parent))
         here = Job(job.input, Path(tmp, "out", job.output.name),
                    None if job.log is None else Path(tmp, "log", job.log.name))
-        targets = job_outputs(here, outputs_of)
-        for path in targets:
+        for mine, _ in folders:
+            mine.mkdir()
+        for path in job_outputs(here, outputs_of):
             path.parent.mkdir(parents=True, exist_ok=True)
         t0 = time.monotonic()
         with contextlib.redirect_stderr(io.StringIO()) as err:
             code, msg = _run_one(fn, here)
         dt = time.monotonic() - t0
-        said = err.getvalue()
-        # a file outside the temporary folder was written where it belongs (a shared folder)
-        data = [p.read_bytes() if str(p).startswith(tmp) and p.is_file() else None for p in targets]
-        if msg:  # the message names the outputs the user asked for, not the temporary ones
-            for mine, theirs in zip(targets, job_outputs(job, outputs_of)):
-                msg = msg.replace(str(mine), str(theirs))
-                said = said.replace(str(mine), str(theirs))
-    return code, msg, dt, data, said
+
+        def theirs(text: str) -> str:
+            for mine, real in folders:
+                real = str(real)
+                text = text.replace(str(mine) + os.sep, "" if real == "." else real + os.sep).replace(str(mine), real)
+            return text
+
+        files = []
+        for mine, real in folders:
+            for path in sorted(mine.rglob("*")):
+                if not path.is_file() or path.name.startswith("."):
+                    continue  # a writer's temporary file
+                data = path.read_bytes()
+                if path.suffix.lower() in TEXT_SUFFIXES:
+                    try:
+                        data = theirs(data.decode("utf-8")).encode("utf-8")
+                    except UnicodeDecodeError:
+                        pass
+                files.append((str(real / path.relative_to(mine)), data))
+        # a file outside the two folders (outputs_of) was written where it belongs (a shared folder)
+    return code, None if msg is None else theirs(msg), dt, files, theirs(err.getvalue())
 
 
 def _ray(run: _Run, todo: list[int], fn, outputs_of, executor) -> None:
@@ -659,12 +684,11 @@ def _ray(run: _Run, todo: list[int], fn, outputs_of, executor) -> None:
                 how = "worker process died" if got.worker_died else "task lost"
                 run.done(index, EXIT_INTERNAL, f"{job.input}: {how} ({got.reason})", 0.0)
                 continue
-            code, msg, dt, data, said = got
+            code, msg, dt, files, said = got
             for line in said.splitlines():
                 run.echo(line)
-            for path, blob in zip(job_outputs(job, outputs_of), data):
-                if blob is not None:
-                    write_bytes(path, blob)
+            for path, data in files:
+                write_bytes(path, data)
             run.done(index, code, msg, dt)
             if run.signum is not None:
                 break

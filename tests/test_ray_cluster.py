@@ -283,6 +283,8 @@ def test_a_pose_that_kills_its_worker_loses_only_that_algorithm(driver, monkeypa
     ("pca", ["clouds/mug_table.pcd", "clouds/golden_box_table.pcd"], []),
     # TetGen runs in a forked child of the Ray task, as of a local worker
     ("concavity", ["clouds/meshes/golden_box.obj"], ["--sample-points", "5000"]),
+    # several clouds per input, and a sidecar that lists them by their paths
+    ("segment", ["clouds/mug_table.pcd"], ["--select", "all", "--write-clusters"]),
 ])
 def test_a_batch_command_on_the_cluster_writes_the_local_outputs(cluster, tmp_path, command, inputs, extra):
     paths = [ROOT / p for p in inputs]
@@ -290,11 +292,18 @@ def test_a_batch_command_on_the_cluster_writes_the_local_outputs(cluster, tmp_pa
         out = tmp_path / where
         r = run(command, *paths, "-o", f"{out}{os.sep}", "--log", out / "logs", *extra)
         assert r.code in (0, 3), r.stderr
-    for path in paths:
-        name = f"{path.stem}.json"
-        local, remote = (json.loads((tmp_path / w / name).read_text()) for w in ("local", "ray"))
-        assert without_timing(remote) == without_timing(local)
-        assert (tmp_path / "ray" / "logs" / f"{path.stem}.mcap").stat().st_size > 0
+    files = {w: sorted(p.relative_to(tmp_path / w) for p in (tmp_path / w).rglob("*") if p.is_file())
+             for w in ("local", "ray")}
+    assert files["ray"] == files["local"] and len(files["ray"]) >= 2 * len(paths)  # output and log of each
+    for name in files["ray"]:
+        local, remote = ((tmp_path / w / name).read_bytes() for w in ("local", "ray"))
+        if name.suffix == ".json":  # the same record, naming its own folder
+            local = json.loads(local.replace(str(tmp_path / "local").encode(), str(tmp_path / "ray").encode()))
+            assert without_timing(json.loads(remote)) == without_timing(local), name
+        elif name.suffix == ".pcd":
+            assert remote == local, name
+        else:  # an MCAP log (its recording times differ)
+            assert len(remote) > 0, name
 
 
 def test_a_lost_worker_node_costs_retries_only(cluster, local_eval, tmp_path):
