@@ -191,9 +191,11 @@ def rrtconnect_runs(robot, scene, runs: int, time_limit: float) -> dict:
 
 def side_by_side(robot, runs: int, time_limit: float = 1.0) -> dict:
     """RRTConnect (OMPL's default range) on the side-by-side UR5 problem, `runs` seeds, each
-    planned twice in turn: as now (shortcuts checked at the dense step, the final check skipping
-    what they checked) and as before (the baseline: OMPL's checks at twice the dense step, then
-    every segment again). Every returned path is re-checked densely and by pybullet."""
+    planned three times in turn: as now (dense segment checks certify stretches at once, the
+    simplifier's shortcuts certified whole and not checked again), as previously (every dense grid
+    state checked one by one: the simplifier the even ones, the final check the odd ones) and as
+    before that (the baseline: OMPL's checks at twice the dense step, then every segment again).
+    Every returned path is re-checked state by state and by pybullet."""
     scene = load_scene("side_by_side")
     base = pose_to_matrix(scene.problem(robot.name).base)
     pr = scene.problem(robot.name)
@@ -201,18 +203,20 @@ def side_by_side(robot, runs: int, time_limit: float = 1.0) -> dict:
     pb = PybulletChecker(robot, scene, base=base)
     start, goal = np.asarray(pr.start.joints, float), np.asarray([pr.goal.joints], float)
     out = {}
-    rows = {"now": [], "baseline": []}
+    modes = {"now": {}, "previous": {"certify": False}, "baseline": {"dense_shortcuts": False, "certify": False}}
+    rows = {mode: [] for mode in modes}
     for seed in range(runs):
-        for mode in ("now", "baseline"):
+        for mode, kwargs in modes.items():
             t, c0 = time.perf_counter(), time.thread_time()
             res = plan_motion(robot, scene, planner="RRTConnect", time_limit=time_limit, seed=seed, start=start,
-                              goal=goal, checker=chk, dense_shortcuts=mode == "now")
+                              goal=goal, checker=chk, **kwargs)
             wall, cpu = time.perf_counter() - t, time.thread_time() - c0
             call = res.stats.get("stages", {}).get("call", {})
             row = {"seed": seed, "solved": res.solved, "python_wall_s": wall, "python_cpu_s": cpu,
                    "call_s": call.get("seconds"), "call_cpu_s": call.get("cpu_seconds"),
                    "checks": res.stats.get("checks_total"), "simplified": res.stats.get("simplified"),
-                   "length": res.stats.get("length"), "path": res.path.tolist() if res.solved else None}
+                   "length": res.stats.get("length"), "path": res.path.tolist() if res.solved else None,
+                   "stages": res.stats.get("stages", {})}
             if res.solved:
                 row["dense_ok"] = bool(chk.path_valid(res.path, 0.005))
                 row["pybullet_ok"] = bool(pb.path_valid(res.path, step=PYBULLET_STEP)[0])
@@ -229,12 +233,15 @@ def side_by_side(robot, runs: int, time_limit: float = 1.0) -> dict:
                      "python_wall_s": percentiles([r["python_wall_s"] for r in ok]),
                      "python_cpu_s": percentiles([r["python_cpu_s"] for r in ok]),
                      "checks_median": float(np.median([r["checks"] for r in ok])) if ok else None,
-                     "length_median": float(np.median([r["length"] for r in ok])) if ok else None}
+                     "length_median": float(np.median([r["length"] for r in ok])) if ok else None,
+                     "stages_cpu_median_ms": {s: 1e3 * float(np.median([r["stages"].get(s, {}).get("cpu_seconds", 0)
+                                                                         for r in ok])) for s in STAGES} if ok else {}}
     same01 = rows["now"][0]["path"] == rows["now"][1]["path"] if runs > 1 else None
     out["seeds_0_and_1_same_path"] = same01
-    if out["now"]["call_cpu_s"] and out["baseline"]["call_cpu_s"]:
-        out["ratio_baseline_to_now_call_cpu"] = out["baseline"]["call_cpu_s"]["median"] / out["now"]["call_cpu_s"]["median"]
-        out["ratio_baseline_to_now_call_wall"] = out["baseline"]["call_s"]["median"] / out["now"]["call_s"]["median"]
+    for other in ("previous", "baseline"):
+        if out["now"]["call_cpu_s"] and out[other]["call_cpu_s"]:
+            for key, field in (("call_cpu", "call_cpu_s"), ("call_wall", "call_s"), ("python_cpu", "python_cpu_s")):
+                out[f"ratio_{other}_to_now_{key}"] = out[other][field]["median"] / out["now"][field]["median"]
     return out
 
 
@@ -315,7 +322,7 @@ def report_lines(report: dict) -> list[str]:
                          f"the robot's exact primitives are {x['exact_clearance_there_m'] * 1e3:.2f} mm from the scene")
     sb = report.get("side_by_side")
     if sb:
-        for mode in ("now", "baseline"):
+        for mode in ("now", "previous", "baseline"):
             m = sb[mode]
             if not m["call_s"]:
                 lines.append(f"side_by_side {mode}: RRTConnect solved none of {m['runs']} runs")
@@ -325,11 +332,14 @@ def report_lines(report: dict) -> list[str]:
                 f"pybullet accepts {m['pybullet_ok']}, {m['distinct_paths']} distinct paths; whole C++ call median "
                 f"{m['call_s']['median'] * 1e3:.2f} ms wall, {m['call_cpu_s']['median'] * 1e3:.2f} ms CPU (p90 "
                 f"{m['call_cpu_s']['p90'] * 1e3:.2f}); Python call {m['python_wall_s']['median'] * 1e3:.2f} ms wall, "
-                f"{m['python_cpu_s']['median'] * 1e3:.2f} ms CPU; {m['checks_median']:.0f} checks")
-        if "ratio_baseline_to_now_call_cpu" in sb:
-            lines.append(f"side_by_side: baseline / now, whole call median: {sb['ratio_baseline_to_now_call_cpu']:.2f}x "
-                         f"CPU, {sb['ratio_baseline_to_now_call_wall']:.2f}x wall; seeds 0 and 1 give the same path: "
-                         f"{sb['seeds_0_and_1_same_path']}")
+                f"{m['python_cpu_s']['median'] * 1e3:.2f} ms CPU; {m['checks_median']:.0f} checks; stage CPU medians (ms) "
+                + ", ".join(f"{k} {v:.3f}" for k, v in m["stages_cpu_median_ms"].items() if v))
+        for other in ("previous", "baseline"):
+            if f"ratio_{other}_to_now_call_cpu" in sb:
+                lines.append(f"side_by_side: {other} / now, medians: whole C++ call {sb[f'ratio_{other}_to_now_call_cpu']:.2f}x "
+                             f"CPU, {sb[f'ratio_{other}_to_now_call_wall']:.2f}x wall; Python call "
+                             f"{sb[f'ratio_{other}_to_now_python_cpu']:.2f}x CPU")
+        lines.append(f"side_by_side: seeds 0 and 1 give the same path: {sb['seeds_0_and_1_same_path']}")
     b = report.get("batched")
     if b:
         lines.append(f"batched: {b['solved']}/{b['plans']} smoke plans through one Planner at {b['plans_per_s']:.0f} plans/s "

@@ -6,6 +6,7 @@ IK (several collision-free solutions become one OMPL goal set)."""
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -92,6 +93,15 @@ def pose_states(robot: Robot, target: np.ndarray, checker, *, base: np.ndarray, 
     return res.solutions
 
 
+@functools.lru_cache(maxsize=64)
+def _base_matrix(pose: tuple) -> np.ndarray:
+    """The robot base pose as a 4x4 matrix, cached: scipy's quaternion conversion costs about a
+    tenth of a millisecond, a sizeable share of a short plan."""
+    m = pose_to_matrix(pose)
+    m.flags.writeable = False
+    return m
+
+
 def plan_motion(robot: Robot, scene: Scene, *, planner: str = "RRTConnect", params: dict[str, Any] | None = None,
                 time_limit: float = 5.0, seed: int | None = 0, start=None, goal=None,
                 longest_valid_segment_fraction: float = 0.005, simplify: bool = True, simplify_time: float = 1.0,
@@ -107,7 +117,7 @@ def plan_motion(robot: Robot, scene: Scene, *, planner: str = "RRTConnect", para
     same verdict; the benchmark's previous set-up)."""
     check_planner(planner)
     problem = scene.problems.get(robot.name)
-    base = pose_to_matrix(problem.base) if problem is not None else np.eye(4)
+    base = _base_matrix(tuple(problem.base)) if problem is not None else np.eye(4)
     constraint: Constraint | None = problem.constraint if problem is not None else None
     chk = checker if checker is not None else make_checker(robot, scene, base=base, constraint=constraint)
     ik_seed = 0 if seed is None else int(seed)
