@@ -42,13 +42,18 @@ def test_a_module_missing_from_a_stub_still_imports():
     assert textrows.__name__ == "grasptool.io.textrows"
 
 
-def _loaded_by(*args) -> set[str]:
+def _loaded_by(*args, depth: int = 1) -> set[str]:
+    """The heavy libraries a CLI call imports (top-level names; depth 2: scipy.spatial etc. too)."""
     code = ("import sys, json\nfrom grasptool.cli import main\ntry:\n    main(sys.argv[1:])\nexcept SystemExit:\n"
-            "    pass\nprint(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))")
+            "    pass\n"
+            # a lazy_loader.load proxy not reached yet is not loaded
+            "loaded = [m for m, mod in sys.modules.items() if type(mod).__name__ != '_LazyModule']\n"
+            f"print(json.dumps(sorted({{'.'.join(m.split('.')[:{depth}]) for m in loaded}})))")
     env = dict(os.environ, CI="true")
     proc = subprocess.run([sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True, cwd=ROOT,
                           env=env, timeout=300)
-    return set(json.loads(proc.stdout.strip().splitlines()[-1])) & set(HEAVY)
+    names = set(json.loads(proc.stdout.strip().splitlines()[-1]))
+    return {n for n in names if n.split(".")[0] in HEAVY}
 
 
 def test_help_loads_no_library():
@@ -62,5 +67,8 @@ def test_one_cloud_cshape_loads_only_what_it_uses(tmp_path):
     assert loaded == {"numpy", "scipy", "pydantic", "jsonschema"}
 
 
-def test_compare_help_loads_no_scipy():
-    assert "scipy" not in _loaded_by("compare", "--help")
+def test_compare_and_evaluate_help_load_no_scipy_subpackage():
+    for command in ("compare", "evaluate", "cache"):
+        loaded = _loaded_by(command, "--help", depth=2)
+        assert not {n for n in loaded if n.startswith("scipy.") and not n.startswith("scipy._")} - {"scipy.version"}, \
+            (command, loaded)

@@ -6,6 +6,8 @@ import json
 
 import click
 
+from grasptool import cache as cache_dir
+
 
 def _size(n: int) -> str:
     for unit in ("B", "kB", "MB", "GB"):
@@ -26,9 +28,7 @@ def cache():
 @click.option("--json", "as_json", is_flag=True, help="Print the numbers as JSON.")
 def info(as_json):
     """Where the cache is, and how many files and bytes it holds (per kind)."""
-    from grasptool.cache import usage
-
-    u = usage()
+    u = cache_dir.usage()
     if as_json:
         click.echo(json.dumps(u, indent=2))
         return 0
@@ -41,8 +41,6 @@ def info(as_json):
 @cache.command("clear")
 def clear():
     """Remove everything in the cache folder (it is refilled on demand)."""
-    from grasptool.cache import clear as clear_cache
-
-    before = clear_cache()
+    before = cache_dir.clear()
     click.echo(f"{before['path']}: removed {before['files']} files, {_size(before['bytes'])}")
     return 0

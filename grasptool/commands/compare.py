@@ -11,9 +11,15 @@ import math
 import re
 
 import click
+import lazy_loader as lazy
 import numpy as np
+from rich.console import Console
+from rich.table import Table
 
+from grasptool import io  # lazy package: io.grasps (and its schema check) loads when a file is read
 from grasptool.commands.common import top_k_option
+
+optimize = lazy.load("scipy.optimize", suppress_warning=True)  # --any-order's matching only
 
 EXIT_AGREE, EXIT_DRIFT = 0, 1
 
@@ -73,11 +79,9 @@ def compare_docs(old: dict, new: dict, old_grasps, new_grasps, *, pos_tol: float
         dang = rotation_angles([g.quaternion for g in old_grasps], [g.quaternion for g in new_grasps])
         dwid = np.abs(w_old[:, None] - w_new[None, :])
         if any_order:
-            from scipy.optimize import linear_sum_assignment
-
             # cost in units of each tolerance, so a match is cheap when all three agree
             cost = dpos / max(pos_tol, 1e-12) + dang / max(angle_tol, 1e-12) + dwid / max(width_tol, 1e-12)
-            ia, ib = linear_sum_assignment(cost)
+            ia, ib = optimize.linear_sum_assignment(cost)
         else:
             k = min(len(old_grasps), len(new_grasps))
             ia = ib = np.arange(k)
@@ -89,9 +93,6 @@ def compare_docs(old: dict, new: dict, old_grasps, new_grasps, *, pos_tol: float
 
 
 def _report(diff: dict, old_path, new_path, pos_tol, angle_tol, width_tol, show_all: bool) -> int:
-    from rich.console import Console
-    from rich.table import Table
-
     console = Console(highlight=False)
     bad = [r for r in diff["rows"] if not r["ok"]]
     drift = bool(diff["problems"] or bad)
@@ -134,12 +135,10 @@ def _fmt(value: float, tol: float) -> str:
 @click.option("--all", "show_all", is_flag=True, help="List every compared pair, not only the drifting ones.")
 def compare(old, new, pos_tol, angle_tol, width_tol, top, any_order, show_all):
     """Compare grasp files OLD.json and NEW.json (exit 0 agree, 1 drift, 2 bad input)."""
-    from grasptool.io.grasps import read_grasps
-
     angle = angle_tol  # radians, parsed by the option's callback
     width_tol = pos_tol if width_tol is None else width_tol
-    old_doc, old_grasps = read_grasps(old)
-    new_doc, new_grasps = read_grasps(new)
+    old_doc, old_grasps = io.grasps.read_grasps(old)
+    new_doc, new_grasps = io.grasps.read_grasps(new)
     diff = compare_docs(old_doc, new_doc, old_grasps, new_grasps, pos_tol=pos_tol, angle_tol=angle,
                         width_tol=width_tol, top=top, any_order=any_order)
     return _report(diff, old, new, pos_tol, angle, width_tol, show_all)

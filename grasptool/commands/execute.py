@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 import click
 
+from grasptool import grasping, io, robots, sim  # lazy packages: pybullet and the planner load when first used
 from grasptool.commands.common import top_k_option
+from grasptool.config import validate
 from grasptool.errors import InputError, NoResultError
+from grasptool.io.atomic import write_json
 
 ARM_UNAVAILABLE = "arm mode needs grasptool.planning (not available)"
 
@@ -41,41 +45,28 @@ def execute(grasps_json, object_path, gripper_name, robot, mode, top_k, protocol
     approach, close with the gripper's force limit, lift, hold, shake. Writes every trial with
     "success" and its failure reason. --mode arm: the robot reaches the pre-grasp along an OMPL
     plan and carries the gripper through the rest. Exit 0 if a grasp held, 3 if none did."""
-    from grasptool.config import validate
-    from grasptool.grasping.types import Gripper, load_gripper
-    from grasptool.io.atomic import write_json
-    from grasptool.io.grasps import read_grasps
-    from grasptool.sim.execute import execute_grasps
-    from grasptool.sim.protocol import load_object_physics, load_protocol
-    from grasptool.sim.recording import Recorder
-    from grasptool.sim.report import execution_document
-    from grasptool.sim.scene import sim_object
-
     robot_model = None
     if mode == "arm":
-        try:
-            from grasptool.planning.planners import plan_motion  # noqa: F401 - the arm needs the planner
-            from grasptool.robots.robot import load_robot
-        except ImportError:
-            raise InputError(ARM_UNAVAILABLE) from None
-        robot_model = load_robot(robot)
-    doc, grasps = read_grasps(grasps_json)
+        if importlib.util.find_spec("grasptool.planning.planners") is None:  # the arm needs the planner
+            raise InputError(ARM_UNAVAILABLE)
+        robot_model = robots.robot.load_robot(robot)
+    doc, grasps = io.grasps.read_grasps(grasps_json)
     if gripper_name:
-        gripper = load_gripper(gripper_name)
+        gripper = grasping.load_gripper(gripper_name)
     elif doc.get("gripper"):
-        gripper = validate(Gripper, doc["gripper"], f"{grasps_json}: gripper")
+        gripper = validate(grasping.Gripper, doc["gripper"], f"{grasps_json}: gripper")
     else:
         raise InputError(f"{grasps_json}: no gripper stored; give --gripper")
-    protocol = load_protocol(protocol_path, {"hold_time": hold_time, "seed": seed})
-    physics = load_object_physics(physics_path)
-    obj = sim_object(object_path)
+    protocol = sim.protocol.load_protocol(protocol_path, {"hold_time": hold_time, "seed": seed})
+    physics = sim.protocol.load_object_physics(physics_path)
+    obj = sim.scene.sim_object(object_path)
     if top_k:
         grasps = grasps[:top_k]
-    recorder = Recorder(log_path, video_path, gripper) if (log_path or video_path) else None
-    summary = execute_grasps(grasps, obj, gripper, protocol, physics, gui=gui,
+    recorder = sim.recording.Recorder(log_path, video_path, gripper) if (log_path or video_path) else None
+    summary = sim.execute.execute_grasps(grasps, obj, gripper, protocol, physics, gui=gui,
                              frame_callback=recorder.frame if recorder else None,
                              frame_period=recorder.period if recorder else 0.1, robot=robot_model)
-    result = execution_document(summary, grasps_path=Path(grasps_json), obj=obj, gripper=gripper,
+    result = sim.report.execution_document(summary, grasps_path=Path(grasps_json), obj=obj, gripper=gripper,
                                 protocol=protocol, physics=physics, mode=mode, algorithm=doc.get("algorithm"),
                                 robot=robot_model.name if robot_model else None)
     write_json(output, result)
