@@ -2,10 +2,23 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import click
+import lazy_loader as lazy
 import numpy as np
+
+from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
+from grasptool.batch import settings, warn
+from grasptool.errors import EXIT_NO_RESULT, EXIT_OK, InputError
+from grasptool.io.atomic import AtomicGroup
+from grasptool.io.frames import pose_matrix, read_extrinsics
+from grasptool.io.inputs import InputSpec
+
+# read only when --help shows a default that lives in a YAML config (ConfigDefault)
+yaml = lazy.load("yaml")
+config = lazy.load("grasptool.config", suppress_warning=True)
 
 
 def parse_vector(text: str | None, n: int = 3, name: str = "value") -> np.ndarray | None:
@@ -29,8 +42,6 @@ def input_options(f):
     """How to read an input cloud and find its scene: the viewpoint, MCAP message and TF frame,
     the camera pose or extrinsics, units, a scene file. The command gets them as one
     `read_opts` argument (a grasptool.io.inputs.InputSpec)."""
-    import functools
-
     @functools.wraps(f)
     def wrapper(*args, **kwargs):
         opts = {k: kwargs.pop(k) for k in INPUT_KEYS}
@@ -66,9 +77,6 @@ def input_options(f):
 def input_spec(viewpoint=None, topic=None, index=None, target_frame=None, camera_pose=None, extrinsics=None,
                camera_convention="optical", scale=None, scene_path=None):
     """The input options, checked (usage errors here, before any input is read)."""
-    from grasptool.io.frames import pose_matrix, read_extrinsics
-    from grasptool.io.inputs import InputSpec
-
     if camera_pose is not None and extrinsics is not None:
         raise click.UsageError("give --camera-pose or --extrinsics, not both")
     pose = None
@@ -94,8 +102,6 @@ def _batch_setting(name: str):
     """Store an option in the batch settings (grasptool.batch.settings) instead of passing it
     to the command's function: every INPUT... command gets it without a new parameter."""
     def store(ctx, param, value):
-        from grasptool.batch import settings
-
         if value is not None:
             setattr(settings(), name, value)
         return value
@@ -202,12 +208,8 @@ class ConfigDefault(click.Option):
         return record[0], f"{record[1]}  [default: {shown}, from configs/{self.config[0]}/{self.config[1]}.yaml]"
 
     def config_value(self):
-        import yaml
-
-        from grasptool.config import default_config_path
-
         try:
-            data = yaml.safe_load(default_config_path(*self.config).read_text("utf-8")) or {}
+            data = yaml.safe_load(config.default_config_path(*self.config).read_text("utf-8")) or {}
             for part in self.key.split("."):
                 data = data[part]
         except (OSError, KeyError, TypeError, yaml.YAMLError):
@@ -219,8 +221,6 @@ _MISSING = object()
 
 
 def require_json_output(path) -> None:
-    from grasptool.errors import InputError
-
     if str(path).lower().endswith(".json"):
         return
     raise InputError(f"{path}: the grasp output must be a .json file")
@@ -229,8 +229,6 @@ def require_json_output(path) -> None:
 def warn_if_whole_scene(path, cloud, scene) -> None:
     """One line when a grasp command is given a whole scene (its table found in the cloud
     itself) rather than a segmented object: the algorithms plan one object."""
-    from grasptool.batch import warn
-
     if scene is None or scene.sources.get("table") != "estimated":
         return
     extent = float(np.linalg.norm(cloud.points.max(axis=0) - cloud.points.min(axis=0)))
@@ -245,12 +243,7 @@ def finish_grasp_job(job, cloud, result, gripper, cfg, write_log=None, scene=Non
     `result` is a GraspResult, or a grasptool.grasping.Planned: then the JSON holds the grasps
     in the input's frame and the log shows what the algorithm saw, in its working frame, placed
     in the input's frame by a static transform."""
-    from grasptool.errors import EXIT_NO_RESULT, EXIT_OK
-    from grasptool.grasping import Planned
-    from grasptool.io.atomic import AtomicGroup
-    from grasptool.io.grasps import write_grasps
-
-    planned = result if isinstance(result, Planned) else None
+    planned = result if isinstance(result, grasping.Planned) else None
     final = planned.result if planned else result
     frames = []
     log_cloud, log_result = cloud, final
@@ -258,12 +251,10 @@ def finish_grasp_job(job, cloud, result, gripper, cfg, write_log=None, scene=Non
         frames = [(cloud.frame, planned.working_cloud.frame, planned.pose)]
         log_cloud, log_result = planned.working_cloud, planned.working
     with AtomicGroup() as group:  # the JSON and its log replace earlier ones together, or neither does
-        write_grasps(group.path(job.output), final, input_path=job.input, cloud=cloud, gripper=gripper, config=cfg,
-                     scene=scene)
+        io.grasps.write_grasps(group.path(job.output), final, input_path=job.input, cloud=cloud, gripper=gripper,
+                               config=cfg, scene=scene)
         if job.log is not None and write_log is not None:
-            from grasptool.io.mcaplog import declared_frames  # protobuf schemas: only when a log is asked
-
-            with declared_frames(frames):
+            with io.mcaplog.declared_frames(frames):  # protobuf schemas: loaded only when a log is asked
                 write_log(group.path(job.log), log_cloud, log_result, gripper)
     return EXIT_OK if final.grasps else EXIT_NO_RESULT
 
@@ -281,10 +272,10 @@ def gripper_config_options(algorithm: str):
 
 def log_grasps(log, prefix: str, result, gripper, frame: str, max_grippers: int = 5, note: str = "") -> None:
     """The best grasps as grippers (the best in red) and a one-line summary, at t = 1 s."""
-    from grasptool.io.mcaplog import BLUE, RED
-
+    ml = io.mcaplog
     for k, g in enumerate(result.grasps[:max_grippers]):
-        log.gripper(f"{prefix}/grasps/{k}", g, gripper, color=BLUE if k else RED, frame=frame, t=1.0, id=f"grasp{k}")
+        log.gripper(f"{prefix}/grasps/{k}", g, gripper, color=ml.BLUE if k else ml.RED, frame=frame, t=1.0,
+                    id=f"grasp{k}")
     log.log("info" if result.grasps else "warning",
             f"{result.algorithm}: {len(result.grasps)} grasps" + (f" ({result.reason})" if result.reason else "")
             + note, t=1.0)

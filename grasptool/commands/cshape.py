@@ -121,8 +121,8 @@ def cshape(inputs, output, jobs, log, read_opts, gripper_ref, config_path, mode,
     Writes one grasp JSON per input; exit 3 when no C-shape passes."""
     if rank is not None or all_candidates:  # an order, or all of them, means every candidate is ranked
         if mode == "first":
-            given = "--rank" if rank is not None else "--all-candidates"
-            raise click.UsageError(f"{given} needs every candidate of --mode best; --mode first keeps the first "
+            what = "--rank orders" if rank is not None else "--all-candidates lists"
+            raise click.UsageError(f"{what} the candidates of --mode best; --mode first keeps the first "
                                    "candidate that passes (drop one of the two)")
         mode = "best"
     overrides = {"mode": mode, "rank": rank, "top_k": top_k, "seed": seed,
