@@ -81,7 +81,7 @@ def write_log(path: Path, cloud, scene, plane, objects, planned, gripper, max_gr
 @click.option("--algorithm", "-a", type=click.Choice(sorted(grasping.ALGORITHMS)), default="auto", show_default=True,
               help="The algorithm that plans each object (thesis ch. 3 pca, 4 boundary, 5 concavity, 6 cshape; "
                    "random: the antipodal baseline; auto: several of them on one scale, docs/execute.md). auto "
-                   "is the default: on the real mOSD learn scenes it grasps 103 of 155 objects, cshape 69 "
+                   "is the default: on real cluttered scenes it grasps more objects than any one of them "
                    "(results/tables/grasp_real.md).")
 @click.option("--segment-config", "segment_path", type=click.Path(dir_okay=False), default=None,
               help="Segmentation YAML (default configs/algorithms/segment.yaml).")
