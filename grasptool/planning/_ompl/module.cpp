@@ -118,8 +118,9 @@ static ob::PlannerTerminationCondition simplifyCondition(double cpu_budget) {
     constexpr long max_polls = 20000;
     auto polls = std::make_shared<long>(0);
     const double start = threadCpuSeconds();
+    // the thread's CPU clock is a system call: read it every 64th poll
     return ob::PlannerTerminationCondition([polls, start, cpu_budget] {
-        return ++*polls > max_polls || threadCpuSeconds() - start > cpu_budget;
+        return ++*polls > max_polls || ((*polls & 63) == 0 && threadCpuSeconds() - start > cpu_budget);
     });
 }
 

@@ -252,7 +252,11 @@ public:
     bool segmentValid(const double *a, const double *b, int n) const {
         if (n < 2) return true;
         seg_q_.resize(dof_);
-        for (int k = 1; k < n; ++k) {
+        // Joint limits are convex: only a joint at a limit at one end could round past it
+        bool near_limit = !withinLimits(a) || !withinLimits(b);
+        for (int j = 0; j < dof_ && !near_limit; ++j)
+            near_limit = std::min({a[j], b[j]}) - lower_[j] < 1e-9 || upper_[j] - std::max({a[j], b[j]}) < 1e-9;
+        for (int k = 1; near_limit && k < n; ++k) {
             interpolate(a, b, static_cast<double>(k) / n, seg_q_.data());
             if (!withinLimits(seg_q_.data())) return false;
         }
@@ -263,39 +267,12 @@ public:
             }
             return true;
         }
-        // how far each centre (bound, group, sphere) can move per unit of t along the segment
+        // how far each centre can move per unit of t along the segment: computed when first
+        // needed (most links and pairs are cleared at their bound's level)
         seg_dq_.resize(dof_);
         for (int j = 0; j < dof_; ++j) seg_dq_[j] = std::abs(b[j] - a[j]);
-        auto motion = [&](const std::vector<double> &reach, std::vector<double> &out) {
-            out.resize(reach.size() / dof_);
-            for (std::size_t i = 0; i < out.size(); ++i) {
-                double m = 0;
-                for (int j = 0; j < dof_; ++j) m += reach[i * dof_ + j] * seg_dq_[j];
-                out[i] = m;
-            }
-        };
-        motion(reach_bound_, motion_bound_);
-        motion(reach_group_, motion_group_);
-        motion(reach_sphere_, motion_sphere_);
-        // A self pair's distance changes only with the joints that do not move both links (the
-        // others move the pair rigidly): each link's centres grown by that relative motion.
-        pair_motion_.resize(self_pairs_.size());
-        for (std::size_t i = 0; i < self_pairs_.size(); ++i) {
-            const std::vector<char> &shared = pair_shared_[i];
-            auto &out = pair_motion_[i];
-            out.clear();
-            for (int l : {self_pairs_[i].first, self_pairs_[i].second}) {
-                auto rel = [&](const double *reach) {
-                    double m = 0;
-                    for (int j = 0; j < dof_; ++j)
-                        if (!shared[j]) m += reach[j] * seg_dq_[j];
-                    out.push_back(m);
-                };
-                rel(&reach_bound_[l * dof_]);
-                for (int g = gfirst_[l]; g < gfirst_[l] + gcount_[l]; ++g) rel(&reach_group_[g * dof_]);
-                for (int k = first_[l]; k < first_[l] + count_[l]; ++k) rel(&reach_sphere_[k * dof_]);
-            }
-        }
+        ++seg_epoch_;
+        for (int l : sphere_links_) motion_bound_[l] = dot(&reach_bound_[l * dof_], seg_dq_.data());
         const int depth = 3 + static_cast<int>(std::log2(static_cast<double>(n)));  // bisection depth bound
         if (static_cast<int>(env_active_.size()) < depth + 1) env_active_.resize(depth + 1), pair_active_.resize(depth + 1);
         env_active_[0] = env_links_;
@@ -367,7 +344,7 @@ private:
         // grown by how far a centre can move within the stretch: clear, the link is clear at every
         // state of the stretch; else the exact test at m, and the halves are tried again
         for (int l : env_active_[depth]) {
-            if (h > 0 && !linkHitsEnvironment(l, h)) continue;
+            if (h > 0 && (linkMotion(l), !linkHitsEnvironment(l, h))) continue;
             if (linkHitsEnvironment(l)) return false;
             if (h > 0) env_out.push_back(l);
         }
@@ -413,6 +390,22 @@ private:
             for (std::size_t k = 0; k < links_.size(); ++k)
                 if ((on_a[k] != on_b[k]) && links_[k].q_index >= 0) shared[links_[k].q_index] = 0;
         }
+        // reach rows with the shared joints zeroed, per link: bound, groups, spheres (group order)
+        pair_reach_.assign(self_pairs_.size(), {});
+        pair_motion_.assign(self_pairs_.size(), {});
+        pair_epoch_.assign(self_pairs_.size(), 0);
+        if (reach_bound_.empty()) return;  // built before the reach bounds (constructor): redone there
+        for (std::size_t i = 0; i < self_pairs_.size(); ++i) {
+            auto &out = pair_reach_[i];
+            auto row = [&](const double *reach) {
+                for (int j = 0; j < dof_; ++j) out.push_back(pair_shared_[i][j] ? 0.0 : reach[j]);
+            };
+            for (int l : {self_pairs_[i].first, self_pairs_[i].second}) {
+                row(&reach_bound_[l * dof_]);
+                for (int g = gfirst_[l]; g < gfirst_[l] + gcount_[l]; ++g) row(&reach_group_[g * dof_]);
+                for (int k = first_[l]; k < first_[l] + count_[l]; ++k) row(&reach_sphere_[k * dof_]);
+            }
+        }
     }
     void buildReach() {
         certifiable_ = true;
@@ -430,6 +423,7 @@ private:
             }
         }
         pairShared();
+        link_epoch_.assign(links_.size(), 0);
         motion_bound_.assign(links_.size(), 0.0);
         motion_group_.assign(groups_.size(), 0.0);
         motion_sphere_.assign(local_.size(), 0.0);
@@ -506,7 +500,7 @@ private:
     // linksTouch grown for pair i's relative motion (pair_motion_[i], see segmentValid).
     bool linksTouchGrown(int i, double h) const {
         const int a = self_pairs_[i].first, b = self_pairs_[i].second;
-        const double *ma = pair_motion_[i].data(), *mb = ma + 1 + gcount_[a] + count_[a];
+        const double *ma = pairMotion(i), *mb = ma + 1 + gcount_[a] + count_[a];
         // layout per link: bound, its groups, its spheres (in group order)
         const Vec3 &ca = bound_w_[a], &cb = bound_w_[b];
         const double rb = bound_r_[b] + grow(mb[0], h);
@@ -531,6 +525,30 @@ private:
             }
         }
         return false;
+    }
+
+    double dot(const double *x, const double *y) const {
+        double m = 0;
+        for (int j = 0; j < dof_; ++j) m += x[j] * y[j];
+        return m;
+    }
+    // The motion per unit t of link l's group and sphere centres on the current segment.
+    void linkMotion(int l) const {
+        if (link_epoch_[l] == seg_epoch_) return;
+        link_epoch_[l] = seg_epoch_;
+        for (int g = gfirst_[l]; g < gfirst_[l] + gcount_[l]; ++g) motion_group_[g] = dot(&reach_group_[g * dof_], seg_dq_.data());
+        for (int k = first_[l]; k < first_[l] + count_[l]; ++k) motion_sphere_[k] = dot(&reach_sphere_[k * dof_], seg_dq_.data());
+    }
+    // A self pair's distance changes only with the joints that do not move both links (the others
+    // move the pair rigidly): pair i's centres, in pair_reach_[i]'s layout, grown by that motion.
+    const double *pairMotion(int i) const {
+        auto &out = pair_motion_[i];
+        if (pair_epoch_[i] == seg_epoch_) return out.data();
+        pair_epoch_[i] = seg_epoch_;
+        const std::vector<double> &reach = pair_reach_[i];
+        out.resize(reach.size() / dof_);
+        for (std::size_t x = 0; x < out.size(); ++x) out[x] = dot(&reach[x * dof_], seg_dq_.data());
+        return out.data();
     }
 
     // How far a centre moving motion per unit t can get within h of t (0 for the plain test).
@@ -664,7 +682,10 @@ private:
     // each link's bound, the segment, and the links / pairs still to check at each depth.
     std::vector<double> reach_bound_, reach_group_, reach_sphere_;
     std::vector<std::vector<char>> pair_shared_;
+    std::vector<std::vector<double>> pair_reach_;  // per pair: reach rows of a's then b's centres
     mutable std::vector<std::vector<double>> pair_motion_;
+    mutable unsigned long long seg_epoch_ = 0;
+    mutable std::vector<unsigned long long> link_epoch_, pair_epoch_;
     bool certifiable_ = true;
     mutable std::vector<double> motion_bound_, motion_group_, motion_sphere_, seg_q_, seg_dq_;
     mutable const double *seg_a_ = nullptr, *seg_b_ = nullptr;
