@@ -7,6 +7,8 @@ from pathlib import Path
 
 import click
 
+from grasptool import planning  # lazy package: the study modules (and OMPL) load when first used, not at --help
+from grasptool.errors import InputError
 from grasptool.executor import executor_options
 
 
@@ -27,16 +29,13 @@ from grasptool.executor import executor_options
 def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db, tables_only, executor):
     """Run every planner of a study on its benchmarks; write runs.jsonl, runs.csv, OMPL .log
     files (+ benchmark.db), tables.md beside the papers' numbers and box plots (PNG)."""
-    from grasptool.planning.bench_report import write_outputs
-    from grasptool.planning.benchmark import check_output_dir, load_study, run_study
-
-    study = load_study(study_path)
-    out = check_output_dir(Path(out_dir))
+    study = planning.benchmark.load_study(study_path)
+    out = planning.benchmark.check_output_dir(Path(out_dir))
     if tables_only:
         return _tables_only(study, out, runs, quick, database=not no_db)
     t0 = time.perf_counter()
-    records = run_study(study, out, jobs=jobs, resume=resume, runs=runs, quick=quick, executor=executor)
-    summary = write_outputs(study, records, out, total_time=time.perf_counter() - t0, database=not no_db)
+    records = planning.benchmark.run_study(study, out, jobs=jobs, resume=resume, runs=runs, quick=quick, executor=executor)
+    summary = planning.bench_report.write_outputs(study, records, out, total_time=time.perf_counter() - t0, database=not no_db)
     crashed = sum(bool(r.get("crashed")) for r in records)
     solved = sum(bool(r.get("solved")) for r in records)
     click.echo(f"{study.name}: {len(records)} runs ({solved} solved, {crashed} crashed) -> {out}/tables.md; "
@@ -45,18 +44,14 @@ def benchmark_planners(study_path, out_dir, jobs, resume, runs, quick, no_db, ta
 
 
 def _tables_only(study, out: Path, runs, quick: bool, database: bool) -> int:
-    from grasptool.errors import InputError
-    from grasptool.planning.bench_report import write_outputs
-    from grasptool.planning.benchmark import complete_groups, read_runs, run_keys
-
     path = out / "runs.jsonl"
     if not path.is_file():
         raise InputError(f"{path}: no runs to make tables of")
-    done = list(read_runs(path).values())
-    keys = run_keys(study, runs, quick)
-    records = complete_groups(keys, done)
+    done = list(planning.benchmark.read_runs(path).values())
+    keys = planning.benchmark.run_keys(study, runs, quick)
+    records = planning.benchmark.complete_groups(keys, done)
     run_time = sum(r.get("wall_time") or 0.0 for r in done)
-    summary = write_outputs(study, records, out, total_time=run_time, database=database)
+    summary = planning.bench_report.write_outputs(study, records, out, total_time=run_time, database=database)
     click.echo(f"{study.name}: {len(done)} of {len(keys)} runs done; tables of the {summary['groups']} complete "
                f"benchmark/limit groups ({len(records)} runs) -> {out}/tables.md", err=True)
     return 0

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import os
+import sys
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import click
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from grasptool import grasping, sim  # lazy packages: their modules load when first used, not at --help
+from grasptool.batch import _die_with_parent
 from grasptool.commands.common import top_k_option
 from grasptool.errors import InputError
-from grasptool.executor import LOCAL, RecordLog, executor_options, fingerprint
+from grasptool.executor import LOCAL, RecordLog, executor_options, fingerprint, ray_stream
 from grasptool.io.atomic import write_json, write_text
 from grasptool.sim.overrides import parse_sets
 
@@ -200,12 +208,6 @@ def _map(job_list, jobs: int, executor=LOCAL, on_done=None) -> list[dict]:
     recorded as an error of that pose and algorithm, and every other result is kept. Under Ray
     the same holds per task: Ray retries a pose whose worker or node died, then each of its
     algorithms runs as a task of its own."""
-    import os
-    import sys
-
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
     show = sys.stderr.isatty() and not os.environ.get("CI")
     records: list[dict] = []
     with Progress(TextColumn("[bold]evaluating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -236,11 +238,6 @@ def _map(job_list, jobs: int, executor=LOCAL, on_done=None) -> list[dict]:
 def _run_pool(job_list, jobs: int, finished) -> list:
     """Run the jobs in a process pool, calling `finished(job, records)` as each completes.
     Returns the jobs left unfinished because a worker process died (in submission order)."""
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
-
-    import os
-
     left = []
     with ProcessPoolExecutor(max_workers=max(1, min(jobs, len(job_list))), initializer=_die_with_driver,
                              initargs=(os.getpid(),)) as pool:
@@ -261,10 +258,6 @@ CRASHED = "crashed: the worker process died (a native library crashed on this po
 def _map_ray(job_list, executor, finished) -> None:
     """The pose jobs as Ray tasks, each finished as it comes back; a pose whose task failed
     after Ray's retries runs again one task per algorithm (as _per_algorithm does locally)."""
-    import dataclasses
-
-    from grasptool.executor import ray_stream
-
     lost = []
     for index, got in ray_stream(executor, _run, [(job,) for job in job_list],
                                  names=[f"evaluate {_key(job)}" for job in job_list]):
@@ -289,10 +282,6 @@ def _map_ray(job_list, executor, finished) -> None:
 def _die_with_driver(driver_pid: int) -> None:
     """A pool worker ends with the evaluation: the kernel sends it SIGTERM when the driver dies,
     even by SIGKILL (a pool worker would otherwise wait for work forever, holding its memory)."""
-    import os
-
-    from grasptool.batch import _die_with_parent
-
     _die_with_parent()
     if os.getppid() != driver_pid:  # the driver died before the request took effect
         os._exit(143)
@@ -301,8 +290,6 @@ def _die_with_driver(driver_pid: int) -> None:
 def _per_algorithm(job) -> list[dict]:
     """A pose whose worker died even alone: each algorithm in its own process, so only the one
     that crashes is lost (recorded as an error)."""
-    import dataclasses
-
     records: list[dict] = []
     for name in job.algorithms:
         one = dataclasses.replace(job, algorithms=(name,))
