@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from grasptool.reports.segment_real import CATEGORIES, OBJECT_LABEL, THRESHOLD, learn_scenes, read_labels
+from grasptool.reports.segment_real import CATEGORIES, OBJECT_LABEL, THRESHOLD, chosen_scenes, read_labels
 
 ALGORITHMS = ("cshape", "auto", "boundary", "pca", "random")
 APPROACH = 0.10  # m of straight approach checked, as the algorithms check the table
@@ -146,14 +146,7 @@ def main(argv=None) -> None:
     ap.add_argument("--quick", action="store_true", help="the first scene of each category only")
     ap.add_argument("--out", default="results/tables/grasp_real.md")
     args = ap.parse_args(argv)
-    scenes = learn_scenes(Path(args.data))
-    if args.quick and not args.scenes:
-        args.scenes = ",".join(str(ids[0]) for _, ids in CATEGORIES)
-    if args.scenes:
-        wanted = {f"learn{int(i)}" for i in args.scenes.split(",")}
-        scenes = [(p, c) for p, c in scenes if p.stem in wanted]
-    if not scenes:
-        raise SystemExit(f"no mOSD learn scenes (learn*.pcd) under {args.data}")
+    scenes = chosen_scenes(Path(args.data), args.scenes, args.quick)
     gripper = load_gripper(args.gripper)
     seg_cfg = load_model(SegmentConfig, default_config_path("algorithms", "segment"), {"select": "all"})
     by_alg = {}

@@ -137,6 +137,20 @@ def learn_scenes(folder: Path) -> list[tuple[Path, str]]:
     return out
 
 
+def chosen_scenes(folder: Path, indices: str | None, quick: bool) -> list[tuple[Path, str]]:
+    """(path, category) of the learn scenes named by `indices` ("0,17,..."; None: all), or with
+    `quick` the first scene of each category; exits with a message when there is none."""
+    scenes = learn_scenes(folder)
+    if quick and not indices:
+        indices = ",".join(str(ids[0]) for _, ids in CATEGORIES)
+    if indices:
+        wanted = {f"learn{int(i)}" for i in indices.split(",")}
+        scenes = [(p, c) for p, c in scenes if p.stem in wanted]
+    if not scenes:
+        raise SystemExit(f"no mOSD learn scenes (learn*.pcd) under {folder}")
+    return scenes
+
+
 def method_config(base: SegmentConfig, method: str) -> SegmentConfig:
     """`base` with another method and every cluster kept."""
     return base.model_copy(update={"method": method, "select": "all"})
@@ -240,14 +254,7 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     cfg_path = args.config or default_config_path("algorithms", "segment")
     base = load_model(SegmentConfig, cfg_path)
-    scenes = learn_scenes(Path(args.data))
-    if args.quick and not args.scenes:
-        args.scenes = ",".join(str(ids[0]) for _, ids in CATEGORIES)
-    if args.scenes:
-        wanted = {f"learn{int(i)}" for i in args.scenes.split(",")}
-        scenes = [(p, c) for p, c in scenes if p.stem in wanted]
-    if not scenes:
-        raise SystemExit(f"no mOSD learn scenes (learn*.pcd) under {args.data}")
+    scenes = chosen_scenes(Path(args.data), args.scenes, args.quick)
     by_method = {}
     for m in args.methods.split(","):
         cfg = method_config(base, m)
