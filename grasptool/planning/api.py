@@ -30,9 +30,12 @@ Statistics (`PlanResult.stats`; OMPL's names where it has them):
 - `simplified` whether the simplified path was kept; `dense_valid` whether the final path
   passed the dense check (every state at 0.005 rad steps valid); `length` its joint-space
   length (rad); `smoothness` OMPL's smoothness of it.
-- `stages` per stage (`setup`, `solve`, `reduce_vertices`, `shortcut`, `final_check`,
-  `final_check_raw`, `call` = the whole C++ call): `seconds` (wall), `cpu_seconds` (this
-  thread's CPU time, what the code costs on a shared machine) and `checks`.
+- `stages` per stage (`setup`, of which `setup_space` is the state space; `solve`; `report`,
+  the planner's statistics; `reduce_vertices`, `shortcut`, `final_check`, `final_check_raw`;
+  `result`, the paths into the result; `call` = the whole C++ call): `seconds` (wall),
+  `cpu_seconds` (this thread's CPU time, what the code costs on a shared machine) and `checks`
+  (states whose forward kinematics were computed: checked one by one, or the middle state of a
+  stretch of a dense segment being certified).
 """
 
 from __future__ import annotations

@@ -565,7 +565,12 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
     c->resetChecks();
     StageLog stages(*c);
     stages.begin("setup");
+    const auto space_t0 = std::chrono::steady_clock::now();
+    const double space_cpu0 = threadCpuSeconds();
     auto si = makeSpace(c, lvsf);
+    // part of "setup": the state space and its default projection (random, sampled bounds)
+    stages.add("setup_space", std::chrono::duration<double>(std::chrono::steady_clock::now() - space_t0).count(), 0,
+               threadCpuSeconds() - space_cpu0);
     auto pdef = std::make_shared<ob::ProblemDefinition>(si);
     ob::ScopedState<> s(si->getStateSpace());
     for (int k = 0; k < dof; ++k) s[k] = start[k];
@@ -608,6 +613,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
     out["exact"] = exact;
     out["solved"] = exact;
     out["checks_solve"] = c->checks();
+    stages.begin("report");  // the planner's statistics: its graph, parameters, progress counters
     {
         ob::PlannerData pd(si);
         planner->getPlannerData(pd);
@@ -624,6 +630,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         for (const auto &kv : planner->getPlannerProgressProperties()) progress[kv.first] = kv.second();
         out["progress"] = progress;
     }
+    stages.end();
     if (!pdef->hasSolution()) {
         out["reason"] = "no solution within the time limit (" + status.asString() + ")";
         return out;
@@ -680,6 +687,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         dense_ok = denseValid(*c, final_path, dof, dense_step, nullptr, certify && dense_shortcuts);
         stages.end();
     }
+    stages.begin("result");  // the paths and their measures into the result
     out["simplify_time"] = simplify_s;
     out["simplified"] = simplified_used;
     if (!dense_ok)
@@ -695,6 +703,7 @@ static py::dict plan(const PyChecker &checker, const std::string &name, const Ar
         out["solved"] = false;
         out["reason"] = note;
     }
+    stages.end();
     // The whole call: setup, solve, simplification, dense check and the conversion to Python.
     stages.add("call", std::chrono::duration<double>(std::chrono::steady_clock::now() - call_start).count(),
                c->checks(), threadCpuSeconds() - call_cpu_start);
