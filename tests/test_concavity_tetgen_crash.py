@@ -28,12 +28,13 @@ import json, sys
 import numpy as np
 from grasptool.cloud import Cloud
 from grasptool.grasping.types import load_gripper
-from grasptool.sim.evaluate import algorithm_config, algorithm_module
+from grasptool.sim.evaluate import algorithm_config, algorithm_module, trial_scene
 
 d = np.load(sys.argv[1])
 mod = algorithm_module("concavity")
-cfg = algorithm_config("concavity", mod, d["table_plane"].tolist())
-r = mod.plan(Cloud(points=d["points"], frame="world"), load_gripper("lacquey_fetch"), cfg)
+cloud = Cloud(points=d["points"], frame="world")
+cfg = algorithm_config("concavity", mod)
+r = mod.plan(cloud, load_gripper("lacquey_fetch"), cfg, scene=trial_scene(cloud, d["table_plane"].tolist()))
 c = r.extra["concavity"]
 print(json.dumps({"status": r.status, "free_space": c["free_space"], "note": c.get("free_space_note"),
                   "n_tetrahedra": c["n_tetrahedra"], "n_grasps": len(r.grasps)}))

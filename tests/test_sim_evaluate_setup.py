@@ -15,7 +15,8 @@ from grasptool.corpus.objects import make
 from grasptool.grasping.cshape import gravity_arm, plan
 from grasptool.grasping.cshape_config import CShapeConfig
 from grasptool.grasping.types import Grasp, load_gripper
-from grasptool.sim.evaluate import PoseJob, algorithm_config, algorithm_module, fits_gripper, render_pose
+from grasptool.sim.evaluate import (PoseJob, algorithm_config, algorithm_module, fits_gripper, render_pose,
+                                    trial_scene)
 from grasptool.sim.execute import SimObject, execute_grasps
 from grasptool.sim.protocol import load_object_physics, load_protocol
 from grasptool.sim.rest import rest_pose
@@ -68,15 +69,19 @@ def test_the_evaluation_finds_the_table_and_hands_it_on(repo_root):
     plane, table = r.table_plane, r.table
     assert plane is not None
     assert np.allclose(plane[:3], [0, 0, 1], atol=0.02) and abs(plane[3] + table.top_z) < 3e-3
-    cfg = algorithm_config("cshape", algorithm_module("cshape"), plane)
-    assert cfg.table.mode == "plane" and np.allclose(cfg.table.plane, plane)
-    best = algorithm_config("cshape-best", algorithm_module("cshape-best"), plane)
-    assert (best.mode, best.rank) == ("best", "gravity-sigma") and best.table.mode == "plane"
-    rnd = algorithm_config("random", algorithm_module("random"), plane)
-    assert np.allclose(rnd.table_plane, plane)
-    conc = algorithm_config("concavity", algorithm_module("concavity"), plane)
-    if conc is not None:
-        assert conc.quality.support_z == pytest.approx(table.top_z, abs=3e-3)
+    # one scene context, the same argument for every algorithm: the table and the world's up
+    scene = trial_scene(r.cloud, plane)
+    assert scene.frame == "world" and scene.sources["table"] == "segment"
+    assert np.allclose(scene.table, plane) and np.allclose(scene.up, [0, 0, 1])
+    assert scene.height(np.array([[0.0, 0.0, table.top_z]]))[0] == pytest.approx(0.0, abs=3e-3)
+    best = algorithm_config("cshape-best", algorithm_module("cshape-best"))
+    assert (best.mode, best.rank) == ("best", "gravity-sigma")
+    # each algorithm takes the table from the scene into its own settings
+    from grasptool.grasping.cshape import with_scene
+
+    told = with_scene(best, scene)
+    assert told.table.mode == "plane" and np.allclose(told.table.plane, plane)
+    assert trial_scene(r.cloud, None) is None
 
 
 # ---- objects that fit the gripper ---------------------------------------------------------------
@@ -213,7 +218,7 @@ def test_boundary_with_the_table_plane_keeps_the_gripper_above_it(repo_root):
     mod = algorithm_module("boundary")
     blind = mod.plan(cloud, FETCH, mod.load_config())
     assert any(g.lowest_on_approach(FETCH, plane, 0.10) < 0 for g in blind.grasps)
-    told = mod.plan(cloud, FETCH, algorithm_config("boundary", mod, plane))
+    told = mod.plan(cloud, FETCH, algorithm_config("boundary", mod), scene=trial_scene(cloud, plane))
     assert told.extra["below_table"] > 0
     assert all(g.lowest_on_approach(FETCH, plane, 0.10) >= 0 for g in told.grasps)
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.grasping.types import load_gripper
-from grasptool.sim.evaluate import PoseJob, algorithm_config, algorithm_module, render_pose, rescanner, run_pose
+from grasptool.sim.evaluate import PoseJob, algorithm_config, algorithm_module, render_pose, rescanner, run_pose, trial_scene
 
 SIDE = Path("clouds/milk_carton_table.gt.json")
 
@@ -27,7 +27,7 @@ def test_rescanner_sees_the_resting_object_from_the_given_viewpoint():
     # the first view's plan finds nothing and proposes the move
     mod = algorithm_module("pca")
     first = mod.plan(r.cloud, load_gripper("lacquey_fetch"),
-                     algorithm_config("pca", mod, r.table_plane), table_plane=r.table_plane)
+                     algorithm_config("pca", mod), scene=trial_scene(r.cloud, r.table_plane))
     assert not first.grasps and "camera_move" in first.extra
 
 

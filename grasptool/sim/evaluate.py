@@ -214,23 +214,26 @@ def scan_table_plane(scan_cloud, seed: int) -> list[float] | None:
     return [float(v) for v in plane.normal] + [float(plane.offset)]
 
 
-def algorithm_config(name: str, mod, table_plane: list[float] | None):
-    """The algorithm's default config, told where the table is (when it has a key for that)."""
+def algorithm_config(name: str, mod):
+    """The algorithm's default config, with its variant's keys (`VARIANTS`)."""
     if not hasattr(mod, "load_config"):
         return None
-    name, overrides = VARIANTS.get(name, (name, {}))
+    _, overrides = VARIANTS.get(name, (name, {}))
+    return mod.load_config(None, dict(overrides))
+
+
+def trial_scene(cloud, table_plane: list[float] | None):
+    """The scene context of an evaluation pose, the one argument through which every algorithm
+    learns where the table is: the corpus's world frame, whose z is up (so it already is a
+    working frame, and the algorithms run in it), the scan's camera, and the table as
+    segmentation's RANSAC finds it in the whole scan. None when the scan has no plane."""
+    from grasptool.scene import SceneContext
+
     if table_plane is None:
-        return mod.load_config(None, dict(overrides))
-    c, d = table_plane[2], table_plane[3]
-    overrides = dict(overrides) | {
-        "cshape": {"table.mode": "plane", "table.plane": list(table_plane)},
-        "random": {"table_plane": list(table_plane)},
-        "boundary": {"table_plane": list(table_plane)},
-        "auto": {"table_plane": list(table_plane)},
-        # concavity takes a table height (its clouds are in a z-up world frame)
-        "concavity": {"quality.support_z": -d / c} if abs(c) > 0.99 else {},
-    }.get(name, {})
-    return mod.load_config(None, overrides)
+        return None
+    return SceneContext(frame="world", viewpoint=np.asarray(cloud.viewpoint, float),
+                        up=np.array([0.0, 0.0, 1.0]), table=np.asarray(table_plane, float),
+                        sources={"viewpoint": "file", "up": "given", "table": "segment"})
 
 
 def fits_gripper(mesh, pose: np.ndarray, table_z: float, gripper, clearance: float = 0.003,
@@ -283,7 +286,7 @@ def run_pose(job: PoseJob) -> list[dict]:
         r = render_pose(job)
     except Exception as exc:  # noqa: BLE001 - a pose that cannot be rendered is reported, not fatal
         return [{**base, "algorithm": a, "status": "error", "reason": f"render: {exc}"} for a in job.algorithms]
-    cloud, table_plane = r.cloud, r.table_plane
+    cloud, scene = r.cloud, trial_scene(r.cloud, r.table_plane)
     base.update({"yaw_deg": round(r.yaw, 6), "xy": [round(float(v), 6) for v in r.xy], "n_points": len(cloud),
                  "fits_gripper": fits_gripper(r.obj.mesh, r.obj.pose, r.table.top_z, gripper)})
     sim_obj = sim_object(r.obj, r.table)
@@ -296,13 +299,11 @@ def run_pose(job: PoseJob) -> list[dict]:
             continue
         t0 = time.perf_counter()
         try:
-            cfg = algorithm_config(name, mod, table_plane)
+            cfg = algorithm_config(name, mod)
             if getattr(cfg, "top_k", job.top_k) < job.top_k:  # --top k executes k grasps
                 cfg = cfg.model_copy(update={"top_k": job.top_k})
-            kwargs = {"table_plane": table_plane} if VARIANTS.get(name, (name,))[0] == "pca" else {}
-            if name in RESCAN:
-                kwargs["rescan"] = rescanner(job, r)
-            result = mod.plan(cloud, gripper, cfg, **kwargs)
+            kwargs = {"rescan": rescanner(job, r)} if name in RESCAN else {}
+            result = mod.plan(cloud, gripper, cfg, scene=scene, **kwargs)
         except Exception as exc:  # noqa: BLE001 - one algorithm failing must not stop the others
             records.append({**rec, "status": "error", "reason": f"{exc.__class__.__name__}: {exc}",
                             "plan_s": time.perf_counter() - t0})
