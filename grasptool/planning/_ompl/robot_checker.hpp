@@ -241,14 +241,15 @@ public:
 
     // Whether every interior state of the grid a + (k / n)(b - a), 0 < k < n, is valid: the same
     // verdict as isValid on each of them, with most states certified instead of checked. For a
-    // stretch of the grid around its middle state, each link's bounding sphere there, grown by how
-    // far any point of the link can move within the stretch (reach bound below), covers the link
-    // at every state of the stretch; a link (or link pair) whose grown bound is clear of every
-    // obstacle (of the other link) needs no check anywhere in the stretch, and what is not clear
-    // is checked exactly at the middle state and the two halves are tried again (bisection order:
-    // a blocked segment is usually blocked near its middle, found first). Joint limits are convex,
-    // so they are tested on every state without forward kinematics. Falls back to checking every
-    // state when the bound does not hold (prismatic joints) or an orientation constraint is set.
+    // stretch of the grid around its middle state, a link's spheres, groups and bound there, each
+    // radius grown by how far its centre can move within the stretch (reach bounds below), cover
+    // the link at every state of the stretch; a link whose grown hierarchy is clear of every
+    // obstacle needs no check anywhere in the stretch, likewise a self pair (grown by the pair's
+    // relative motion only). What is not clear is checked exactly at the middle state, and the two
+    // halves are tried again with only that (bisection order: a blocked segment is usually blocked
+    // near its middle, found first). Joint limits are convex, so between valid ends they are
+    // tested only when an end is at a limit. Falls back to checking every state when the bound
+    // does not hold (prismatic joints) or an orientation constraint is set.
     bool segmentValid(const double *a, const double *b, int n) const {
         if (n < 2) return true;
         seg_q_.resize(dof_);
