@@ -136,7 +136,7 @@ def _say_renamed(jobs) -> None:
     old = [p for p in old if p.exists()]
     if old:
         warn(f"{old[0]}" + (f" and {len(old) - 1} more" if len(old) > 1 else "") + ": pca now writes "
-             f"<stem>.json, as the other grasp commands do (was <stem>.grasps.json); the old file is left as it is")
+             "<stem>.json, as the other grasp commands do (was <stem>.grasps.json); the old file is left as it is")
 
 
 @click.command("pca")
