@@ -84,7 +84,7 @@ def test_side_by_side_plans_are_valid_under_the_state_by_state_check():
 
 @pytest.mark.parametrize("scene_name", ["side_by_side", "smoke"])
 def test_seeds_0_and_1_plan_different_motions(scene_name):
-    robot, scene, pr, chk = _checker("ur5", scene_name)
+    robot, scene, _, chk = _checker("ur5", scene_name)
     paths = [plan_motion(robot, scene, time_limit=1.0, seed=s, checker=chk).path for s in (0, 1, 0)]
     assert paths[0].shape != paths[1].shape or not np.array_equal(paths[0], paths[1])
     assert np.array_equal(paths[0], paths[2])   # and a seed repeats
