@@ -213,7 +213,7 @@ def analyse(cloud: Cloud, values: np.ndarray, gripper: Gripper, cfg: ConcavityCo
         else:
             reason = f"no salient concavity of at least {rc.min_points} points"
         return GraspResult(ALGORITHM, [], reason=reason, features=feats, extra=extra)
-    tree = cKDTree(pts)
+    tree = cKDTree(pts) if mesh is None else None  # only the cloud-normal contacts (no mesh) query it
     normals = cloud.normals
     check_pts = voxel_points(pts, qc.check_voxel)
     caster = cg.ContactCaster(*mesh) if mesh is not None else None
