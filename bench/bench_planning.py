@@ -276,7 +276,102 @@ def vamp_note() -> str:
     except ImportError:
         return ("vamp is not importable here (vamp-planner builds offline only from locally supplied sources), "
                 "so no VAMP run is beside ours")
-    return "vamp is importable, but no VAMP model of this scene is set up here: no VAMP run is beside ours"
+    return f"vamp {getattr(vamp, '__version__', '')} is importable: its RRTConnect runs beside ours (side_by_side)"
+
+
+def _position(pose) -> np.ndarray:
+    """The position of VAMP's end effector pose (a 4x4 matrix in 0.6.4; (xyz, quaternion) in its docs)."""
+    a = np.asarray(pose, dtype=object if isinstance(pose, tuple) else float)
+    return np.asarray(pose, float)[:3, 3] if a.shape == (4, 4) else np.asarray(pose[0], float)
+
+
+def _vamp_frame(robot, base: np.ndarray, vamp_ur5) -> tuple[np.ndarray, float, float]:
+    """The rigid transform from our world to VAMP's UR5 world, fitted (Kabsch) on the end
+    effector positions of 40 seeded joint vectors, with the one free parameter the end effector's
+    offset d along our tool z axis (VAMP's end effector is its gripper's frame, ours the tcp).
+    Returns (4x4, d, worst residual in m): a residual under a millimetre means the two models use
+    the same joint values for the same arm pose."""
+    q = np.random.default_rng(0).uniform(-np.pi, np.pi, size=(40, robot.dof))
+    ours = np.array([robot.tool_pose(x, base) for x in q])
+    theirs = np.array([_position(vamp_ur5.eefk(x.tolist())) for x in q])
+    best = None
+    for d in np.linspace(-0.3, 0.3, 601):
+        p = ours[:, :3, 3] + d * ours[:, :3, 2]
+        pc, tc = p.mean(0), theirs.mean(0)
+        u, _, vt = np.linalg.svd((p - pc).T @ (theirs - tc))
+        r = (u @ np.diag([1, 1, np.sign(np.linalg.det(u @ vt))]) @ vt).T
+        err = np.linalg.norm((p - pc) @ r.T + tc - theirs, axis=1).max()
+        if best is None or err < best[2]:
+            t = np.eye(4)
+            t[:3, :3], t[:3, 3] = r, tc - r @ pc
+            best = (t, float(d), float(err))
+    return best
+
+
+def vamp_side_by_side(robot, runs: int) -> dict:
+    """VAMP's RRTConnect with its simplifier on the side-by-side problem in VAMP's own UR5 model
+    (its spheres, its checks every 1/32 rad), the scene moved into VAMP's base frame: `runs`
+    seeds (its Halton sampler skipped ahead by 1000 samples per seed). Timed by VAMP's own clocks
+    and as the whole Python call (planning + simplification); every simplified path checked by
+    VAMP itself and by our state-by-state dense check."""
+    import vamp
+    from scipy.spatial.transform import Rotation
+
+    scene = load_scene("side_by_side")
+    pr = scene.problem(robot.name)
+    base = pose_to_matrix(pr.base)
+    chk = make_checker(robot, scene, base=base)
+    frame, tool_offset, residual = _vamp_frame(robot, base, vamp.ur5)
+    out = {"frame_fit_residual_m": residual, "tool_offset_m": tool_offset}
+    if residual > 1e-3:
+        out["note"] = "VAMP's UR5 does not take our joint values to the same poses: not compared"
+        return out
+    env = vamp.Environment()
+    # VAMP tests every sphere, its base's too (radius 0.08 m at the base origin), where ours skips
+    # links that never move: the table the arm stands on is lowered by that radius for VAMP.
+    base_sphere = 0.081
+    out["table_lowered_m"] = 0.0
+    for o in scene.obstacles:
+        m = frame @ o.matrix
+        if o.type == "box" and abs(o.matrix[2, 3] + o.size[2] / 2 - base[2, 3]) < 0.01:
+            m = m.copy()
+            m[2, 3] -= base_sphere
+            out["table_lowered_m"] = base_sphere
+        euler = Rotation.from_matrix(m[:3, :3]).as_euler("xyz").tolist()   # R = Rz Ry Rx, VAMP's order
+        if o.type == "box":
+            env.add_cuboid(vamp.Cuboid(m[:3, 3].tolist(), euler, (np.asarray(o.size) / 2).tolist()))
+        elif o.type == "cylinder":   # VAMP has capsules: the cylinder with half-sphere caps (5 cm longer here)
+            env.add_capsule(vamp.Cylinder(m[:3, 3].tolist(), euler, float(o.radius), float(o.length)))
+        else:
+            env.add_sphere(vamp.Sphere(m[:3, 3].tolist(), float(o.radius)))
+    module, plan, plan_settings, simp_settings = vamp.configure_robot_and_planner_with_kwargs("ur5", "rrtc")
+    start, goal = list(map(float, pr.start.joints)), list(map(float, pr.goal.joints))
+    out["start_goal_valid_in_vamp"] = [bool(module.validate(start, env)), bool(module.validate(goal, env))]
+    rows = []
+    for seed in range(runs):
+        sampler = module.halton()
+        sampler.skip(1000 * seed)
+        t, c0 = time.perf_counter(), time.thread_time()
+        res = plan(start, goal, env, plan_settings, sampler)
+        simple = module.simplify(res.path, env, simp_settings, sampler) if res.solved else None
+        wall, cpu = time.perf_counter() - t, time.thread_time() - c0
+        row = {"seed": seed, "solved": bool(res.solved), "python_wall_s": wall, "python_cpu_s": cpu,
+               "planning_s": res.nanoseconds * 1e-9}
+        if simple is not None:
+            path = np.asarray(simple.path.numpy(), float)
+            row.update(simplify_s=simple.nanoseconds * 1e-9, states=len(path),
+                       vamp_valid=bool(simple.path.validate(env)), our_dense_valid=bool(chk.path_valid(path, 0.005)),
+                       path=path.tolist())
+        rows.append(row)
+    ok = [r for r in rows if r["solved"]]
+    out.update({"runs": runs, "solved": len(ok), "vamp_valid": sum(r["vamp_valid"] for r in ok),
+                "our_dense_valid": sum(r["our_dense_valid"] for r in ok),
+                "distinct_paths": len({json.dumps(r["path"]) for r in ok}),
+                "planning_s": percentiles([r["planning_s"] for r in ok]),
+                "planning_plus_simplify_s": percentiles([r["planning_s"] + r["simplify_s"] for r in ok]),
+                "python_wall_s": percentiles([r["python_wall_s"] for r in ok]),
+                "python_cpu_s": percentiles([r["python_cpu_s"] for r in ok])})
+    return out
 
 
 def ratios(name: str, r: dict) -> None:
@@ -340,6 +435,19 @@ def report_lines(report: dict) -> list[str]:
                              f"CPU, {sb[f'ratio_{other}_to_now_call_wall']:.2f}x wall; Python call "
                              f"{sb[f'ratio_{other}_to_now_python_cpu']:.2f}x CPU")
         lines.append(f"side_by_side: seeds 0 and 1 give the same path: {sb['seeds_0_and_1_same_path']}")
+        v = sb.get("vamp")
+        if v and "runs" in v:
+            now = sb["now"]
+            lines.append(
+                f"side_by_side VAMP: {v['solved']}/{v['runs']} solved, {v['vamp_valid']} pass VAMP's own check, "
+                f"{v['our_dense_valid']} our dense check, {v['distinct_paths']} distinct; planning "
+                f"{v['planning_s']['median'] * 1e3:.3f} ms, + simplification "
+                f"{v['planning_plus_simplify_s']['median'] * 1e3:.3f} ms (its clocks); Python call "
+                f"{v['python_wall_s']['median'] * 1e3:.3f} ms wall, {v['python_cpu_s']['median'] * 1e3:.3f} ms CPU -> "
+                f"ours / VAMP: {now['python_cpu_s']['median'] / v['python_cpu_s']['median']:.1f}x CPU, "
+                f"{now['python_wall_s']['median'] / v['python_wall_s']['median']:.1f}x wall")
+        elif v:
+            lines.append(f"side_by_side VAMP: {v.get('note')} (frame fit residual {v['frame_fit_residual_m'] * 1e3:.1f} mm)")
     b = report.get("batched")
     if b:
         lines.append(f"batched: {b['solved']}/{b['plans']} smoke plans through one Planner at {b['plans_per_s']:.0f} plans/s "
@@ -371,6 +479,8 @@ def main():
               "note": "wall-clock rates shrink when the machine is shared; CPU-time rates are given beside them"}
     if "side_by_side" in parts:
         report["side_by_side"] = side_by_side(robot, args.side_runs)
+        if report["vamp"].startswith("vamp ") and "is importable" in report["vamp"]:
+            report["side_by_side"]["vamp"] = vamp_side_by_side(robot, args.side_runs)
     if "batched" in parts:
         report["batched"] = batched(robot, args.plans, 3)
     for name in ("thesis_b1", "thesis_b2") if "thesis" in parts else ():
