@@ -18,7 +18,9 @@ def test_segment_writes_object_summary_and_log(cli, tmp_path):
     obj = read_cloud(out)
     summary = json.loads((tmp_path / "obj.segment.json").read_text())
     assert summary["counts"]["selected_points"] == len(obj) > 300
-    assert summary["table"]["inliers"] > 1000 and summary["counts"]["clusters"] == 1
+    # the default (LCCP) cuts the spray bottle at its neck: the body is the largest cluster
+    assert summary["table"]["inliers"] > 1000 and summary["counts"]["clusters"] == 2
+    assert summary["config"]["method"] == "lccp"
     assert np.allclose(obj.viewpoint, read_cloud(SCENE).viewpoint)  # viewpoint carried through
     assert set(summary["timing_s"]) >= {"distance_filter", "voxel_downsample", "table_removal", "clustering", "total"}
     from mcap.reader import make_reader

@@ -7,4 +7,5 @@ from . import (
     segment,
     sidecar,
     supervoxels,
+    voxels,
 )

@@ -14,6 +14,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from grasptool.perception.voxels import voxel_downsample
+
 # seeds considered per point: enough to reach every seed whose cell touches the point's cell
 NEAREST_SEEDS = 8
 
@@ -38,8 +40,6 @@ def supervoxels(points: np.ndarray, normals: np.ndarray, seed_resolution: float,
     -------
     (N,) int array of patch labels, every patch connected through `pairs`.
     """
-    from grasptool.perception.segment import voxel_downsample
-
     n = len(points)
     if n == 0:
         return np.zeros(0, int)
