@@ -99,6 +99,7 @@ def main() -> None:
         "cshape_above_floor_s": round(med[one] - work - floor, 4),
         "targets_s": {"grasptool --help": 0.15, one: 0.4},
         "top_imports_of_cshape_ms": imports,
+        "load_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
     }
     Path(args.out).mkdir(parents=True, exist_ok=True)
     path = Path(args.out) / "startup.json"
