@@ -249,7 +249,9 @@ def test_stage_breakdown_accounts_for_the_whole_call(ur5):
     assert res.solved and res.stats["simplified"] and res.stats["dense_valid"]
     st = res.stats["stages"]
     assert {"setup", "solve", "reduce_vertices", "shortcut", "final_check", "call"} <= set(st)
-    parts = {k: v for k, v in st.items() if k != "call"}
+    # setup_space is a part of setup (the state space and its projection), not a stage of its own
+    parts = {k: v for k, v in st.items() if k not in ("call", "setup_space")}
+    assert st["setup_space"]["seconds"] <= st["setup"]["seconds"]
     assert 0 < sum(v["seconds"] for v in parts.values()) <= st["call"]["seconds"]
     assert sum(v["checks"] for v in parts.values()) == st["call"]["checks"] == res.stats["checks_total"]
     assert st["setup"]["checks"] + st["solve"]["checks"] == res.stats["checks_solve"]  # goal checks in setup
