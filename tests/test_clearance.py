@@ -75,3 +75,26 @@ def test_grasp_keeps_every_grasp_clear_of_the_neighbours(tmp_path, cli):
                                 > np.linalg.norm(near_other - other["centroid"], axis=1)]
         grasps = [Grasp.from_json(g) for g in o["grasps"]]
         assert not obstacle_hits(grasps, GRIPPER, near_other).any()
+
+
+def test_cshape_searches_around_the_neighbours_it_is_given():
+    """cshape takes the neighbours as obstacles: on learn0 its first passing candidates of the
+    smaller box put the palm into the other box; told about that box, cshape passes them over and
+    returns grasps clear of it, so none has to be dropped afterwards."""
+    from grasptool import grasping
+    from grasptool.grasping.scene_plan import plan_scene
+    from grasptool.perception.segment import SegmentConfig
+    from grasptool.scene import resolve_scene
+
+    cloud = read_cloud(ROOT / "clouds" / "real" / "mosd_learn" / "learn0.pcd")
+    found = plan_scene(cloud, resolve_scene(cloud, seed=0), GRIPPER, "cshape", grasping.load_config("cshape"),
+                       SegmentConfig(select="all"))
+    small = next(k for k, o in enumerate(found.objects) if 1000 < len(o) < 3000)
+    clearance = found.records[small]["extra"]["neighbour_clearance"]
+    assert found.planned[small].result.grasps and clearance["blocked"] == 0
+    other = next(o for k, o in enumerate(found.objects) if len(o) >= 3000)
+    assert not obstacle_hits(found.planned[small].result.grasps, GRIPPER, other.points).any()
+    # without the obstacles the same search returns grasps that run into the other box
+    blind = grasping.plan("cshape", found.objects[small], GRIPPER, found.scene,
+                          grasping.load_config("cshape").model_copy(update={"mode": "best", "top_k": 20}))
+    assert obstacle_hits(blind.result.grasps, GRIPPER, other.points).any()

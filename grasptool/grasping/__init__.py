@@ -129,8 +129,8 @@ def plan(name: str, cloud, gripper, scene=None, cfg=None, **kwargs) -> Planned:
 
 
 def _move_arg(key, value, transform):
-    """Point-valued keyword arguments follow the cloud into the working frame."""
-    if key == "viewpoints" and value is not None:
+    """Point-valued keyword arguments (viewpoints, obstacles) follow the cloud into the working frame."""
+    if key in ("viewpoints", "obstacles") and value is not None:
         v = np.asarray(value, float)
         return v @ transform[:3, :3].T + transform[:3, 3]
     if key == "rescan" and value is not None:  # a renderer of new views, in the input's frame

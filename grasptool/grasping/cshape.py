@@ -21,7 +21,7 @@ the `gravity_shortlist` most central (rank "gravity-sigma", not in the thesis).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -68,6 +68,9 @@ class Scene:
     cos: np.ndarray  # cos/sin of the angles
     sin: np.ndarray
     outline: np.ndarray  # (P, 2) C outline (y, z) about its centre
+    # points of other objects of the scene (grasptool grasp): the open gripper, swept along its
+    # approach, must hold none of them
+    neighbours: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
 
 def voxel_representatives(points: np.ndarray, voxel: float) -> np.ndarray:
@@ -408,14 +411,23 @@ def _boxes_blocked(grasps: list[Grasp], scene: Scene) -> np.ndarray:
         for j in np.flatnonzero(~out):
             out[j] = (lowest_on_approach(boxes[j], rots[j][:, 2], plane, scene.cfg.approach_distance)
                       < scene.cfg.table.clearance)
+    if len(scene.neighbours) and not out.all():
+        from grasptool.grasping.clearance import obstacle_hits
+
+        free = np.flatnonzero(~out)
+        hits = obstacle_hits([grasps[j] for j in free], scene.gripper, scene.neighbours, scene.cfg.approach_distance)
+        out[free[hits > 0]] = True
     return out
 
 
-def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, scene=None) -> GraspResult:
+def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, scene=None,
+         obstacles: np.ndarray | None = None) -> GraspResult:
     """C-shape grasps for a (segmented) single-view object cloud, ranked best first.
 
     `scene` (grasptool.scene.SceneContext) gives the table and up when known; the config's
-    `table` section then only says how far to keep off it."""
+    `table` section then only says how far to keep off it. `obstacles` (M, 3): points of other
+    objects beside it; a candidate whose open gripper, swept along its approach, holds any of
+    them is passed over like one that hits the object (`check_gripper_boxes`)."""
     cfg = with_scene(cfg or CShapeConfig(), scene)
     t_all = time.perf_counter()
     timing: dict[str, float] = {}
@@ -426,6 +438,8 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, sce
     if scene is None:
         timing["total"] = time.perf_counter() - t_all
         return GraspResult(ALGORITHM, [], timing, why, features)
+    if obstacles is not None and len(obstacles):
+        scene = replace(scene, neighbours=np.asarray(obstacles, float).reshape(-1, 3))
     sel, nrm, axes = normals
 
     t = time.perf_counter()

@@ -96,6 +96,13 @@ def _obstacles(standing: np.ndarray, obj: np.ndarray) -> np.ndarray:
     return standing[~np.isfinite(d)]
 
 
+def _takes_obstacles(algorithm: str) -> bool:
+    """Whether the algorithm's plan takes an `obstacles` argument."""
+    import inspect
+
+    return "obstacles" in inspect.signature(grasping.module(algorithm).plan).parameters
+
+
 def _plan_objects(objects, scene, gripper, algorithm, cfg, min_height, standing):
     """(Planned or None per object, JSON record per object)."""
     heights = [None if scene.table is None else float(scene.height(o.points).max()) for o in objects]
@@ -110,7 +117,10 @@ def _plan_objects(objects, scene, gripper, algorithm, cfg, min_height, standing)
         others = _obstacles(standing, obj.points)
         # with anything else on the table, ask for more grasps: those that would touch it are dropped
         plan_cfg, wanted = with_more_candidates(cfg, NEIGHBOUR_CANDIDATES) if len(others) else (cfg, None)
-        planned = grasping.plan(algorithm, obj, gripper, scene, plan_cfg)
+        # an algorithm that takes the obstacles (cshape) searches around them; for every one, the
+        # grasps that still touch them are dropped
+        extra = {"obstacles": others} if len(others) and _takes_obstacles(algorithm) else {}
+        planned = grasping.plan(algorithm, obj, gripper, scene, plan_cfg, **extra)
         if len(others):
             planned = keep_clear(planned, gripper, others, wanted, getattr(cfg, "approach_distance", 0.10))
         planned_all.append(planned)
