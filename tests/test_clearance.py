@@ -53,8 +53,8 @@ def test_more_candidates_and_a_full_search_when_there_are_neighbours():
 
 
 def test_grasp_keeps_every_grasp_clear_of_the_neighbours(tmp_path, cli):
-    """Two real boxes 5.5 cm apart (mOSD learn0): grasps of the smaller one that would put the
-    palm into the other are dropped, and every grasp written is clear of the other object."""
+    """Two real boxes 5.5 cm apart (mOSD learn0), the default algorithm: every grasp written is
+    clear of the other object."""
     src = ROOT / "clouds" / "real" / "mosd_learn" / "learn0.pcd"
     out = tmp_path / "learn0.json"
     r = cli("grasp", src, "-o", out)
@@ -62,8 +62,9 @@ def test_grasp_keeps_every_grasp_clear_of_the_neighbours(tmp_path, cli):
     doc = json.loads(out.read_text())
     boxes = [o for o in doc["objects"] if o["n_points"] > 1000]
     assert len(boxes) == 2
-    checked = [o["extra"]["neighbour_clearance"] for o in boxes]
-    assert sum(c["blocked"] for c in checked) > 0
+    # every object was checked against the other's points (what touched them was dropped, or,
+    # for cshape's grasps, never chosen)
+    assert all(o["extra"]["neighbour_clearance"]["obstacle_points"] > 1000 for o in boxes)
     assert any(o["grasps"] for o in boxes)
     # recompute: no written grasp touches the other box's points (the cloud's own points, near
     # the other box's centroid, stand in for its cluster)

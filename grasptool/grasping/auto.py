@@ -223,12 +223,14 @@ def member_config(name: str, table_plane, extra: dict | None = None):
 
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: AutoConfig | None = None, *, table_plane=None,
-         scene=None, rescan=None) -> GraspResult:
+         scene=None, rescan=None, obstacles=None) -> GraspResult:
     """auto's grasps, each with its member (`metrics.auto_member`). `rank: calibrated`: every
     member's grasps ranked by modelled success (`metrics.auto_p`); `rank: order`: the first
     member (in `choose`'s order) that finds any. `table_plane` [a, b, c, d] or `scene`
     (grasptool.scene.SceneContext) gives the table; without one the lowest point stands in.
-    `rescan(viewpoint) -> Cloud`, when given, lets the pca member move the camera (3.2.3)."""
+    `rescan(viewpoint) -> Cloud`, when given, lets the pca member move the camera (3.2.3).
+    `obstacles` (M, 3), points of other objects, go to the members that search around them
+    (cshape)."""
     cfg = cfg or load_config()
     t0 = time.perf_counter()
     if scene is not None and getattr(scene, "table", None) is not None:
@@ -255,6 +257,8 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: AutoConfig | None = None, *, table
         mod, mcfg = member_config(name, plane, small)
         t1 = time.perf_counter()
         kwargs = {"table_plane": plane, "rescan": rescan} if MEMBERS[name][0] == "pca" else {}
+        if obstacles is not None and MEMBERS[name][0] == "cshape":
+            kwargs["obstacles"] = obstacles
         result = mod.plan(cloud, gripper, mcfg, **kwargs)
         timing[name] = time.perf_counter() - t1
         tried.append(name)
