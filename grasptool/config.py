@@ -128,6 +128,23 @@ def load_model(model: type[M], path: str | Path | None, overrides: dict | None =
     return validate(model, data, source)
 
 
+def read_model_json(path: str | Path, schema: str, what: str, kind: str) -> dict:
+    """A model file (JSON) whose `schema` must be `schema`. `what` and `kind` name it in the
+    errors ("cannot read the C-shape ranker model", "not a C-shape ranker model"). Raises
+    ConfigError when it cannot be read or is another file."""
+    import json
+
+    path = Path(path)
+    try:
+        d = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{path}: cannot read {what} ({exc})") from exc
+    found = d.get("schema") if isinstance(d, dict) else None
+    if found != schema:
+        raise ConfigError(f"{path}: not {kind} (schema {found!r}, expected {schema})")
+    return d
+
+
 def default_config_path(kind: str, name: str) -> Path:
     """configs/<kind>/<name>.yaml of this checkout (e.g. ('grippers', 'lacquey_fetch'))."""
     return CONFIG_ROOT / kind / f"{name}.yaml"
@@ -153,6 +170,7 @@ def literal_values(tp) -> list:
 
 
 __all__ = [
+    "read_model_json",
     "StrictModel",
     "load_model",
     "validate",

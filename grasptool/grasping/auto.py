@@ -20,7 +20,6 @@ table, gets boundary's top-down grasps).
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +29,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from grasptool.cloud import Cloud
-from grasptool.config import CONFIG_ROOT, StrictModel
+from grasptool.config import CONFIG_ROOT, StrictModel, read_model_json
 from grasptool.errors import ConfigError
 from grasptool.grasping.types import GraspResult, Gripper
 
@@ -116,12 +115,7 @@ def load_calibration(path: str | Path | None = None) -> tuple[dict[str, MemberCa
     The provenance's `range` holds the [least, greatest] object geometry (auto.object_geometry's
     keys) of the poses it was fitted on."""
     path = Path(path or DEFAULT_CALIBRATION)
-    try:
-        d = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"{path}: cannot read the auto calibration ({exc})") from exc
-    if d.get("schema") != CALIBRATION_SCHEMA:
-        raise ConfigError(f"{path}: not an auto calibration (schema {d.get('schema')!r}, expected {CALIBRATION_SCHEMA})")
+    d = read_model_json(path, CALIBRATION_SCHEMA, "the auto calibration", "an auto calibration")
     try:
         members = {k: MemberCalibration(**v) for k, v in d["members"].items()}
     except (KeyError, TypeError) as exc:

@@ -10,13 +10,12 @@ learning library at planning time.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from grasptool.config import CONFIG_ROOT
+from grasptool.config import CONFIG_ROOT, read_model_json
 from grasptool.errors import ConfigError
 
 DEFAULT_MODEL = CONFIG_ROOT / "models" / "cshape_ranker.json"
@@ -70,12 +69,7 @@ class RankerModel:
 def load_model(path: str | Path | None = None) -> RankerModel:
     """The model at `path` (default DEFAULT_MODEL, the one trained on the corpus)."""
     path = Path(path or DEFAULT_MODEL)
-    try:
-        d = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"{path}: cannot read the C-shape ranker model ({exc})") from exc
-    if d.get("schema") != SCHEMA:
-        raise ConfigError(f"{path}: not a C-shape ranker model (schema {d.get('schema')!r}, expected {SCHEMA})")
+    d = read_model_json(path, SCHEMA, "the C-shape ranker model", "a C-shape ranker model")
     if tuple(d["features"]) != FEATURES:
         raise ConfigError(f"{path}: the model's features {d['features']} are not this version's {list(FEATURES)}; "
                           "retrain it (make train-cshape-ranker)")
