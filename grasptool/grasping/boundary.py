@@ -9,7 +9,6 @@ away from the sensor.
 
 from __future__ import annotations
 
-import time
 from typing import Literal
 
 import numpy as np
@@ -18,6 +17,7 @@ from scipy.spatial.transform import Rotation
 
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel, default_config_path, load_model
+from grasptool.geometry.timing import StageTimer
 from grasptool.grasping.boundary_contour import (
     Contour,
     MainPlane,
@@ -30,7 +30,12 @@ from grasptool.grasping.boundary_contour import (
     resample_ring,
     step_points,
 )
-from grasptool.grasping.boundary_pairs import CRITERIA, PairLimits, PairTable, evaluate_pairs
+from grasptool.grasping.boundary_pairs import (
+    CRITERIA,
+    PairLimits,
+    PairTable,
+    evaluate_pairs,
+)
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
 
 ALGORITHM = "boundary"
@@ -83,23 +88,8 @@ def load_config(path=None, overrides: dict | None = None) -> BoundaryConfig:
                       overrides)
 
 
-class _Timer:
-    def __init__(self):
-        self.t0 = self.last = time.perf_counter()
-        self.stages: dict[str, float] = {}
-
-    def lap(self, name: str):
-        now = time.perf_counter()
-        self.stages[name] = now - self.last
-        self.last = now
-
-    def done(self) -> dict[str, float]:
-        self.stages["total"] = time.perf_counter() - self.t0
-        return self.stages
-
-
 def build_contour(points: np.ndarray, viewpoint: np.ndarray, gripper: Gripper, cfg: BoundaryConfig,
-                  timer: _Timer | None = None) -> Contour:
+                  timer: StageTimer | None = None) -> Contour:
     """Stages 4.3.1 A-C: OBB, projection, hull, step points, finger candidates, directions."""
     lap = timer.lap if timer else (lambda name: None)
     if cfg.main_plane == "table" and cfg.table_plane is not None:
@@ -362,7 +352,7 @@ def _features(contour: Contour, table: PairTable | None, gravity: np.ndarray) ->
         "inward_rule": "ZxX" if contour.inward_sign > 0 else "XxZ",
     }
     if table is not None:
-        feats["n_pairs"] = int(len(table.i))
+        feats["n_pairs"] = len(table.i)
     return feats
 
 
@@ -372,7 +362,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None, *, s
     cfg = cfg or load_config()
     if scene is not None and scene.table is not None:
         cfg = cfg.model_copy(update={"table_plane": tuple(scene.table_plane)})
-    timer = _Timer()
+    timer = StageTimer()
     pts = cloud.points
     if len(pts) < cfg.min_points:
         return GraspResult(ALGORITHM, [], timer.done(), reason=f"too few points ({len(pts)} < {cfg.min_points})")
@@ -384,7 +374,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None, *, s
         return GraspResult(ALGORITHM, [], timer.done(), reason=f"no contour: {exc}")
     f = contour.fingers
     gravity = gravity_centre(contour, cfg)
-    extra = {"n_step_points": int(len(contour.steps)), "n_finger_candidates": int(len(f.mid))}
+    extra = {"n_step_points": len(contour.steps), "n_finger_candidates": len(f.mid)}
     if len(f.mid) < 2:
         return GraspResult(ALGORITHM, [], timer.done(), reason="fewer than two finger candidates on the boundary",
                            features=_features(contour, None, gravity), extra=extra)
@@ -396,7 +386,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None, *, s
     for c in CRITERIA:  # survivors after each filter, in the thesis's order
         alive &= table.passed[c]
         passed[c] = int(alive.sum())
-    extra["candidates"] = {"pairs": int(len(table.i)), "after": passed}
+    extra["candidates"] = {"pairs": len(table.i), "after": passed}
     order = table.ranking()
     extent_scale = max(float(contour.plane.extents[0]) / 2, 1e-6)
     if cfg.table_plane is not None and len(order):

@@ -17,9 +17,8 @@ the smallest ΔZ (Eq 3.9-3.10).
 
 from __future__ import annotations
 
-import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Sequence
 
 import numpy as np
 from pydantic import Field
@@ -27,6 +26,7 @@ from pydantic import Field
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel, default_config_path, load_model
 from grasptool.errors import GraspToolError, InputError
+from grasptool.geometry.timing import StageTimer
 from grasptool.grasping import pca_scan
 from grasptool.grasping.pca_move import camera_move
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
@@ -108,17 +108,6 @@ def object_axes(y_axis: np.ndarray, centroid: np.ndarray, viewpoint: np.ndarray,
     x = x / nx
     z = np.cross(x, y)
     return np.column_stack([x, y, z])
-
-
-class _Timer:
-    def __init__(self):
-        self.t = {}
-        self._last = time.perf_counter()
-
-    def lap(self, name: str):
-        now = time.perf_counter()
-        self.t[name] = self.t.get(name, 0.0) + now - self._last
-        self._last = now
 
 
 def _grasps_from_scan(scan, order, axes, centroid, viewpoint_index, margin: float) -> list[Grasp]:
@@ -203,7 +192,7 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
     """Single view (3.2.2), with the camera move of 3.2.3 when nothing is found. `rescan`, when
     given, returns the cloud seen from a new viewpoint (e.g. a renderer of a known mesh); then
     the search is repeated there, up to cfg.exception.max_moves times."""
-    timer = _Timer()
+    timer = StageTimer()
     bad = _check_cloud(cloud, cfg)
     if bad:
         return GraspResult(ALGORITHM, [], {"total": 0.0}, reason=bad)
@@ -220,7 +209,7 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
     params = scan_params(cfg, gripper)
     scan = pca_scan.scan_views(local[:, 1], local[:, [0]], local[:, [2]], params)[0]
     if scan is None:  # colinear projection
-        return GraspResult(ALGORITHM, [], {"total": sum(timer.t.values())},
+        return GraspResult(ALGORITHM, [], {"total": timer.done()["total"]},
                            reason="no outline: the projected points are colinear")
     reject_below_table(scan, axes, c, gripper, table_plane, margin=cfg.clearance)
     timer.lap("scan")
@@ -232,7 +221,7 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
     features = _scan_features(scan, axes, c)
     extra: dict = {"mode": "single_view", "viewpoint": cloud.viewpoint.tolist(),
                    "n_zones": int(scan.zone.max() + 1) if len(scan.zone) else 0,
-                   "n_accepted": int(len(scan.accepted)),
+                   "n_accepted": len(scan.accepted),
                    "rejected": _reject_counts(scan)}
     reason = None
     if not grasps:
@@ -256,7 +245,7 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
                                       rescan=rescan, table_plane=table_plane, _move=_move + 1)
                     move["rescanned"] = True
                     move["result"] = sub.status
-                    timing = dict(timer.t)
+                    timing = dict(timer.stages)
                     for k, v in sub.timing_s.items():
                         if k != "total":
                             timing[f"move{_move + 1}_{k}"] = v
@@ -267,8 +256,7 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
                     return GraspResult(ALGORITHM, sub.grasps, timing, sub.reason,
                                        sub.features | {"first_view": features}, sub_extra)
                 reason += "; move the camera as given in camera_move and scan again"
-    timer.t["total"] = sum(timer.t.values())
-    return GraspResult(ALGORITHM, grasps, timer.t, reason, features, extra)
+    return GraspResult(ALGORITHM, grasps, timer.done(), reason, features, extra)
 
 
 def _reject_counts(scan) -> dict:
@@ -328,7 +316,7 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
                     all_candidates: bool = False, table_plane=None) -> GraspResult:
     """3.5: `cloud` is the merged big cloud, `viewpoints` the hand (q_θ0) and head (q_θ1)
     camera positions in its frame."""
-    timer = _Timer()
+    timer = StageTimer()
     bad = _check_cloud(cloud, cfg)
     if bad:
         return GraspResult(ALGORITHM, [], {"total": 0.0}, reason=bad)
@@ -390,13 +378,12 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
         "mode": "two_camera",
         "camera_viewpoints": vps[:2].tolist(),
         "span_rad": span,
-        "n_viewpoints": int(len(views)),
+        "n_viewpoints": len(views),
         "best_xoy_per_viewpoint": per_view,
         "dz_per_viewpoint": per_view_dz,
     }
     reason = None if grasps else "no grasp at any virtual viewpoint between the two cameras"
-    timer.t["total"] = sum(timer.t.values())
-    return GraspResult(ALGORITHM, grasps, timer.t, reason, features, extra)
+    return GraspResult(ALGORITHM, grasps, timer.done(), reason, features, extra)
 
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: PcaConfig | None = None, *,
