@@ -28,7 +28,7 @@ from conftest import ROOT, run_grasptool  # noqa: E402
 # the `ray` command of this Python's environment (the one the nodes' workers then run)
 RAY = str(Path(sys.executable).with_name("ray")) if Path(sys.executable).with_name("ray").exists() else "ray"
 # Fields that measure time: they differ between any two runs, local or not.
-TIMING = {"time", "solve_time", "simplify_time", "wall_time", "plan_s", "sim_s", "mean_plan_s", "wall_time_s",
+TIMING = {"time", "solve_time", "simplify_time", "wall_time", "load_1min", "plan_s", "sim_s", "mean_plan_s", "wall_time_s",
           "trials_per_s", "time_s", "timing_s"}
 # RRTConnect and KPIECE stop at their first path: a pure function of the seed (anytime planners
 # that use the whole limit are not, even between two local runs).

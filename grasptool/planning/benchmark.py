@@ -157,6 +157,8 @@ def run_one(task: dict) -> dict:
         "approximate_difference": st.get("approximate_difference"), "params": st.get("params", {}),
         "goal_states": int(len(res.goals)) if res.goals is not None else None,
         "wall_time": time.perf_counter() - t0,
+        # the machine's load when the run ended: a time-limited planner gets less done on a busy one
+        "load_1min": round(os.getloadavg()[0], 2),
     }
 
 
