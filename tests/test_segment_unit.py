@@ -54,7 +54,7 @@ def test_ransac_finds_the_table_plane(tilt):
     plane = ransac_plane(pts, TableRemoval(), np.array([0, 0, 1.0]) + normal, np.random.default_rng(0))
     assert abs(abs(plane.normal @ normal) - 1) < 1e-3
     assert plane.normal @ normal > 0  # oriented towards the viewpoint side
-    assert plane.inliers >= 0.98 * 20000
+    assert (plane.distance(pts) <= TableRemoval().distance_threshold).sum() >= 0.98 * 20000
 
 
 def test_euclidean_clusters_separate_objects_and_order_by_size():

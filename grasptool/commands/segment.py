@@ -91,7 +91,7 @@ def _write_summary(path: Path, job: Job, cloud, scene, cfg, result, outputs: lis
                      for c in result.clusters],
         "table": None if result.table is None else {
             "normal": result.table.normal.round(9).tolist(), "offset": round(result.table.offset, 9),
-            "inliers": result.table.inliers},
+            "inliers": result.counts["table_inliers"]},
         "outputs": outputs,
         "timing_s": {k: round(v, 6) for k, v in result.timing_s.items()},
         "scene": (scene if result.table is None else

@@ -1,3 +1,4 @@
 from . import (
+    planes,
     timing,
 )

@@ -9,58 +9,27 @@ by the rotation of Eq 3.6 (axis-angle; scipy's Rotation builds the same matrix).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from grasptool.perception.features import pca_frame
-
-
-@dataclass(frozen=True)
-class Plane:
-    point: np.ndarray
-    normal: np.ndarray  # unit, towards the camera
-    inliers: np.ndarray  # indices into the cloud
+from grasptool.geometry.planes import PlaneFit, fit_plane_ransac
 
 
 def main_plane(points: np.ndarray, viewpoint: np.ndarray, tol: float, iterations: int,
-               seed: int, max_score_points: int = 1000) -> Plane | None:
-    """Largest plane by RANSAC (seeded: the same cloud gives the same plane), refined by PCA of
-    its inliers. Hypotheses are scored all at once on a fixed subsample of the points."""
-    n = len(points)
-    if n < 3:
-        return None
-    rng = np.random.default_rng(seed)
-    tri = rng.integers(0, n, size=(iterations, 3))  # repeated indices give a zero normal: dropped
-    a, b, c = points[tri[:, 0]], points[tri[:, 1]], points[tri[:, 2]]
-    normals = np.cross(b - a, c - a)
-    norm = np.linalg.norm(normals, axis=1)
-    good = norm > 1e-12
-    if not good.any():
-        return None
-    normals, a = normals[good] / norm[good, None], a[good]
-    score_idx = rng.choice(n, min(n, max_score_points), replace=False) if n > max_score_points else np.arange(n)
-    sp = points[score_idx]
-    dist = np.abs(sp @ normals.T - np.einsum("ij,ij->i", a, normals)[None, :])  # (S, H)
-    best = int(np.argmax((dist < tol).sum(axis=0)))
-    inl = np.flatnonzero(np.abs((points - a[best]) @ normals[best]) < tol)
-    if len(inl) < 3:
-        return None
-    f = pca_frame(points[inl])
-    nrm = f.axes[:, 2]
-    if np.dot(nrm, viewpoint - f.centroid) < 0:
-        nrm = -nrm
-    return Plane(f.centroid, nrm, inl)
+               seed: int, max_score_points: int = 1000) -> PlaneFit | None:
+    """Largest plane by RANSAC (seeded: the same cloud gives the same plane; every hypothesis
+    scored), refined by least squares on its inliers, its normal towards the camera."""
+    return fit_plane_ransac(points, tol, iterations, np.random.default_rng(seed),
+                            score_points=max_score_points, towards=viewpoint, miss_probability=None)
 
 
 def camera_move(points: np.ndarray, viewpoint: np.ndarray, centroid: np.ndarray, y_axis: np.ndarray,
                 grasp_range: float, tol: float, iterations: int, seed: int) -> dict | None:
     """The viewpoint move of 3.2.3 as a JSON-ready dict, or None without a usable main plane."""
-    plane = main_plane(points, viewpoint, tol, iterations, seed)
-    if plane is None:
+    fit = main_plane(points, viewpoint, tol, iterations, seed)
+    if fit is None:
         return None
-    n = plane.normal
+    n = fit.plane.normal
     to_obj = centroid - viewpoint
     dist = float(np.linalg.norm(to_obj))
     d = to_obj / dist  # viewing direction, camera -> object
@@ -70,7 +39,7 @@ def camera_move(points: np.ndarray, viewpoint: np.ndarray, centroid: np.ndarray,
     if np.linalg.norm(across) < 1e-9:  # principal axis along the normal: any in-plane axis
         across = np.cross(n, np.eye(3)[int(np.argmin(np.abs(n)))])
     across /= np.linalg.norm(across)
-    w_m = float(np.ptp(points[plane.inliers] @ across))
+    w_m = float(np.ptp(points[fit.inliers] @ across))
     if w_m < grasp_range:
         case, beta = "perpendicular", float(np.pi / 2 - alpha)
         target = -n  # look at the plane face-on
@@ -98,10 +67,10 @@ def camera_move(points: np.ndarray, viewpoint: np.ndarray, centroid: np.ndarray,
         "to": new_vp.tolist(),
         "view_direction": rot.apply(d).tolist(),
         "main_plane": {
-            "point": plane.point.tolist(),
+            "point": fit.centroid.tolist(),
             "normal": n.tolist(),
             "width": w_m,
-            "inliers": int(len(plane.inliers)),
+            "inliers": len(fit.inliers),
         },
         "grasp_range": float(grasp_range),
     }

@@ -25,6 +25,7 @@ from scipy.spatial import cKDTree
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel
 from grasptool.errors import NoResultError
+from grasptool.geometry.planes import Plane, PlaneFit, fit_plane_ransac
 from grasptool.perception.lccp import LCCPConfig, lccp_labels
 from grasptool.perception.region_growing import RegionGrowingConfig, region_growing_labels
 from grasptool.perception.voxels import voxel_downsample, voxel_keys  # noqa: F401 - also named here
@@ -79,20 +80,10 @@ class SegmentConfig(StrictModel):
 
 
 @dataclass
-class Plane:
-    normal: np.ndarray  # unit, pointing towards the viewpoint side
-    offset: float  # n·p + offset = 0
-    inliers: int
-
-    def signed_distance(self, points: np.ndarray) -> np.ndarray:
-        return points @ self.normal + self.offset
-
-
-@dataclass
 class Segmentation:
     objects: list[Cloud]  # selected cluster(s), best first
     clusters: list[Cloud]  # every cluster, largest first
-    table: Plane | None
+    table: Plane | None  # normal towards the sensor's side; its inlier count is counts['table_inliers']
     counts: dict = field(default_factory=dict)
     timing_s: dict = field(default_factory=dict)
     stages: dict = field(default_factory=dict)  # intermediate clouds for the log
@@ -118,60 +109,18 @@ def distance_filter(cloud: Cloud, cfg: DistanceFilter) -> np.ndarray:
 
 def ransac_plane(points: np.ndarray, cfg: TableRemoval, viewpoint: np.ndarray,
                  rng: np.random.Generator) -> Plane | None:
-    """Largest plane by RANSAC: hypotheses drawn up front and scored in vectorised batches until
-    enough have been tried for the best inlier ratio so far (deterministic for a seed, unlike a
-    multi-threaded implementation), then refined by least squares on all its inliers."""
-    n = len(points)
-    if n < 3:
-        return None
-    samples = rng.integers(0, n, size=(cfg.iterations, 3))
-    a, b, c = points[samples[:, 0]], points[samples[:, 1]], points[samples[:, 2]]
-    normals = np.cross(b - a, c - a)
-    norm = np.linalg.norm(normals, axis=1)
-    valid = norm > 1e-12
-    normals[valid] /= norm[valid, None]
-    if cfg.normal_hint is not None:
-        hint = np.asarray(cfg.normal_hint, float)
-        hint /= np.linalg.norm(hint)
-        valid &= np.abs(normals @ hint) >= np.cos(np.radians(cfg.max_tilt_deg))
-    if not valid.any():
-        return None
-    normals, a = normals[valid], a[valid]
-    offsets = -np.einsum("ij,ij->i", normals, a)
-    # Hypotheses are scored on a fixed random subset (the inlier ratio is what matters),
-    # then the winner is refitted on all points.
-    score_pts = points if n <= cfg.score_points else points[rng.choice(n, cfg.score_points, replace=False)]
-    m = len(score_pts)
-    best_count, best = -1, 0
-    needed = len(normals)
-    batch = 64
-    for start in range(0, len(normals), batch):
-        if start >= needed:
-            break
-        nb = normals[start:start + batch]
-        # element-wise rather than a matrix product: a (m,3)x(3,64) product is too small to
-        # gain from BLAS and pays for its threads on a busy machine
-        dist = np.abs(score_pts[:, 0:1] * nb[:, 0] + score_pts[:, 1:2] * nb[:, 1]
-                      + score_pts[:, 2:3] * nb[:, 2] + offsets[start:start + batch])
-        counts = (dist <= cfg.distance_threshold).sum(axis=0)
-        i = int(np.argmax(counts))
-        if counts[i] > best_count:
-            best_count, best = int(counts[i]), start + i
-            # adaptive stop: hypotheses needed to draw 3 inliers with 99.9 % confidence
-            w3 = (best_count / m) ** 3
-            needed = len(normals) if w3 <= 0 else (
-                0 if w3 >= 1 else int(np.ceil(np.log(1e-3) / np.log1p(-w3))))
-    inl = np.abs(points @ normals[best] + offsets[best]) <= cfg.distance_threshold
-    # least-squares refit on the inliers: the normal is the smallest principal direction
-    q = points[inl]
-    centroid = q.mean(axis=0)
-    _, _, vt = np.linalg.svd(q - centroid, full_matrices=False)
-    normal = vt[2]
-    if np.dot(viewpoint - centroid, normal) < 0:
-        normal = -normal
-    offset = -float(normal @ centroid)
-    count = int((np.abs(points @ normal + offset) <= cfg.distance_threshold).sum())
-    return Plane(normal, offset, count)
+    """The table: the largest plane by RANSAC with the table-removal settings (adaptive,
+    scored on `score_points` points, tilted at most `max_tilt_deg` from `normal_hint`), refined by
+    least squares on its inliers, its normal towards `viewpoint`; None without one."""
+    fit = _table_fit(points, cfg, viewpoint, rng)
+    return None if fit is None else fit.plane
+
+
+def _table_fit(points: np.ndarray, cfg: TableRemoval, viewpoint: np.ndarray,
+               rng: np.random.Generator) -> PlaneFit | None:
+    return fit_plane_ransac(points, cfg.distance_threshold, cfg.iterations, rng,
+                            score_points=cfg.score_points, towards=viewpoint,
+                            normal_hint=cfg.normal_hint, max_tilt_deg=cfg.max_tilt_deg)
 
 
 def euclidean_clusters(points: np.ndarray, cfg: Clustering) -> list[np.ndarray]:
@@ -248,8 +197,11 @@ def segment(cloud: Cloud, cfg: SegmentConfig) -> Segmentation:
     plane = None
     t = time.perf_counter()
     if cfg.table.enabled:
-        plane = ransac_plane(current.points, cfg.table, current.viewpoint, rng)
-        if plane is not None and plane.inliers >= cfg.table.min_inlier_fraction * len(current):
+        fit = _table_fit(current.points, cfg.table, current.viewpoint, rng)
+        plane = None if fit is None else fit.plane
+        # the table's size: its points within the threshold of the refitted plane
+        inliers = 0 if plane is None else int((plane.distance(current.points) <= cfg.table.distance_threshold).sum())
+        if plane is not None and inliers >= cfg.table.min_inlier_fraction * len(current):
             sd = plane.signed_distance(current.points)
             off_table = sd > cfg.table.distance_threshold
             if not cfg.table.remove_below:
@@ -259,7 +211,7 @@ def segment(cloud: Cloud, cfg: SegmentConfig) -> Segmentation:
         else:
             plane = None
     timing["table_removal"] = time.perf_counter() - t
-    counts["table_inliers"] = 0 if plane is None else plane.inliers
+    counts["table_inliers"] = 0 if plane is None else inliers
     counts["after_table_removal"] = len(current)
 
     t = time.perf_counter()
