@@ -16,7 +16,8 @@ from grasptool.commands.common import (ConfigDefault, all_candidates_option, bat
 from grasptool.config import resolve_named
 
 
-# colour of each rejection reason in the log (grasptool.grasping.cshape.REASONS)
+# colour of each rejection reason in the log: one for each name in grasptool.grasping.cshape.REASONS
+# (tests/test_reason_colors.py fails when the two differ)
 REASON_COLORS = {
     "ok": (0.2, 0.8, 0.3, 1.0), "overhang": (0.6, 0.3, 0.8, 1.0), "collision": (0.9, 0.2, 0.2, 1.0),
     "collision_unseen": (1.0, 0.55, 0.1, 1.0), "table": (0.5, 0.35, 0.2, 1.0), "empty": (0.6, 0.6, 0.6, 1.0),
