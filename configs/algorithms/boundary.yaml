@@ -5,6 +5,10 @@
 # spanned by its two largest extents; the approach is along its normal, away from the sensor.
 obb: inertia
 
+# Main plane: "obb" = the thesis's, the box face above; "table" = the table plane when
+# table_plane is known (the approach straight down; the boundary-top row and auto use it).
+main_plane: obb
+
 # Concave hull of the projected cloud (shapely): ratio 1 = convex hull, smaller = tighter.
 hull_ratio: 0.2
 # The projected points are averaged on a square grid before the hull: cell size, grown so that

@@ -58,6 +58,8 @@ quality:                     # 5.2.6: manipulability (collision) and force balan
   contact_radius: 0.004      # a contact's normal is that of the nearest cloud point within this
   clearance: 0.01            # grasp width = contact distance + this
   support_z: null            # table height in the cloud's frame: grippers may not reach below it (null = free-floating object)
+  support_plane: null        # the table as a plane [a, b, c, d] (normal up), from the scene context; wins over support_z
+  approach_distance: 0.10    # pre-grasp distance checked against the table along the approach
 
 views:                       # full cloud of a mesh from virtual cameras (grasptool concavity MESH --fuse-views)
   camera: kinect_qvga        # camera model of configs/cameras/
