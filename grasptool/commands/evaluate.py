@@ -21,7 +21,7 @@ from grasptool.commands.common import top_k_option
 from grasptool.errors import InputError
 from grasptool.executor import LOCAL, RecordLog, executor_options, fingerprint, ray_stream
 from grasptool.io.atomic import write_json, write_text
-from grasptool.sim.overrides import parse_sets
+from grasptool.sim.overrides import parse_sections
 
 
 def _run(job):  # top level: picklable for the process pool
@@ -53,8 +53,10 @@ def _run(job):  # top level: picklable for the process pool
               help="Protocol YAML (default configs/sim/protocol.yaml).")
 @click.option("--physics", "physics_path", type=click.Path(dir_okay=False), default=None,
               help="Object physics YAML of the trials (default configs/sim/object.yaml).")
-@click.option("--set", "set_items", multiple=True, metavar="protocol.KEY=VALUE|physics.KEY=VALUE",
-              help="Override one protocol or physics key (dotted for nested keys, YAML value; repeatable).")
+@click.option("--set", "set_items", multiple=True, metavar="protocol.KEY=VALUE|physics.KEY=VALUE|ALGORITHM.KEY=VALUE",
+              help="Override one protocol, physics or algorithm config key (dotted for nested keys, YAML "
+                   "value; repeatable). An algorithm's keys (e.g. cshape.learned_model=FILE) reach its "
+                   "variants too (cshape-best, cshape-learned, ...), not auto's members.")
 @click.option("--log-failures", "log_failures", type=click.Path(file_okay=False), default=None,
               help="Folder for an MCAP log (as execute --log) of every failed trial: "
                    "<object>_p<pose>_<algorithm>_g<k>.mcap.")
@@ -74,7 +76,7 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
     names = _algorithm_names(algorithms, no_baseline)
     grasping.load_gripper(gripper)  # fail early on a bad gripper
     sidecars, objects = _corpus(Path(corpus), object_names)
-    protocol_sets, physics_sets = parse_sets(set_items)
+    protocol_sets, physics_sets, algorithm_sets = _parse_sets(set_items, names)
     overrides = {}
     if quick:
         if object_names is None:  # objects named on the command line are all run
@@ -91,7 +93,8 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
     if log_failures:
         Path(log_failures).mkdir(parents=True, exist_ok=True)
     job_list = [sim.evaluate.PoseJob(p, name, k, seed, tuple(names), gripper, top_k, protocol=protocol,
-                        physics=physics, log_failures=str(log_failures) if log_failures else None)
+                        physics=physics, log_failures=str(log_failures) if log_failures else None,
+                        algorithm_sets=algorithm_sets or None)
                 for p, name in zip(sidecars, objects) for k in range(first_pose, first_pose + poses)]
     out = Path(output)
     if out.exists() and not out.is_dir():
@@ -108,6 +111,7 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
            "protocol": protocol,
            "physics_file": str(physics_path or "configs/sim/object.yaml"), "physics_overrides": physics_sets,
            "physics": physics,
+           **({"algorithm_overrides": algorithm_sets} if algorithm_sets else {}),
            "log_failures": str(log_failures) if log_failures else None,
            "algorithms": names, "objects": objects, "table": rows, "records": records,
            "wall_time_s": round(wall, 3), "trials": n_trials,
@@ -140,6 +144,19 @@ def _corpus(corpus: Path, object_names: str | None) -> tuple[list, list[str]]:
     if object_names is not None:
         sidecars, objects = _only(sidecars, objects, object_names)
     return sidecars, objects
+
+
+def _parse_sets(items, names) -> tuple[dict, dict, dict]:
+    """The --set items as protocol, physics and per-algorithm overrides. Each algorithm's config is
+    loaded once with its keys here, so that a bad key or value fails before any trial."""
+    algorithms = list(grasping.ALGORITHMS)
+    found = parse_sections(items, ("protocol", "physics", *algorithms))
+    sets = {a: found[a] for a in algorithms if found[a]}
+    for name in names:
+        mod = sim.evaluate.algorithm_module(name)
+        if mod is not None:
+            sim.evaluate.algorithm_config(name, mod, sets)
+    return found["protocol"], found["physics"], sets
 
 
 def _run_resumable(job_list, out: Path, resume: bool, jobs: int, executor) -> list[dict]:

@@ -61,6 +61,9 @@ class PoseJob:
     protocol: dict | None = None
     physics: dict | None = None
     log_failures: str | None = None  # folder for an MCAP log of every failed trial
+    # config keys of an algorithm (by its registry name: "cshape" reaches every cshape variant),
+    # as `--set cshape.learned_model=FILE` gives them; None: the configs as they are
+    algorithm_sets: dict | None = None
 
 
 def algorithm_module(name: str):
@@ -214,12 +217,20 @@ def scan_table_plane(scan_cloud, seed: int) -> list[float] | None:
     return [float(v) for v in plane.normal] + [float(plane.offset)]
 
 
-def algorithm_config(name: str, mod):
-    """The algorithm's default config, with its variant's keys (`VARIANTS`)."""
+def algorithm_config(name: str, mod, sets: dict | None = None, top_k: int | None = None):
+    """The algorithm's default config, with its variant's keys (`VARIANTS`), then the keys `sets`
+    gives its registry name (`--set cshape.KEY=VALUE`), then at least `top_k` grasps asked for
+    (whatever the algorithm calls that number: top_k, max_grasps)."""
+    from grasptool.grasping.clearance import grasp_count_key
+
     if not hasattr(mod, "load_config"):
         return None
-    _, overrides = VARIANTS.get(name, (name, {}))
-    return mod.load_config(None, dict(overrides))
+    base, overrides = VARIANTS.get(name, (name, {}))
+    cfg = mod.load_config(None, {**overrides, **(sets or {}).get(base, {})})
+    key = grasp_count_key(cfg)
+    if top_k is not None and key is not None and getattr(cfg, key) < top_k:  # --top k executes k grasps
+        cfg = cfg.model_copy(update={key: top_k})
+    return cfg
 
 
 def trial_scene(cloud, table_plane: list[float] | None):
@@ -299,9 +310,7 @@ def run_pose(job: PoseJob) -> list[dict]:
             continue
         t0 = time.perf_counter()
         try:
-            cfg = algorithm_config(name, mod)
-            if getattr(cfg, "top_k", job.top_k) < job.top_k:  # --top k executes k grasps
-                cfg = cfg.model_copy(update={"top_k": job.top_k})
+            cfg = algorithm_config(name, mod, job.algorithm_sets, job.top_k)
             kwargs = {"rescan": rescanner(job, r)} if name in RESCAN else {}
             result = mod.plan(cloud, gripper, cfg, scene=scene, **kwargs)
         except Exception as exc:  # noqa: BLE001 - one algorithm failing must not stop the others
