@@ -7,7 +7,10 @@ CSV, the training table); `fit` is a standardised L2 logistic regression (scikit
 cshape_ranker.FEATURES; `leave_one_object_out` retrains without each object in turn and picks that
 object's grasp per pose, which is what the order does on an object it never saw.
 
-    python -m grasptool.sim.ranker_training RESULTS.json --model MODEL.json --report DIR
+    python -m grasptool.sim.ranker_training RESULTS.json|TRIALS.csv... --model MODEL.json --report DIR
+
+Several inputs are one training set: each an evaluate results.json or the trials.csv an earlier
+training wrote (so that a new collection run adds to an old one whose results.json is gone).
 """
 
 from __future__ import annotations
@@ -124,25 +127,60 @@ def leave_one_object_out(rows: list[dict], shortlist: int) -> dict[str, dict[str
     return out
 
 
-def loo_markdown(table: dict[str, dict[str, list[int]]]) -> str:
-    from grasptool.sim.evaluate import rate_cell, wilson_interval
+LOO_ORDERS = ("learned", "gravity-sigma", "gravity", "any")
 
-    names = ("learned", "gravity-sigma", "gravity", "any")
+
+def loo_markdown(table: dict[str, dict[str, list[int]]], groups: dict[str, list[str]] | None = None) -> str:
+    """The leave-one-object-out table: a row per object, then an ALL row, and one `ALL <group>` row
+    per named group of objects (the inputs a training set was merged from)."""
+    names = LOO_ORDERS
     head = ("| object | " + " | ".join(f"{n} (top-1)" if n != "any" else "any of the shortlist" for n in names)
             + " |\n|---|" + "---|" * len(names) + "\n")
-    total = {n: [0, 0] for n in names}
-    lines = []
-    for obj, t in table.items():
-        cells = []
-        for n in names:
-            k, d = t[n]
-            total[n][0] += k
-            total[n][1] += d
-            cells.append(f"{k}/{d}")
-        lines.append(f"| {obj} | " + " | ".join(cells) + " |")
-    cells = [f"{k}/{d} = {rate_cell(k / d, wilson_interval(k, d))}" for k, d in (total[n] for n in names)]
-    lines.append("| ALL | " + " | ".join(cells) + " |")
+    lines = [f"| {obj} | " + " | ".join(f"{t[n][0]}/{t[n][1]}" for n in names) + " |" for obj, t in table.items()]
+    lines.append(_total_row("ALL", table.values()))
+    if groups and len(groups) > 1:
+        lines += [_total_row(f"ALL {g}", [table[o] for o in objs if o in table]) for g, objs in groups.items()]
     return head + "\n".join(lines) + "\n"
+
+
+def _total_row(label: str, tallies) -> str:
+    from grasptool.sim.evaluate import rate_cell, wilson_interval
+
+    total = {n: [0, 0] for n in LOO_ORDERS}
+    for t in tallies:
+        for n in LOO_ORDERS:
+            total[n][0] += t[n][0]
+            total[n][1] += t[n][1]
+    cells = [f"{k}/{d} = {rate_cell(k / d, wilson_interval(k, d))}" if d else "-"
+             for k, d in (total[n] for n in LOO_ORDERS)]
+    return f"| {label} | " + " | ".join(cells) + " |"
+
+
+def training_rows(paths) -> tuple[list[dict], dict, dict[str, list[str]]]:
+    """The training rows of every input (an evaluate results.json, or a trials.csv), the
+    provenance of the whole set and the objects each input gave."""
+    rows, sources, groups = [], [], {}
+    for path in map(Path, paths):
+        if path.suffix == ".csv":
+            part, meta = read_table(path), {"table": str(path)}
+        else:
+            try:
+                doc = json.loads(path.read_text())
+                part = trials_table(doc)
+            except (ValueError, KeyError, TypeError) as exc:
+                raise ValueError(f"{path}: not an evaluate results.json ({exc.__class__.__name__}: {exc})") from None
+            meta = {"results": str(path), "corpus": doc.get("corpus"), "gripper": doc.get("gripper"),
+                    "protocol_file": doc.get("protocol_file"), "physics_file": doc.get("physics_file")}
+        if not part:
+            raise ValueError(f"{path}: no executed {SOURCE} trials on poses that fit the gripper "
+                             f"(run evaluate --algorithm {SOURCE} --top 15)")
+        poses = sorted({r["pose"] for r in part})
+        groups[path.parent.name or str(path)] = sorted({r["object"] for r in part})
+        sources.append(meta | {"objects": len(groups[path.parent.name or str(path)]), "rows": len(part),
+                               "poses": [poses[0], poses[-1]]})
+        rows += part
+    prov = {"source": SOURCE, "objects": sorted({r["object"] for r in rows}), "inputs": sources}
+    return rows, prov, groups
 
 
 def main(argv=None) -> int:
@@ -151,7 +189,7 @@ def main(argv=None) -> int:
     from grasptool.io.atomic import write_json, write_text
 
     @click.command()
-    @click.argument("results", type=click.Path(exists=True, dir_okay=False))
+    @click.argument("results", nargs=-1, required=True, type=click.Path(exists=True, dir_okay=False))
     @click.option("--model", "model_path", type=click.Path(dir_okay=False), required=True,
                   help="Where to write the trained model (JSON).")
     @click.option("--report", type=click.Path(file_okay=False), required=True,
@@ -159,29 +197,21 @@ def main(argv=None) -> int:
     @click.option("--shortlist", type=click.IntRange(2), default=15, show_default=True,
                   help="Most central candidates the model re-orders (at most the run's --top).")
     def cli(results, model_path, report, shortlist):
-        """Train the learned C-shape order on an evaluate run of cshape-gravity."""
+        """Train the learned C-shape order on evaluate runs of cshape-gravity (or their tables)."""
         try:
-            doc = json.loads(Path(results).read_text())
-            rows = trials_table(doc)
+            rows, prov, groups = training_rows(results)
         except (ValueError, KeyError, TypeError) as exc:
-            raise click.UsageError(f"{results}: not an evaluate results.json ({exc.__class__.__name__}: {exc})")
-        if not rows:
-            raise click.UsageError(f"{results}: no executed {SOURCE} trials on poses that fit the gripper "
-                                   f"(run evaluate --algorithm {SOURCE} --top 15)")
+            raise click.UsageError(str(exc))
         out = Path(report)
         write_table(rows, out / "trials.csv")
-        poses = sorted({r["pose"] for r in rows})
-        prov = {"source": SOURCE, "objects": sorted({r["object"] for r in rows}),
-                "poses": [poses[0], poses[-1]] if poses else [], "gripper": doc.get("gripper"),
-                "protocol_file": doc.get("protocol_file"), "physics_file": doc.get("physics_file")}
         try:
             model = fit(rows, shortlist, prov)
         except ValueError as exc:
             raise click.UsageError(str(exc))
         write_json(Path(model_path), model.to_json())
         loo = leave_one_object_out(rows, shortlist)
-        write_text(out / "loo.md", loo_markdown(loo))
-        click.echo(loo_markdown(loo), err=True)
+        write_text(out / "loo.md", loo_markdown(loo, groups))
+        click.echo(loo_markdown(loo, groups), err=True)
         return 0
 
     try:
