@@ -94,6 +94,20 @@ def _pose_inv(pos, orn):
     return -r.apply(pos), r
 
 
+@dataclass
+class _TrialState:
+    """What one trial has reached so far; its TrialResult is made from it."""
+
+    phase: str = "approach"  # the phase being run
+    contacts: int = 0  # finger-object contact points when closed
+    opening: float | None = None
+    rest: np.ndarray | None = None  # the object's settled position
+    closed_rel: np.ndarray | None = None  # the object in the gripper's frame when closed
+    t_closed: float | None = None
+    slip: float = 0.0
+    lost_for: float = 0.0  # simulated seconds without gripper-object contact
+
+
 class GraspSimulator:
     """Runs trials of one object with one gripper. `frame_callback(sim, t)` is called every
     `frame_period` simulated seconds (video / logs)."""
@@ -254,128 +268,151 @@ class GraspSimulator:
 
     # ---- the protocol ------------------------------------------------------------------------
     def run(self, grasp: Grasp, index: int = 0) -> TrialResult:
+        """One trial of `grasp` (the `index`-th, which seeds its perturbation): the phases in
+        order, each returning the verdict that ends the trial or None to go on."""
         wall0 = time.perf_counter()
-        pr = self.protocol
         self.arm_plan = None
         g = self._fingertips_at_origin(self._perturb(grasp, index))
         self._build(g)
-        state = {"phase": "approach", "contacts": 0, "opening": None, "rest": None, "closed_rel": None,
-                 "t_closed": None, "slip": 0.0}
+        trial = _TrialState()
+        reason = (self._settle_and_reach(g, trial) or self._approach(g, trial) or self._close_on(trial)
+                  or self._lift_and_hold(g, trial) or self._shake(g, trial))
+        if reason is None:
+            trial.phase = "end"
+            self._dropped(trial)
+        return self._trial_result(index, grasp, trial, reason, wall0)
 
-        def done(success: bool, reason: str | None) -> TrialResult:
-            op, _ = self.object_pose()
-            lift = 0.0 if state["rest"] is None else float(op[2] - state["rest"][2])
-            held = 0.0 if state["t_closed"] is None else self.t - state["t_closed"]
-            plan = self.arm_plan
-            return TrialResult(index, success, reason, state["phase"], float(state["slip"]),
-                               float(held if reason not in ("collision_on_approach", "missed") else 0.0),
-                               int(state["contacts"]), len(self._contacts()), state["opening"], lift,
-                               self.t, time.perf_counter() - wall0, grasp.to_json(),
-                               plan.reason if (plan is not None and reason == "unreachable") else None)
+    def _trial_result(self, index: int, grasp: Grasp, trial: _TrialState, reason: str | None,
+                      wall0: float) -> TrialResult:
+        op, _ = self.object_pose()
+        lift = 0.0 if trial.rest is None else float(op[2] - trial.rest[2])
+        held = 0.0 if trial.t_closed is None else self.t - trial.t_closed
+        plan = self.arm_plan
+        return TrialResult(index, reason is None, reason, trial.phase, float(trial.slip),
+                           float(held if reason not in ("collision_on_approach", "missed") else 0.0),
+                           int(trial.contacts), len(self._contacts()), trial.opening, lift,
+                           self.t, time.perf_counter() - wall0, grasp.to_json(),
+                           plan.reason if (plan is not None and reason == "unreachable") else None)
 
-        # pre-grasp pose already inside the object or the table
-        pre = g.position - g.approach * pr.pregrasp_offset
+    def _pregrasp(self, g: Grasp) -> np.ndarray:
+        return g.position - g.approach * self.protocol.pregrasp_offset
+
+    def _settle_and_reach(self, g: Grasp, trial: _TrialState) -> str | None:
+        """Refuse a pre-grasp pose already inside the object or the table, let the object
+        settle, and in arm mode bring the arm to the pre-grasp."""
         if self.arm is None and self._intersects():
-            return done(False, "collision_on_approach")
-        self._step(self._steps_for(pr.settle_time))
-        rest, _ = self.object_pose()
-        state["rest"] = rest
+            return "collision_on_approach"
+        self._step(self._steps_for(self.protocol.settle_time))
+        trial.rest, _ = self.object_pose()
         if self.arm is not None:
-            state["phase"] = "reach"
-            reason = self._reach(pre, rest)
+            trial.phase = "reach"
+            reason = self._reach(self._pregrasp(g), trial.rest)
             if reason:
-                return done(False, reason)
-            state["phase"] = "approach"
+                return reason
+            trial.phase = "approach"
+        return None
 
-        # approach
-        start = pre
+    def _approach(self, g: Grasp, trial: _TrialState) -> str | None:
+        """From the pre-grasp straight to the grasp at the approach speed, checked every 4 steps."""
+        pr = self.protocol
+        start = self._pregrasp(g)
         n = max(self._steps_for(pr.pregrasp_offset / pr.approach_speed), 1)
         for i in range(1, n + 1):
             target = start + (g.position - start) * (i / n)
             self._move(target)
             self._step()
             if i % 4 == 0 or i == n:
-                if self._approach_blocked(target, rest):
-                    return done(False, "collision_on_approach")
+                if self._approach_blocked(target, trial.rest):
+                    return "collision_on_approach"
         self._move(g.position)
         self._step(self._steps_for(0.05))
-        if self._approach_blocked(g.position, rest):
-            return done(False, "collision_on_approach")
+        if self._approach_blocked(g.position, trial.rest):
+            return "collision_on_approach"
+        return None
 
-        # close
-        state["phase"] = "close"
+    def _close_on(self, trial: _TrialState) -> str | None:
+        """Close the fingers: both must touch the object, and a parallel gripper must not close
+        fully."""
+        trial.phase = "close"
         self._close()
         left = self._contacts(set(self.model.left))
         right = self._contacts(set(self.model.right))
-        state["contacts"] = len(left) + len(right)
+        trial.contacts = len(left) + len(right)
         if self.model.kind == "parallel":
             q = [self.p.getJointState(self.grip, j)[0] for j in self.model.joints]
             travel = (self.gripper.max_opening - self.gripper.min_opening) / 2
-            state["opening"] = float(self.gripper.max_opening - sum(q))
+            trial.opening = float(self.gripper.max_opening - sum(q))
             fully_closed = min(q) >= travel - 1e-3
         else:
             fully_closed = False
         if not left or not right or fully_closed:
-            return done(False, "missed")
-        state["closed_rel"] = self._relative_object()
-        state["t_closed"] = self.t
+            return "missed"
+        trial.closed_rel = self._relative_object()
+        trial.t_closed = self.t
+        return None
 
-        # lift + hold
-        state["phase"] = "lift"
+    def _check_steps(self) -> int:
+        return max(self._steps_for(self.protocol.check_every), 1)
+
+    def _lift_and_hold(self, g: Grasp, trial: _TrialState) -> str | None:
+        """Lift by lift_height at the lift speed, then hold for hold_time."""
+        pr = self.protocol
+        trial.phase = "lift"
         base = g.position.copy()  # the target, not the sagging measured pose
         lift_n = max(self._steps_for(pr.lift_height / pr.lift_speed), 1)
         up = np.array([0.0, 0.0, pr.lift_height])
-        check_n = max(self._steps_for(pr.check_every), 1)
-        lost = [0.0]
-
-        def dropped() -> bool:
-            """Lost: no contact with the gripper for `lost_contact_time`, back on the table once
-            lifted, or moved more than `drop_slip` in the hand. An object that only swings
-            about a pinch is still held (its slip is reported)."""
-            self._update_fingers()
-            rel = self._relative_object()
-            state["slip"] = float(np.linalg.norm(rel - state["closed_rel"]))
-            if self._contacts():
-                lost[0] = 0.0
-            else:
-                lost[0] += pr.check_every
-            on_table = state["phase"] != "lift" and bool(self.p.getContactPoints(self.body, self.table))
-            return state["slip"] > pr.drop_slip or on_table or lost[0] >= pr.lost_contact_time - 1e-9
-
+        check_n = self._check_steps()
         for i in range(1, lift_n + 1):
             self._move(base + up * (i / lift_n))
             self._step()
-            if i % check_n == 0 and dropped():
-                return done(False, "dropped_on_lift")
-        top = base + up
-        state["phase"] = "hold"
+            if i % check_n == 0 and self._dropped(trial):
+                return "dropped_on_lift"
+        trial.phase = "hold"
         hold_n = self._steps_for(pr.hold_time)
         done_n = 0
         while done_n < hold_n:
             k = min(check_n, hold_n - done_n)
             self._step(k)
             done_n += k
-            if dropped():
-                return done(False, "dropped_on_lift")
+            if self._dropped(trial):
+                return "dropped_on_lift"
+        return None
 
-        # shakes
-        state["phase"] = "shake"
+    def _shake(self, g: Grasp, trial: _TrialState) -> str | None:
+        """Shake about the lifted pose along each of the protocol's axes in turn."""
+        pr = self.protocol
+        trial.phase = "shake"
+        top = g.position.copy() + np.array([0.0, 0.0, pr.lift_height])
+        check_n = self._check_steps()
         period_n = self._steps_for(pr.shake_cycles / pr.shake_frequency)
         for axis in pr.shake_axes:
             for i in range(1, period_n + 1):
                 s = pr.shake_amplitude * math.sin(2 * math.pi * pr.shake_frequency * i * pr.time_step)
                 self._move(top + _AXES[axis] * s)
                 self._step()
-                if i % check_n == 0 and dropped():
-                    return done(False, "dropped_on_shake")
+                if i % check_n == 0 and self._dropped(trial):
+                    return "dropped_on_shake"
             self._move(top)
         if period_n and pr.shake_axes:
             self._step(check_n)
-            if dropped():
-                return done(False, "dropped_on_shake")
-        state["phase"] = "end"
-        dropped()
-        return done(True, None)
+            if self._dropped(trial):
+                return "dropped_on_shake"
+        return None
+
+    def _dropped(self, trial: _TrialState) -> bool:
+        """Lost: no contact with the gripper for `lost_contact_time`, back on the table once
+        lifted, or moved more than `drop_slip` in the hand. An object that only swings
+        about a pinch is still held (its slip is reported). Updates the trial's slip."""
+        pr = self.protocol
+        self._update_fingers()
+        rel = self._relative_object()
+        trial.slip = float(np.linalg.norm(rel - trial.closed_rel))
+        if self._contacts():
+            trial.lost_for = 0.0
+        else:
+            trial.lost_for += pr.check_every
+        on_table = trial.phase != "lift" and bool(self.p.getContactPoints(self.body, self.table))
+        return trial.slip > pr.drop_slip or on_table or trial.lost_for >= pr.lost_contact_time - 1e-9
 
     def _intersects(self) -> bool:
         self.p.performCollisionDetection()
