@@ -203,7 +203,7 @@ def scan_views(y: np.ndarray, X: np.ndarray, Z: np.ndarray, p: ScanParams,
     3.5, or one view): `y` (N,) along the axis, `X`, `Z` (N,V) per view. Everything except
     the hulls (one batched shapely call) is computed for all views at once; arrays are
     (lines, views). Returns one ScanResult per view, None where the projection has no hull."""
-    n, n_views = X.shape
+    n_views = X.shape[1]
     pi, vi = _outline_subsets(y, X, p.hull_cell)
     hulls = concave_hulls_2d(np.c_[X[pi, vi], y[pi]], vi, n_views, p.hull_ratio if ratio is None else ratio)
     ok_views = [k for k, h in enumerate(hulls) if h is not None]
@@ -211,18 +211,48 @@ def scan_views(y: np.ndarray, X: np.ndarray, Z: np.ndarray, p: ScanParams,
         return [None] * n_views
     hull_list = [hulls[k] for k in ok_views]
     X, Z = X[:, ok_views], Z[:, ok_views]
-    nv = len(ok_views)
 
-    # Step 5: scan lines y = nΔy over the object's extent (grid anchored at the centroid);
-    # every view's hull spans the same y range, since the views share the axis.
-    dy = p.scan_step
+    n_lo, ys = _scan_lines(hull_list, p.scan_step)
+    if len(ys) == 0:
+        return _spread([_empty(h) for h in hull_list], ok_views, n_views)
+    lines = _line_crossings(hull_list, ys, p)
+    sums = _line_sums(y, X, Z, n_lo, lines, p)
+    band = _bands(lines, sums, p)
+    status = _candidate_status(lines, band, p)
+    results = [
+        ScanResult(hull_list[k], ys, lines.left[:, k].copy(), lines.right[:, k].copy(), lines.zone[:, k].copy(),
+                   status[:, k].copy(), band.x_center[:, k].copy(), band.width[:, k].copy(),
+                   band.angle[:, k].copy(), band.side_rms[:, k].copy(), band.z1[:, k].copy(),
+                   band.z2[:, k].copy(), band.dz[:, k].copy(), band.z_tip[:, k].copy())
+        for k in range(len(ok_views))
+    ]
+    return _spread(results, ok_views, n_views)
+
+
+def _scan_lines(hull_list: list[np.ndarray], dy: float) -> tuple[int, np.ndarray]:
+    """Step 5: scan lines y = nΔy over the object's extent (grid anchored at the centroid);
+    every view's hull spans the same y range, since the views share the axis. Returns the
+    first line's n and the lines' y."""
     n_lo = int(np.ceil(min(h[:, 1].min() for h in hull_list) / dy))
     n_hi = int(np.floor(max(h[:, 1].max() for h in hull_list) / dy))
-    ys = np.arange(n_lo, max(n_hi, n_lo - 1) + 1) * dy
-    n_lines = len(ys)
-    if n_lines == 0:
-        empty = [_empty(h) for h in hull_list]
-        return _spread(empty, ok_views, n_views)
+    return n_lo, np.arange(n_lo, max(n_hi, n_lo - 1) + 1) * dy
+
+
+@dataclass
+class _Lines:
+    """Each scan line's crossings of each view's hull; arrays (lines, views)."""
+
+    ys: np.ndarray  # (L,)
+    left: np.ndarray  # leftmost crossing x (nan: the line misses the hull)
+    right: np.ndarray
+    valid: np.ndarray  # the line crosses the hull
+    side_ok: np.ndarray  # both crossings on edges steep enough for a side contact
+    in_range: np.ndarray  # the crossings at most the grasp range apart
+    zone: np.ndarray  # graspable-zone index, -1 outside every zone
+
+
+def _line_crossings(hull_list: list[np.ndarray], ys: np.ndarray, p: ScanParams) -> _Lines:
+    nv = len(hull_list)
     left, right, slope_l, slope_r = (a.T for a in _crossings(_padded_edges(hull_list), ys))  # (L,V)
     valid = np.isfinite(left)
     # A side contact needs an outline edge closer to Y than max_side_slope allows; crossings
@@ -232,17 +262,36 @@ def scan_views(y: np.ndarray, X: np.ndarray, Z: np.ndarray, p: ScanParams,
         in_range = valid & (right - left <= p.grasp_range)
     starts = in_range & ~np.vstack([np.zeros((1, nv), bool), in_range[:-1]])
     zone = np.where(in_range, np.cumsum(starts, axis=0) - 1, -1)
+    return _Lines(ys, left, right, valid, side_ok, in_range, zone)
 
-    # Points to their nearest line; side points lie within side_tol of that line's crossings.
-    li = np.rint(y / dy).astype(np.int64) - n_lo
+
+@dataclass
+class _LineSums:
+    """Per scan line and view: the side points' counts and depth sums, the front depth, and
+    the counts and depth sums of the line's outermost points; arrays (lines, views)."""
+
+    cnt_l: np.ndarray
+    cnt_r: np.ndarray
+    sum_l: np.ndarray
+    sum_r: np.ndarray
+    z_front: np.ndarray  # the smallest depth on the line
+    cnt_e: np.ndarray
+    sum_e: np.ndarray
+
+
+def _line_sums(y: np.ndarray, X: np.ndarray, Z: np.ndarray, n_lo: int, lines: _Lines,
+               p: ScanParams) -> _LineSums:
+    """Points to their nearest line; side points lie within side_tol of that line's crossings."""
+    n_lines, nv = lines.left.shape
+    li = np.rint(y / p.scan_step).astype(np.int64) - n_lo
     on = (li >= 0) & (li < n_lines)
     li, X, Z = li[on], X[on], Z[on]
     LI = np.broadcast_to(li[:, None], X.shape)
     cols = np.arange(nv)[None, :]
     rows_ = li[:, None]
-    use = valid[li]  # (N,V): the point's line crosses this view's hull
-    is_left = use & (X <= left[rows_, cols] + p.side_tol)
-    is_right = use & (X >= right[rows_, cols] - p.side_tol)
+    use = lines.valid[li]  # (N,V): the point's line crosses this view's hull
+    is_left = use & (X <= lines.left[rows_, cols] + p.side_tol)
+    is_right = use & (X >= lines.right[rows_, cols] - p.side_tol)
     cnt_l = _binned(LI, n_lines, is_left.astype(float))
     cnt_r = _binned(LI, n_lines, is_right.astype(float))
     sum_l = _binned(LI, n_lines, np.where(is_left, Z, 0.0))
@@ -260,12 +309,34 @@ def scan_views(y: np.ndarray, X: np.ndarray, Z: np.ndarray, p: ScanParams,
     ext = (X == lo.reshape(n_lines, nv)[li]) | (X == hi.reshape(n_lines, nv)[li])
     cnt_e = _binned(LI, n_lines, ext.astype(float))
     sum_e = _binned(LI, n_lines, np.where(ext, Z, 0.0))
+    return _LineSums(cnt_l, cnt_r, sum_l, sum_r, z_front, cnt_e, sum_e)
 
-    # Bands: finger-wide windows of lines around each line.
+
+@dataclass
+class _Bands:
+    """Per candidate (a finger-wide band of lines around each line) and view: what steps 6 and
+    7 measure; arrays (lines, views)."""
+
+    fill: np.ndarray  # fraction of the band's lines with side contacts
+    width: np.ndarray
+    x_center: np.ndarray
+    angle: np.ndarray
+    side_rms: np.ndarray
+    n_l: np.ndarray  # side points in the band, left and right
+    n_r: np.ndarray
+    z1: np.ndarray
+    z2: np.ndarray
+    dz: np.ndarray
+    z_tip: np.ndarray
+
+
+def _bands(lines: _Lines, sums: _LineSums, p: ScanParams) -> _Bands:
+    dy = p.scan_step
+    valid, left, right = lines.valid, lines.left, lines.right
     h = max(1, int(round(p.band_half / dy)))
     hp = max(h, int(round(p.palm_half / dy)))
     size = 2 * h + 1
-    fill = _window_sum(side_ok.astype(float), h) / size
+    fill = _window_sum(lines.side_ok.astype(float), h) / size
     band_left = minimum_filter1d(np.where(valid, left, np.inf), size, axis=0, mode="constant", cval=np.inf)
     band_right = maximum_filter1d(np.where(valid, right, -np.inf), size, axis=0, mode="constant", cval=-np.inf)
     with np.errstate(invalid="ignore"):
@@ -273,44 +344,42 @@ def scan_views(y: np.ndarray, X: np.ndarray, Z: np.ndarray, p: ScanParams,
         x_center = 0.5 * (band_left + band_right)
 
     # Step 6: the two grasp sides as lines, their angle.
-    ycol = np.broadcast_to(ys[:, None], left.shape)
-    k_l, rms_l = _side_fit(ycol, left, side_ok, h)
-    k_r, rms_r = _side_fit(ycol, right, side_ok, h)
+    ycol = np.broadcast_to(lines.ys[:, None], left.shape)
+    k_l, rms_l = _side_fit(ycol, left, lines.side_ok, h)
+    k_r, rms_r = _side_fit(ycol, right, lines.side_ok, h)
     angle = np.abs(np.arctan(k_l) - np.arctan(k_r))
     side_rms = np.maximum(rms_l, rms_r)
 
     # Step 7: mean depth of the left and right side points in the band.
-    n_l, n_r = _window_sum(cnt_l, h), _window_sum(cnt_r, h)
+    n_l, n_r = _window_sum(sums.cnt_l, h), _window_sum(sums.cnt_r, h)
     with np.errstate(divide="ignore", invalid="ignore"):
-        z1 = _window_sum(sum_l, h) / n_l
-        z2 = _window_sum(sum_r, h) / n_r
+        z1 = _window_sum(sums.sum_l, h) / n_l
+        z2 = _window_sum(sums.sum_r, h) / n_r
         dz = np.abs(z1 - z2)
-        z_wide = _window_sum(sum_e, h) / _window_sum(cnt_e, h)
+        z_wide = _window_sum(sums.sum_e, h) / _window_sum(sums.cnt_e, h)
     # Fingertips a little past the depth of the widest section seen. Sensors lose the grazing
     # points near the true outline, so that depth lies in front of the real widest section;
     # the fingers may go deeper, but not past half the object's width behind its front (where a
     # round section is widest), and never so deep that the palm (behind the fingers) reaches
     # the front of the object within the palm's band.
-    front_band = minimum_filter1d(z_front, size, axis=0, mode="constant", cval=np.inf)
-    front = minimum_filter1d(z_front, 2 * hp + 1, axis=0, mode="constant", cval=np.inf)
+    front_band = minimum_filter1d(sums.z_front, size, axis=0, mode="constant", cval=np.inf)
+    front = minimum_filter1d(sums.z_front, 2 * hp + 1, axis=0, mode="constant", cval=np.inf)
     z_tip = np.minimum(np.minimum(z_wide + p.grasp_depth, front_band + 0.5 * width), front + p.finger_reach)
+    return _Bands(fill, width, x_center, angle, side_rms, n_l, n_r, z1, z2, dz, z_tip)
 
-    status = np.full((n_lines, nv), ACCEPTED, dtype=np.int64)
+
+def _candidate_status(lines: _Lines, band: _Bands, p: ScanParams) -> np.ndarray:
+    """Each candidate's reason code (ACCEPTED or the first check it fails, in the thesis's order)."""
+    status = np.full(lines.left.shape, ACCEPTED, dtype=np.int64)
     with np.errstate(invalid="ignore"):
-        band_bad = (fill < p.min_band_fill) | ~(width <= p.grasp_range) | ~(width >= p.min_width)
-        sides_bad = ~np.isfinite(angle) | (n_l < 1) | (n_r < 1)
+        band_bad = (band.fill < p.min_band_fill) | ~(band.width <= p.grasp_range) | ~(band.width >= p.min_width)
+        sides_bad = ~np.isfinite(band.angle) | (band.n_l < 1) | (band.n_r < 1)
         # a reason is kept only if no earlier step already rejected the candidate
-        for bad, code in ((~in_range, OUT_OF_RANGE), (band_bad, BAND_UNFIT), (sides_bad, NO_SIDES),
-                          (~(side_rms <= p.max_side_rms), SIDE_CURVED), (angle > p.max_xoy_angle, XOY_ANGLE),
-                          (~(dz < p.zdif_max), XOZ_DIFF)):
+        for bad, code in ((~lines.in_range, OUT_OF_RANGE), (band_bad, BAND_UNFIT), (sides_bad, NO_SIDES),
+                          (~(band.side_rms <= p.max_side_rms), SIDE_CURVED), (band.angle > p.max_xoy_angle, XOY_ANGLE),
+                          (~(band.dz < p.zdif_max), XOZ_DIFF)):
             status[(status == ACCEPTED) & bad] = code
-    results = [
-        ScanResult(hull_list[k], ys, left[:, k].copy(), right[:, k].copy(), zone[:, k].copy(), status[:, k].copy(),
-                   x_center[:, k].copy(), width[:, k].copy(), angle[:, k].copy(), side_rms[:, k].copy(),
-                   z1[:, k].copy(), z2[:, k].copy(), dz[:, k].copy(), z_tip[:, k].copy())
-        for k in range(nv)
-    ]
-    return _spread(results, ok_views, n_views)
+    return status
 
 
 def _empty(hull):
