@@ -1,0 +1,45 @@
+"""No function in grasptool/ is longer than 80 lines (a longer one does several jobs: split it
+into named steps).
+
+ALLOWED holds the files whose long functions are being split now. It must shrink to nothing:
+an entry that no longer holds a long function fails here, so it is removed as soon as its split
+lands, and nothing may be added to it."""
+
+from __future__ import annotations
+
+import ast
+from fnmatch import fnmatch
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+MAX_LINES = 80
+# path patterns (relative to the repository) still allowed longer functions
+ALLOWED = (
+    "grasptool/grasping/cshape*",  # cshape.py and cshape_*.py, or the grasping/cshape/ package
+    "grasptool/grasping/concavity*",  # likewise concavity
+)
+
+
+def _long_functions() -> list[tuple[str, str, int, int]]:
+    """(path, function, first line, length) of every function longer than MAX_LINES, counted
+    from its `def` (decorators excluded) to its last line."""
+    found = []
+    for path in sorted((ROOT / "grasptool").rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        for node in ast.walk(ast.parse(path.read_text(), rel)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                length = node.end_lineno - node.lineno + 1
+                if length > MAX_LINES:
+                    found.append((rel, node.name, node.lineno, length))
+    return found
+
+
+def test_no_function_is_longer_than_80_lines():
+    too_long = [f for f in _long_functions() if not any(fnmatch(f[0], pat) for pat in ALLOWED)]
+    assert not too_long, "\n".join(f"{p}:{line} {name} has {n} lines (> {MAX_LINES})"
+                                   for p, name, line, n in too_long)
+
+
+def test_every_allowed_entry_still_needs_its_place():
+    stale = [pat for pat in ALLOWED if not any(fnmatch(f[0], pat) for f in _long_functions())]
+    assert not stale, f"no function over {MAX_LINES} lines is left in {stale}: remove them from ALLOWED"
