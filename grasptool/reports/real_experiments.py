@@ -106,9 +106,10 @@ OBJECTS = PCL_GPD + MOSD
 
 
 @dataclass
-class Scene:
+class ObjectCloud:
     """An object's points (grasptool.cloud.Cloud) with its scene context (grasptool.scene:
-    sensor pose, up and the support plane [a, b, c, d], normal along up)."""
+    sensor pose, up and the support plane [a, b, c, d], normal along up). Not a planning.Scene
+    (the obstacles of a motion plan)."""
 
     cloud: object
     context: object
@@ -153,7 +154,7 @@ def hidden_point_view(points: np.ndarray, camera: np.ndarray) -> np.ndarray:
     return np.sort(np.asarray(idx, int))
 
 
-def load_object(obj: RealObject, root: Path, cache: dict) -> Scene:
+def load_object(obj: RealObject, root: Path, cache: dict) -> ObjectCloud:
     """The object's points and support plane, by its `pick`."""
     from grasptool.io.clouds import read_cloud
     from grasptool.scene import SceneContext
@@ -168,7 +169,7 @@ def load_object(obj: RealObject, root: Path, cache: dict) -> Scene:
         plane = np.array([0.0, 0.0, 1.0, -float(cloud.points[:, 2].min())])  # the can stands on its base
         context = SceneContext(frame=cloud.frame, viewpoint=cam, up=plane[:3], table=plane,
                                sources={"viewpoint": "given", "up": "given", "table": "given"})
-        return Scene(seen, context)
+        return ObjectCloud(seen, context)
     if path not in cache:
         cloud = read_cloud(path)
         cache[path] = (cloud, *segmented_scene(cloud))
@@ -176,12 +177,12 @@ def load_object(obj: RealObject, root: Path, cache: dict) -> Scene:
     if kind == "near":
         target = np.asarray(arg, float)
         best = min(seg.clusters, key=lambda c: float(np.linalg.norm(c.points.mean(axis=0) - target)))
-        return Scene(best, context)
+        return ObjectCloud(best, context)
     if kind == "label":
         from grasptool.reports.segment_real import read_labels
 
         labels = read_labels(path)
-        return Scene(cloud.select(labels // 10 == int(arg)), context)
+        return ObjectCloud(cloud.select(labels // 10 == int(arg)), context)
     raise ValueError(f"unknown pick {kind!r}")
 
 
@@ -212,7 +213,7 @@ def _timed(fn):
     return res, time.perf_counter() - t
 
 
-def run_pca(scene: Scene, gripper, repeat: int):
+def run_pca(scene: ObjectCloud, gripper, repeat: int):
     """pca through the algorithm registry (in the scene's working frame): ({numbers}, Planned)."""
     from grasptool import grasping
 
@@ -228,7 +229,7 @@ def run_pca(scene: Scene, gripper, repeat: int):
     return row, planned
 
 
-def run_cshape(scene: Scene, gripper, trials: int):
+def run_cshape(scene: ObjectCloud, gripper, trials: int):
     """cshape through the registry: `first` with `trials` seeds, `best` (at most 3 repeats)."""
     from grasptool import grasping
 
