@@ -79,6 +79,14 @@ REPRODUCE_TARGETS += reproduce-segment-real
 # Objects isolated per method on the real, labelled mOSD learn scenes (clouds/real/mosd_learn).
 reproduce-segment-real: install
 	$(PY) -m grasptool.reports.segment_real --data clouds/real/mosd_learn --corpus clouds --out $(TABLES)/segment_real.md $(call IF_QUICK,--quick)
+# The choices of docs/segment.md measured again: LCCP's concavity tolerance and supervoxel seed,
+# each value on the mOSD learn scenes and the bundled single objects (about 15 min on 2 cores).
+.PHONY: reproduce-segment-sweep
+reproduce-segment-sweep: install
+	$(PY) -m grasptool.reports.segment_real --data clouds/real/mosd_learn --corpus clouds $(call IF_QUICK,--quick) \
+	  --sweep lccp.concavity_tolerance_deg=10,20,30,40 --out $(TABLES)/segment_sweep_concavity.md
+	$(PY) -m grasptool.reports.segment_real --data clouds/real/mosd_learn --corpus clouds $(call IF_QUICK,--quick) \
+	  --sweep lccp.seed_resolution=0.025,0.035 --out $(TABLES)/segment_sweep_seed.md
 REPRODUCE_TARGETS += reproduce-grasp-real
 .PHONY: reproduce-grasp-real
 # `grasptool grasp` end to end on the real mOSD learn scenes: each object's best grasp judged on the real points.

@@ -85,3 +85,19 @@ def test_cli_segment_lccp_on_a_real_scene_writes_each_box(cli, tmp_path):
         found.append((int(values[np.argmax(counts)]), counts.max() / len(obj)))
     assert sorted(f[0] for f in found) == [20, 30]  # the two largest clusters are the two boxes
     assert min(f[1] for f in found) > 0.9
+
+
+def test_a_sweep_writes_one_row_per_value(tmp_path, repo_root):
+    """`--sweep KEY=V1,V2`: the default method under each value, on the chosen scenes; a value
+    that changes nothing gives the same row."""
+    from grasptool.reports.segment_real import main, parse_sweep
+
+    assert parse_sweep("lccp.concavity_tolerance_deg=20, 30") == ("lccp.concavity_tolerance_deg", [20, 30])
+    with pytest.raises(SystemExit):
+        parse_sweep("lccp.concavity_tolerance_deg")
+    out = tmp_path / "sweep.md"
+    main(["--data", str(repo_root / "clouds" / "real" / "mosd_learn"), "--scenes", "0", "--corpus", "",
+          "--sweep", "lccp.min_shared=3,3", "--out", str(out)])
+    rows = [line for line in out.read_text().splitlines() if line.startswith("| 3 |")]
+    assert len(rows) == 2 and rows[0].split("|")[2] == rows[1].split("|")[2]  # same isolated count
+    assert "`lccp.min_shared` (lccp)" in out.read_text()

@@ -239,6 +239,51 @@ def markdown(by_method: dict[str, list[SceneResult]], default: str, cfg_source: 
     return "\n".join(lines) + "\n"
 
 
+def parse_sweep(text: str) -> tuple[str, list]:
+    """`lccp.concavity_tolerance_deg=20,30,40` -> the dotted config key and its values (YAML)."""
+    import yaml
+
+    key, sep, values = text.partition("=")
+    if not sep or not key.strip() or not values.strip():
+        raise SystemExit(f"--sweep {text!r}: expected KEY=V1,V2,... (a dotted segment config key)")
+    return key.strip(), [yaml.safe_load(v) for v in values.split(",")]
+
+
+def sweep_markdown(key: str, rows: list[tuple[object, dict, list[str] | None]], method: str, n_single: int,
+                   n_scenes: int) -> str:
+    """One row per value of the swept key: the real scenes' isolation and the bundled objects cut."""
+    lines = [f"# Segmentation sweep: `{key}` ({method})", "",
+             f"The mOSD learn scenes ({n_scenes}) scored as in segment_real.md, and the bundled single-object "
+             "scenes whose object does not come out whole, for each value of the key (the rest of the config "
+             "as given).", "",
+             "| value | isolated | WOv | s/scene | single objects not whole | which |", "|---|---:|---:|---:|---:|---|"]
+    for value, s, bad in rows:
+        cut = "-" if bad is None else f"{len(bad)}/{n_single}"
+        which = "-" if not bad else ", ".join(b.replace("_table", "") for b in bad)
+        lines.append(f"| {value} | {s['isolated']}/{s['parts']} ({100 * s['isolated_fraction']:.0f} %) | "
+                     f"{100 * s['wov']:.1f} % | {s['time_s']:.2f} | {cut} | {which} |")
+    return "\n".join(lines) + "\n"
+
+
+def run_sweep(spec: str, cfg_path, scenes, corpus: str, out: str) -> None:
+    """The default method under each value of one config key (`--sweep`)."""
+    from grasptool.io.atomic import write_text
+    from grasptool.reports.segment_scores import table_scenes
+
+    key, values = parse_sweep(spec)
+    n_single = len(table_scenes(Path(corpus))) if corpus else 0
+    rows, method = [], None
+    for v in values:
+        cfg = load_model(SegmentConfig, cfg_path, {key: v})
+        method = cfg.method
+        s = summarise([score_scene(p, method_config(cfg, cfg.method), c) for p, c in scenes])
+        bad = single_object_check(Path(corpus), cfg, [cfg.method])[cfg.method] if n_single else None
+        print(f"{key}={v}: {s['isolated']}/{s['parts']} isolated, "
+              f"{'-' if bad is None else len(bad)} single objects cut", flush=True)
+        rows.append((v, s, bad))
+    write_text(out, sweep_markdown(key, rows, method, n_single, len(scenes)))
+
+
 def main(argv=None) -> None:
     from grasptool.config import default_config_path
     from grasptool.io.atomic import write_text
@@ -251,10 +296,16 @@ def main(argv=None) -> None:
     ap.add_argument("--quick", action="store_true", help="the first scene of each category only, no single-object check")
     ap.add_argument("--corpus", default="clouds", help="bundled single-object scenes ('' to skip)")
     ap.add_argument("--out", default="results/tables/segment_real.md")
+    ap.add_argument("--sweep", default=None, metavar="KEY=V1,V2,...",
+                    help="instead: the default method under each value of one config key "
+                         "(e.g. lccp.concavity_tolerance_deg=20,30,40), one row per value")
     args = ap.parse_args(argv)
     cfg_path = args.config or default_config_path("algorithms", "segment")
     base = load_model(SegmentConfig, cfg_path)
     scenes = chosen_scenes(Path(args.data), args.scenes, args.quick)
+    if args.sweep:
+        run_sweep(args.sweep, cfg_path, scenes, "" if args.quick else args.corpus, args.out)
+        return
     by_method = {}
     for m in args.methods.split(","):
         cfg = method_config(base, m)
