@@ -419,7 +419,7 @@ def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gr
     # so the margin grows by the voxel's half diagonal), then re-check the survivors finely
     coarse = voxel_points(check_pts, qc.screen_voxel) if qc.screen_voxel > 0 else check_pts
     grow = 0.87 * qc.screen_voxel if qc.screen_voxel > 0 else 0.0
-    chk = cg.check_poses(coarse, pose, gripper, max(qc.collision_margin, 0.0) + grow, band + grow)
+    chk = cg.check_poses(coarse, pose, gripper, max(qc.collision_margin, 0.0) + grow, band + grow, prescreen=8)
     ok = (chk.collisions == 0) & np.isfinite(chk.left) & (chk.n_between >= 1)
     cand = np.flatnonzero(ok)
     if cand.size == 0:
@@ -471,7 +471,12 @@ def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gr
         # that band so the closing line runs through material, not along an edge (the retreat
         # only moves the fingers into the palm's checked-free volume)
         rows.append((tips[i], X[i], pose2.z[j], float(width[j]), score, metrics))
-    return [Grasp.from_axes(*r) for r in _dedupe(rows)]
+    kept = _dedupe(rows)
+    # the rotations of all kept grasps in one conversion (the same values as one by one)
+    grasps = Grasp.many_from_axes(*zip(*[r[:5] for r in kept])) if kept else []
+    for g, r in zip(grasps, kept):
+        g.metrics.update(r[5])
+    return grasps
 
 
 def _support_plane(qc) -> tuple | None:

@@ -350,6 +350,12 @@ def dijkstra_from(nodes: np.ndarray, tets: np.ndarray, sources: np.ndarray) -> n
     return dijkstra(g, directed=True, indices=n)[:n]
 
 
+def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Row-wise dot products of (M,3) arrays, summed x + y + z in that order (the same values
+    as (u * v).sum(1) and np.linalg.norm's squares, without the (M,3) product array)."""
+    return u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1] + u[:, 2] * v[:, 2]
+
+
 class _LocalSolver:
     """Precomputed geometry of every (tetrahedron, target vertex) pair for the simplex update."""
 
@@ -361,40 +367,41 @@ class _LocalSolver:
         self.a, self.b, self.c = face[:, 0], face[:, 1], face[:, 2]
         xt, xa, xb, xc = nodes[self.t], nodes[self.a], nodes[self.b], nodes[self.c]
         e1, e2, v = xb - xa, xc - xa, xt - xa
-        g11, g12, g22 = (e1 * e1).sum(1), (e1 * e2).sum(1), (e2 * e2).sum(1)
+        g11, g12, g22 = _dot(e1, e1), _dot(e1, e2), _dot(e2, e2)
         det = g11 * g22 - g12 * g12
         ok = det > 1e-30 * np.maximum(g11 * g22, 1e-300)
         det = np.where(ok, det, 1.0)
         self.i11, self.i12, self.i22 = g22 / det, -g12 / det, g11 / det
-        self.w1, self.w2 = (e1 * v).sum(1), (e2 * v).sum(1)
+        self.w1, self.w2 = _dot(e1, v), _dot(e2, v)
         nrm = np.cross(e1, e2)
-        nn = np.linalg.norm(nrm, axis=1)
-        self.h = np.abs((nrm * v).sum(1)) / np.where(nn > 0, nn, 1.0)  # height of t over the face
+        nn = np.sqrt(_dot(nrm, nrm))
+        self.h = np.abs(_dot(nrm, v)) / np.where(nn > 0, nn, 1.0)  # height of t over the face
         self.face_ok = ok & (self.h > 0)
         # barycentric coordinates of t's foot on the face plane
         self.beta1 = self.i11 * self.w1 + self.i12 * self.w2
         self.beta2 = self.i12 * self.w1 + self.i22 * self.w2
-        # edges (a,b), (a,c), (b,c) of the face seen from t: start, end, length, foot, height
+        # edges (a,b), (a,c), (b,c) of the face seen from t: length, foot, height, and the
+        # straight distances from t to the edge's start and end (the vertex updates: fixed
+        # geometry, so computed once here rather than in every sweep)
         self.edges = []
-        for p, q in ((self.a, self.b), (self.a, self.c), (self.b, self.c)):
-            e = nodes[q] - nodes[p]
-            w = xt - nodes[p]
-            L = np.linalg.norm(e, axis=1)
-            s = (w * e).sum(1) / np.maximum(L, 1e-300)
-            hh = np.sqrt(np.maximum((w * w).sum(1) - s * s, 0.0))
-            self.edges.append((p, q, L, s, hh))
+        for xp, xq in ((xa, xb), (xa, xc), (xb, xc)):
+            e = xq - xp
+            w = xt - xp
+            L = np.sqrt(_dot(e, e))
+            s = _dot(w, e) / np.maximum(L, 1e-300)
+            hh = np.sqrt(np.maximum(_dot(w, w) - s * s, 0.0))
+            self.edges.append((L, s, hh, np.hypot(hh, s), np.hypot(hh, L - s)))
 
     def update(self, T: np.ndarray, k: np.ndarray) -> np.ndarray:
         """Candidate arrival time at the target of the entries `k` (inf when none)."""
         ta, tb, tc = T[self.a[k]], T[self.b[k]], T[self.c[k]]
         best = np.full(len(k), np.inf)
         with np.errstate(invalid="ignore", over="ignore"):
-            for p, q, L, s, hh in self.edges:
-                tp, tq = T[p[k]], T[q[k]]
+            for (tp, tq), (L, s, hh, to_p, to_q) in zip(((ta, tb), (ta, tc), (tb, tc)), self.edges):
                 Lk, sk, hk = L[k], s[k], hh[k]
                 # vertex updates (cover one-sided known edges)
-                best = np.minimum(best, tp + np.hypot(hk, sk))
-                best = np.minimum(best, tq + np.hypot(hk, Lk - sk))
+                best = np.minimum(best, tp + to_p[k])
+                best = np.minimum(best, tq + to_q[k])
                 cc = (tq - tp) / Lk
                 inner = np.abs(cc) < 1
                 root = np.sqrt(np.maximum(1 - cc * cc, 1e-300))

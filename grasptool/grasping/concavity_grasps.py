@@ -50,8 +50,8 @@ def chord_frames(P: np.ndarray, Q: np.ndarray, inward: np.ndarray, plane_normal:
     return x, z
 
 
-def _local(points: np.ndarray, pose: Pose, k: slice) -> np.ndarray:
-    """(K, N, 3) coordinates of the points in the grasp frames of poses k."""
+def _local(points: np.ndarray, pose: Pose, k) -> np.ndarray:
+    """(K, N, 3) coordinates of the points in the grasp frames of poses k (a slice or indices)."""
     R = np.stack([pose.x[k], np.cross(pose.z[k], pose.x[k]), pose.z[k]], axis=-1)  # columns x, y, z
     # batched matmul (BLAS) is ~20x faster than the equivalent einsum here; float32 halves the
     # memory traffic (sub-micrometre rounding on coordinates of a few decimetres)
@@ -77,32 +77,57 @@ def _masks(L: np.ndarray, gripper: Gripper, margin: float, line_band: float):
 
 
 def check_poses(points: np.ndarray, pose: Pose, gripper: Gripper, margin: float, line_band: float,
-                chunk: int = 48, between: bool = False) -> PoseCheck:
+                chunk: int = 48, between: bool = False, prescreen: int = 1) -> PoseCheck:
     """Cloud points in the open gripper (fingers at max opening, palm), between the fingers,
     and the first contacts on the fingertips' closing line, for all poses (chunked einsums).
     With `between`, also the points between the fingers of each collision-free pose (the same
-    local coordinates, so the force balance needs no second pass over the cloud)."""
+    local coordinates, so the force balance needs no second pass over the cloud).
+
+    `prescreen` > 1: every pose is first tested against every prescreen-th point alone; a pose
+    that already holds one of them is colliding whatever the rest says, and only the others
+    are tested on the whole cloud. Most poses collide (of the screening poses 2-10 % survive),
+    so this does a fraction of the work with the same verdicts; a rejected pose's `collisions`
+    is then the count among the subset (>= 1), its other fields are those of no contact. Worth
+    it where most poses collide (the coarse screening), not where most are free."""
     K = len(pose.origin)
     coll = np.zeros(K, int)
     nb = np.zeros(K, int)
     left = np.full(K, np.nan)
     right = np.full(K, np.nan)
     kept: list | None = [None] * K if between else None
-    for s in range(0, K, chunk):
-        k = slice(s, min(K, s + chunk))
-        L = _local(points, pose, k)
+    todo = np.arange(K)
+    if prescreen > 1 and len(points) >= 4 * prescreen:
+        # a slightly smaller margin: a point counted here is inside by more than the float32
+        # rounding of its local coordinates, so it is counted on the whole cloud too
+        hit = _collision_counts(points[::prescreen], pose, gripper, margin - 1e-6, chunk)
+        coll[:] = hit
+        todo = np.flatnonzero(hit == 0)
+    for s in range(0, len(todo), chunk):
+        rows = todo[s:s + chunk]
+        L = _local(points, pose, rows)
         c, b, line = _masks(L, gripper, margin, line_band)
-        coll[k] = c.sum(axis=1)
-        nb[k] = b.sum(axis=1)
+        coll[rows] = c.sum(axis=1)
+        nb[rows] = b.sum(axis=1)
         if kept is not None:
-            for i in np.flatnonzero(coll[k] == 0):
-                kept[s + i] = L[i, b[i], :2]
+            for i in np.flatnonzero(coll[rows] == 0):
+                kept[rows[i]] = L[i, b[i], :2]
         lo = np.where(line, L[..., 0], np.inf).min(axis=1)
         hi = np.where(line, L[..., 0], -np.inf).max(axis=1)
         has = np.isfinite(lo)
-        left[k] = np.where(has, lo, np.nan)
-        right[k] = np.where(has, hi, np.nan)
+        left[rows] = np.where(has, lo, np.nan)
+        right[rows] = np.where(has, hi, np.nan)
     return PoseCheck(coll, nb, left, right, kept)
+
+
+def _collision_counts(points: np.ndarray, pose: Pose, gripper: Gripper, margin: float, chunk: int) -> np.ndarray:
+    """Points inside the open gripper of every pose (the collision part of check_poses)."""
+    K = len(pose.origin)
+    out = np.zeros(K, int)
+    for s in range(0, K, chunk):
+        rows = np.arange(s, min(K, s + chunk))
+        c, _, _ = _masks(_local(points, pose, rows), gripper, margin, 0.0)
+        out[rows] = c.sum(axis=1)
+    return out
 
 
 def between_points(points: np.ndarray, pose: Pose, j: int, gripper: Gripper, margin: float) -> np.ndarray:
