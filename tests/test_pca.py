@@ -9,10 +9,10 @@ import pytest
 import trimesh
 
 from grasptool.cloud import Cloud
-from grasptool.grasping import pca_scan
 from grasptool.grasping.pca import (PcaConfig, load_config, merge_clouds, object_axes, plan,
                                     virtual_viewpoints)
-from grasptool.grasping.pca_move import camera_move
+from grasptool.grasping.pca import scan as pca_scan
+from grasptool.grasping.pca.move import camera_move
 from grasptool.grasping.types import load_gripper
 
 

@@ -20,8 +20,6 @@ from . import (
     cshape_table,
     cshape_unseen,
     pca,
-    pca_move,
-    pca_scan,
     pinch_statics,
     quality,
     scene_plan,

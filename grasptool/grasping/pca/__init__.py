@@ -1,12 +1,14 @@
 """PCA-frame grasping (thesis chapter 3): single view (3.2), camera move (3.2.3), two cameras (3.5).
 
-Entry point: `plan(cloud, gripper, cfg) -> GraspResult`.
+Entry point: `plan(cloud, gripper, cfg) -> GraspResult`. The package: this module (the object
+frame, the two-camera search, the grasps), `scan.py` (the scan-line search of steps 4-7) and
+`move.py` (the camera move of 3.2.3).
 
 Object frame (Eq 3.3): origin at the centroid (Eq 3.1), Y = principal axis (Eq 3.2), X = OcPs ×
 OcPp (camera position × a point on the axis, both from the centroid), Z = X × Y. The thesis
 writes Z = Y × X; X × Y keeps the frame right-handed and makes Z point from the camera towards
 the object, which is the approach direction. The cloud goes to this frame and
-`pca_scan.scan_view` does steps 4-7. Grasps come out in the grasp frame of DESIGN.md: x =
+`scan.scan_view` does steps 4-7. Grasps come out in the grasp frame of DESIGN.md: x =
 object X (closing), z = object Z (approach), origin between the fingertips.
 
 Two cameras (3.5): head and hand clouds are merged into one "big" cloud; virtual viewpoints
@@ -27,8 +29,8 @@ from grasptool.cloud import Cloud
 from grasptool.config import StrictModel, default_config_path, load_model
 from grasptool.errors import GraspToolError, InputError
 from grasptool.geometry.timing import StageTimer
-from grasptool.grasping import pca_scan
-from grasptool.grasping.pca_move import camera_move
+from grasptool.grasping.pca import scan as pca_scan
+from grasptool.grasping.pca.move import camera_move
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import pca_frame
 
