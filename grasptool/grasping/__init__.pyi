@@ -4,8 +4,6 @@ from . import (
     auto,
     baseline,
     boundary,
-    boundary_contour,
-    boundary_pairs,
     clearance,
     concavity,
     concavity_field,

@@ -5,6 +5,11 @@ main plane (caging-style), every pair of them is a grasp candidate, and the pair
 by force balance, torque, grasp range, variance and operability; the feasible pair whose grasp
 line passes nearest the gravity centre wins (4.3.3). The approach is along the main-plane normal,
 away from the sensor.
+
+The package: this module (the config, `plan`, the table as main plane and the grasps made of
+the best pairs), `contour.py`
+(the main plane, the hull and the finger candidates along it) and `pairs.py` (every pair's force
+balance, torque, range, variance and operability at once).
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from scipy.spatial.transform import Rotation
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel, default_config_path, load_model
 from grasptool.geometry.timing import StageTimer
-from grasptool.grasping.boundary_contour import (
+from grasptool.grasping.boundary.contour import (
     Contour,
     MainPlane,
     canonical_start,
@@ -30,7 +35,7 @@ from grasptool.grasping.boundary_contour import (
     resample_ring,
     step_points,
 )
-from grasptool.grasping.boundary_pairs import (
+from grasptool.grasping.boundary.pairs import (
     CRITERIA,
     PairLimits,
     PairTable,
