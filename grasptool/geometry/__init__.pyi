@@ -1,4 +1,7 @@
 from . import (
+    boxes,
+    clusters,
     planes,
     timing,
+    voxels,
 )

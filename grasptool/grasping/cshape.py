@@ -37,7 +37,7 @@ from grasptool.grasping.cshape_ranker import load_model, reorder
 from grasptool.grasping.pinch_statics import pinch_levers
 from grasptool.grasping.types import Grasp, GraspResult, Gripper, lowest_on_approach
 from grasptool.perception.features import local_pca
-from grasptool.perception.voxels import voxel_downsample
+from grasptool.geometry.voxels import voxel_downsample
 
 ALGORITHM = "cshape"
 

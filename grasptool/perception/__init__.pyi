@@ -7,5 +7,4 @@ from . import (
     segment,
     sidecar,
     supervoxels,
-    voxels,
 )

@@ -5,34 +5,11 @@ All functions are vectorised over points (numpy / scipy cKDTree / shapely); none
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+
+# the PCA frame and the oriented box are geometry (grasptool.geometry.boxes); named here too
+from grasptool.geometry.boxes import OrientedBox, PCAFrame, box_in_axes, pca_frame  # noqa: F401
 from scipy.spatial import cKDTree
-
-
-@dataclass(frozen=True)
-class PCAFrame:
-    centroid: np.ndarray  # (3,)
-    eigenvalues: np.ndarray  # (3,) descending
-    axes: np.ndarray  # (3,3) columns = eigenvectors, matching eigenvalues (right-handed)
-
-
-def pca_frame(points: np.ndarray) -> PCAFrame:
-    """Centroid (Eq 3.1) and principal axes of the covariance (Eq 3.2), largest first."""
-    pts = np.asarray(points, float)
-    c = pts.mean(axis=0)
-    d = pts - c
-    cov = d.T @ d / max(len(pts) - 1, 1)
-    w, v = np.linalg.eigh(cov)
-    order = np.argsort(w)[::-1]
-    w, v = w[order], v[:, order]
-    # Deterministic signs: each axis points so its largest-magnitude component is positive.
-    flip = np.sign(v[np.argmax(np.abs(v), axis=0), np.arange(3)])
-    v = v * np.where(flip == 0, 1, flip)
-    if np.linalg.det(v) < 0:
-        v[:, 2] = -v[:, 2]
-    return PCAFrame(c, w, v)
 
 
 def local_pca(points: np.ndarray, neighbours: np.ndarray):
@@ -64,13 +41,6 @@ def estimate_normals(points: np.ndarray, viewpoint: np.ndarray, k: int = 16,
     return normals, curvature
 
 
-@dataclass(frozen=True)
-class OrientedBox:
-    center: np.ndarray  # (3,)
-    rotation: np.ndarray  # (3,3) columns = box axes, sorted by extent, largest first
-    extents: np.ndarray  # (3,) full side lengths, descending
-
-
 def oriented_bounding_box(points: np.ndarray) -> OrientedBox:
     """Minimal-volume-ish OBB (open3d's), axes sorted by extent (largest first), right-handed."""
     import open3d as o3d
@@ -81,9 +51,7 @@ def oriented_bounding_box(points: np.ndarray) -> OrientedBox:
         box = pcd.get_minimal_oriented_bounding_box(robust=True)
     except RuntimeError:  # degenerate (flat/colinear) input: fall back to PCA axes
         f = pca_frame(pts)
-        local = (pts - f.centroid) @ f.axes
-        lo, hi = local.min(axis=0), local.max(axis=0)
-        return OrientedBox(f.centroid + f.axes @ ((lo + hi) / 2), f.axes, hi - lo)
+        return box_in_axes(pts, f.centroid, f.axes)
     rot = np.asarray(box.R, float)
     ext = np.asarray(box.extent, float)
     order = np.argsort(ext)[::-1]

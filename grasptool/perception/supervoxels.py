@@ -14,7 +14,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from grasptool.perception.voxels import voxel_downsample
+from grasptool.geometry.voxels import voxel_downsample
 
 # seeds considered per point: enough to reach every seed whose cell touches the point's cell
 NEAREST_SEEDS = 8

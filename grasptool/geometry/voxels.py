@@ -1,7 +1,7 @@
 """Voxel grids of point clouds: a key per point naming its voxel, and one real point per voxel.
 
-Shared by segmentation's down-sampling and the supervoxel seeds of LCCP (perception/lccp.py), so
-neither imports the other.
+Used by segmentation's down-sampling, the supervoxel seeds of LCCP (perception/lccp.py), cshape's
+and concavity's voxelised clouds, and the voxel-linked clusters of geometry.clusters.
 """
 
 from __future__ import annotations
@@ -20,6 +20,20 @@ def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
         flat *= np.int64(span[j])
         flat += k.astype(np.int64)
     return flat
+
+
+def voxel_first(points: np.ndarray, voxel: float) -> np.ndarray:
+    """Indices of the first point of each voxel, ascending (deterministic; the kept points are
+    real surface points, unlike voxel centroids). `voxel` <= 0 or no points: every index.
+
+    Examples
+    --------
+    >>> voxel_first(np.array([[0.0, 0, 0], [0.001, 0, 0], [0.02, 0, 0]]), 0.01)
+    array([0, 2])
+    """
+    if voxel <= 0 or len(points) == 0:
+        return np.arange(len(points))
+    return np.sort(np.unique(voxel_keys(points, voxel), return_index=True)[1])
 
 
 def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
