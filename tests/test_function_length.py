@@ -15,7 +15,6 @@ ROOT = Path(__file__).resolve().parent.parent
 MAX_LINES = 80
 # path patterns (relative to the repository) still allowed longer functions
 ALLOWED = (
-    "grasptool/grasping/cshape*",  # cshape.py and cshape_*.py, or the grasping/cshape/ package
     "grasptool/grasping/concavity*",  # likewise concavity
 )
 

@@ -70,18 +70,17 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
             sq = [centre + 0.2 * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
             log.scene("/cshape/table", [ml.entity("table", ml.line_strip(sq, ml.GREY, closed=True), frame=frame)],
                       t=0.3)
-        cs = f.get("cshapes")
-        if cs is not None and len(cs["reason"]):
-            geometry = grasping.cshape_geometry
-            poly = geometry.c_polygon(geometry.CShape(cs["w"], cs["r1"], cs["r2"]))
+        cs = f.get("cshapes")  # grasping.cshape_candidates.CandidateTable
+        if cs is not None and len(cs):
+            poly = grasping.cshape_geometry.c_polygon(cs.shape)
             ents = []
-            for code, name in enumerate(cs["reasons"]):
-                idx = np.flatnonzero(cs["reason"] == code)[:max_cshapes]
+            for code, name in enumerate(cs.reasons):
+                idx = np.flatnonzero(cs.reason == code)[:max_cshapes]
                 if len(idx) == 0:
                     continue
                 # (candidates, polygon vertices, 3): the C in its YOZ plane at x = 0
-                pts = (cs["centre"][idx, None, :] + poly[None, :, 0:1] * cs["y"][idx, None, :]
-                       + poly[None, :, 1:2] * cs["z"][idx, None, :])
+                pts = (cs.centre[idx, None, :] + poly[None, :, 0:1] * cs.y[idx, None, :]
+                       + poly[None, :, 1:2] * cs.z[idx, None, :])
                 seg = np.stack([pts, np.roll(pts, -1, axis=1)], axis=2).reshape(-1, 2, 3)
                 lines = ml.line_list(seg, REASON_COLORS.get(name, ml.GREY), 0.0007)
                 ents.append(ml.entity(f"cshape_{name}", lines, frame=frame))

@@ -30,8 +30,11 @@ from scipy.spatial.transform import Rotation
 from grasptool.cloud import Cloud
 from grasptool.errors import InputError
 from grasptool.grasping.cshape_config import CShapeConfig, load_config  # noqa: F401 - the algorithm's config entry point
-from grasptool.grasping.cshape_geometry import CShape, fit_lines, in_approach_path, inside_cshape, outline
-from grasptool.grasping.cshape_table import Table, find_table
+from grasptool.grasping.cshape_candidates import CandidateTable
+from grasptool.grasping.cshape_contacts import contacts, enclosed_points
+from grasptool.grasping.cshape_geometry import CShape, outline
+from grasptool.grasping.cshape_screen import REASONS, R, below_table, frames, screen_normal
+from grasptool.grasping.cshape_table import SupportPlane, find_table
 from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
 from grasptool.grasping.cshape_ranker import load_model, reorder
 from grasptool.grasping.pinch_statics import pinch_levers
@@ -41,17 +44,12 @@ from grasptool.geometry.voxels import voxel_downsample
 
 ALGORITHM = "cshape"
 
-# Rejection reasons, in the order the tests run (codes are stored per candidate).
-REASONS = ("ok", "overhang", "collision", "collision_unseen", "table", "empty", "too_narrow",
-           "few_side_points", "variance", "unbalanced", "gripper_collision", "too_wide")
-R = {name: i for i, name in enumerate(REASONS)}
-
 __all__ = ["plan", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "voxel_representatives",
-           "Scene", "prepare", "evaluate_normal"]
+           "SearchSetup", "CandidateTable", "prepare", "evaluate_normal"]
 
 
 @dataclass
-class Scene:
+class SearchSetup:
     """Everything the per-normal search needs, computed once per cloud."""
 
     c: CShape
@@ -63,7 +61,7 @@ class Scene:
     obstacles: np.ndarray  # collision cloud: down-sampled object points, then manmade points
     n_visible: int  # obstacles[:n_visible] are object points
     obstacle_tree: cKDTree
-    table: Table | None
+    table: SupportPlane | None
     angles: np.ndarray  # (K,) δ multiples
     cos: np.ndarray  # cos/sin of the angles
     sin: np.ndarray
@@ -150,247 +148,114 @@ def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, fea
     k_angles = max(1, int(round(np.pi / np.radians(cfg.delta_deg))))
     angles = np.arange(k_angles) * np.radians(cfg.delta_deg)
     geometry = points[voxel_representatives(local, cfg.geometry_voxel)]
-    scene = Scene(c, gripper, cfg, points, tree, geometry, obstacles, len(visible), cKDTree(obstacles), table,
-                  angles, np.cos(angles), np.sin(angles), outline(c))
+    setup = SearchSetup(c, gripper, cfg, points, tree, geometry, obstacles, len(visible), cKDTree(obstacles),
+                        table, angles, np.cos(angles), np.sin(angles), outline(c))
     timing["collision_cloud"] = time.perf_counter() - t
-    return scene, (sel, normals, axes), None
+    return setup, (sel, normals, axes), None
 
 
-def _cross(p, q):
-    """3-vector cross product (np.cross is slow for single vectors)."""
-    return np.array([p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]])
+def evaluate_normal(setup: SearchSetup, p: np.ndarray, n: np.ndarray, a: np.ndarray,
+                    normal_index: int = -1) -> CandidateTable:
+    """Steps 4-8 for every C-shape about one normal (its rows of the candidate table, grasps
+    emitted and their gripper boxes checked), vectorised over the angles."""
+    table = CandidateTable.allocate(setup.c, setup.angles, p[None], n[None], frames(n[None], a[None], setup.angles),
+                                    np.array([normal_index]))
+    search_normals(setup, table, np.array([0]))
+    return table
 
 
-def _frame(n: np.ndarray, a: np.ndarray, angles: np.ndarray):
-    """C axes per angle: x rotated about n from the main axis a (projected ⟂ n) by δ_k."""
-    a = a - n * np.dot(a, n)
-    na = np.linalg.norm(a)
-    if na < 1e-9:  # main axis along the normal (degenerate): any perpendicular
-        a = np.cross(n, np.eye(3)[int(np.argmin(np.abs(n)))])
-        na = np.linalg.norm(a)
-    a = a / na
-    b = _cross(n, a)
-    ca, sa = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    return a, b, ca * a + sa * b, -sa * a + ca * b  # a, b, x_k (K,3), y_k (K,3)
+def search(setup: SearchSetup, sel: np.ndarray, normals: np.ndarray, axes: np.ndarray,
+           order: np.ndarray, first: bool) -> CandidateTable:
+    """The candidates of the normals in `order`; with `first`, one normal at a time until one
+    yields a grasp (the thesis's search), else all of them together."""
+    table = CandidateTable.allocate(setup.c, setup.angles, setup.points[sel[order]], normals[order],
+                                    frames(normals[order], axes[order], setup.angles), order)
+    if not first:
+        search_normals(setup, table, np.arange(len(order)))
+        return table
+    for m in range(len(order)):
+        if search_normals(setup, table, np.array([m])):
+            return table.head(m + 1)
+    return table
 
 
-def evaluate_normal(scene: Scene, p: np.ndarray, n: np.ndarray, a: np.ndarray) -> dict:
-    """Steps 4-8 for every C-shape about one normal, vectorised over angles x points.
-
-    Returns per-angle arrays: reason code, centre height zc, closing/axis directions, and for
-    passing ones the grasp position, width, σ, variance and counts."""
-    c, cfg = scene.c, scene.cfg
-    K = len(scene.angles)
-    a, b, xk, yk = _frame(n, a, scene.angles)
-    out = {"reason": np.zeros(K, int), "zc": np.full(K, np.nan), "x": xk, "y": yk, "n": n, "p": p,
-           "delta": scene.angles.copy(), "coll_visible": np.zeros(K, int),
-           "coll_unseen": np.zeros(K, int)}
-
-    # Only points that can touch a C of this normal or block its way in: within
-    # sqrt((w/2)² + r2²) of the normal line, and not below the lowest C (its centre is at least
-    # -r1 along n: the normal's own point). Everything above counts: the C comes in along -n.
-    q = scene.obstacles - p
-    z = q @ n
-    u, v = q @ a, q @ b
-    near = (z >= -c.r1 - c.tip_depth) & (u * u + v * v <= (c.w / 2) ** 2 + c.r2**2)
-    idx = np.flatnonzero(near)
-    u, v, z = u[idx], v[idx], z[idx]
-    X = scene.cos[:, None] * u + scene.sin[:, None] * v
-    # Work on the slab members only (|x| <= w/2, a fifth of the points or less), as flat
-    # (angle, point) pairs; per-angle results are reduced with ufunc.at / bincount.
-    kk, jj = np.nonzero(np.abs(X) <= c.w / 2)
-    y = -scene.sin[kk] * u[jj] + scene.cos[kk] * v[jj]
-    zz = z[jj]
-    # Step 5: Zc_max (as cshape_geometry.centre_height); the normal's own point bounds it below
-    # by -r1.
-    f = np.where(np.abs(y) <= c.r1, zz - np.sqrt(np.maximum(c.r1**2 - y * y, 0.0)), -np.inf)
-    zc = np.full(K, -c.r1)
-    np.maximum.at(zc, kk, f)
-    out["zc"] = zc
-    reason = np.where(zc > c.r1, R["overhang"], 0)
-
-    # Step 6: any slab point inside C_c (Eq 6.1), or in the path the C swept to get there, is a
-    # collision.
-    hit = inside_cshape(y, zz, np.zeros_like(y), c, zc[kk]) | in_approach_path(y, zz, np.zeros_like(y), c, zc[kk])
-    is_vis = idx[jj] < scene.n_visible
-    out["coll_visible"] = np.bincount(kk[hit & is_vis], minlength=K)
-    out["coll_unseen"] = np.bincount(kk[hit & ~is_vis], minlength=K)
-    reason = np.where((reason == 0) & (out["coll_visible"] > 0), R["collision"], reason)
-    reason = np.where((reason == 0) & (out["coll_unseen"] > 0), R["collision_unseen"], reason)
-
-    if scene.table is not None:
-        # lowest point of the C (its outline at both ends of the slab) above the table
-        ol = scene.outline  # (P, 2): y, z about the centre
-        hy = yk @ scene.table.normal  # (K,)
-        hx = np.abs(xk @ scene.table.normal) * c.w / 2
-        hn = float(n @ scene.table.normal)
-        base = scene.table.height(p[None])[0] + zc * hn
-        low = base - hx + (ol[:, 0][None, :] * hy[:, None] + ol[:, 1][None, :] * hn).min(axis=1)
-        reason = np.where((reason == 0) & (low < cfg.table.clearance), R["table"], reason)
-
-    alive = np.flatnonzero(reason == 0)
-    out["reason"] = reason
-    if len(alive):
-        _grasp_geometry(scene, out, alive, p, n, a, b)
-    return out
+def search_normals(setup: SearchSetup, table: CandidateTable, ms: np.ndarray) -> int:
+    """Fill the rows of the normals `ms` (indices into the table's normals): steps 5-6 per normal,
+    the table test, steps 7-8 for the C-shapes that pass, then their grasps and gripper boxes.
+    Returns the number of grasps found."""
+    screen_rows(setup, table, ms)
+    return finish_rows(setup, table, ms)
 
 
-def _grasp_geometry(scene: Scene, out: dict, alive: np.ndarray, p, n, a, b):
-    """Steps 7-8 and the emitted pose, on the object cloud (one point per geometry_voxel), for
-    the collision-free angles."""
-    c, cfg, g = scene.c, scene.cfg, scene.gripper
-    h = c.tip_depth
-    ang = scene.angles[alive]
-    zc = out["zc"][alive]
-    q = scene.geometry - p
-    z = q @ n
-    u, v = q @ a, q @ b
-    near = (z >= zc.min() - h) & (z <= zc.max() + c.r1) & (u * u + v * v <= (c.w / 2) ** 2 + c.r1**2)
-    u, v, z = u[near], v[near], z[near]
-    ca, sa = np.cos(ang)[:, None], np.sin(ang)[:, None]
-    X = ca * u + sa * v
-    Y = -sa * u + ca * v
-    Zr = z[None, :] - zc[:, None]  # height above the C centre
-    enc = (np.abs(X) <= c.w / 2) & (np.abs(Y) < c.r1) & (Zr >= -h) & (Zr <= c.r1)
-    X, Y, Zr, enc = _compact(enc, X, Y, Zr)
-    count = enc.sum(axis=1)
-    inf = np.inf
-    ymin = np.where(enc, Y, inf).min(axis=1)
-    ymax = np.where(enc, Y, -inf).max(axis=1)
-    extent = np.where(count > 0, ymax - ymin, 0.0)
-    width = np.minimum(extent + cfg.width_margin, g.max_opening)
-    left = enc & (Y <= (ymin + cfg.side_band)[:, None])
-    right = enc & (Y >= (ymax - cfg.side_band)[:, None])
-    k_l, _, v_l, n_l, ok_l = fit_lines(X, Y, left, cfg.min_side_points)
-    k_r, _, v_r, n_r, ok_r = fit_lines(X, Y, right, cfg.min_side_points)
-    variance = (v_l * n_l + v_r * n_r) / np.maximum(n_l + n_r, 1)
-    sigma = np.abs(np.arctan(k_l)) + np.abs(np.arctan(k_r))
-
-    # Grasp depth. The contacts are the outermost points of each side (those within
-    # contact_band of the extreme, at least three). Where a side runs back steeply (its band
-    # spans more depth than width), the sensor has lost the grazing part and the back is unseen:
-    # the true contacts lie deeper, and the grasp goes half the object's width behind its front
-    # (the centre of a round cross-section) when that is deeper. Always at least min_grasp_depth
-    # behind the front (inside the surface noise), never below the C's tips.
-    with np.errstate(invalid="ignore"):  # C-shapes enclosing nothing (inf - inf) are rejected as empty below
-        y_mid = (ymin + ymax) / 2
-    d_l = np.where(enc, Y - ymin[:, None], inf)
-    d_r = np.where(enc, ymax[:, None] - Y, inf)
-    z_side = []
-    for d in (d_l, d_r):
-        third = np.partition(d, min(2, d.shape[1] - 1), axis=1)[:, min(2, d.shape[1] - 1)]
-        m = d <= np.maximum(cfg.contact_band, third)[:, None]
-        z_side.append((m * Zr).sum(axis=1) / np.maximum(m.sum(axis=1), 1))
-    z_contacts = (z_side[0] + z_side[1]) / 2
-    span = []
-    for side in (left, right):
-        span.append(np.where(side, Zr, -inf).max(axis=1) - np.where(side, Zr, inf).min(axis=1))
-    steep = np.maximum(span[0], span[1]) > cfg.side_band
-    # the front: enclosed points about the middle, without those of a top face or rim seen
-    # edge-on that run far back (kept within 2 side bands of the frontmost)
-    front = enc & (np.abs(Y - y_mid[:, None]) <= cfg.side_band)
-    front_max = np.where(front.any(axis=1), np.where(front, Zr, -inf).max(axis=1), np.where(enc, Zr, -inf).max(axis=1))
-    front &= Zr >= (front_max - 2 * cfg.side_band)[:, None]
-    z_front = np.where(front.any(axis=1), (front * Zr).sum(axis=1) / np.maximum(front.sum(axis=1), 1), front_max)
-    z_grasp = np.where(steep, np.minimum(z_contacts, z_front - extent / 2), z_contacts)
-    z_grasp = np.minimum(z_grasp, z_front - cfg.min_grasp_depth)
-    # A round cross-section (a circle fits the enclosed points in YOZ within round_tolerance)
-    # gives its centre and diameter directly, whatever the sensor lost at the grazing sides.
-    cy, cz, radius, resid = _fit_circles(Y, Zr, enc)
-    is_round = steep & (resid <= cfg.round_tolerance) & (radius < c.r1) & (2 * radius >= extent)
-    z_grasp = np.where(is_round, cz, z_grasp)
-    y_mid = np.where(is_round, cy, y_mid)
-    extent = np.where(is_round, np.maximum(extent, 2 * radius), extent)
-    width = np.minimum(extent + cfg.width_margin, g.max_opening)
-    z_grasp = np.maximum(z_grasp, -h)
-    # The object's extent along the closing line at the grasp depth: what the fingers close on
-    # (must be >= min_opening); the whole enclosed extent is what the open gripper must clear.
-    band = enc & (np.abs(Zr - z_grasp[:, None]) <= cfg.side_band)
-    nb = band.sum(axis=1)
-    b_ext = np.where(band, Y, -inf).max(axis=1) - np.where(band, Y, inf).min(axis=1)
-    contact_width = np.where(nb >= 2, b_ext, extent)
-    z_grasp = zc + z_grasp
-
-    reason = np.zeros(len(alive), int)
-    reason = np.where(count < cfg.min_enclosed, R["empty"], reason)
-    reason = np.where((reason == 0) & (contact_width < g.min_opening), R["too_narrow"], reason)
-    # the open fingers need width_margin of room over what they must clear (not in the thesis:
-    # its C only has to hold the seen points, and the unseen side is often wider)
-    reason = np.where((reason == 0) & (extent + cfg.width_margin > g.max_opening), R["too_wide"], reason)
-    reason = np.where((reason == 0) & ~(ok_l & ok_r), R["few_side_points"], reason)
-    reason = np.where((reason == 0) & (variance > cfg.variance_threshold), R["variance"], reason)
-    reason = np.where((reason == 0) & (sigma > cfg.max_sigma), R["unbalanced"], reason)
-
-    yk = out["y"][alive]
-    pos = p + y_mid[:, None] * yk + z_grasp[:, None] * n
-    grasps: list[Grasp | None] = [None] * len(alive)
-    ok = np.flatnonzero(reason == 0)  # few survivors per normal
-    made = Grasp.many_from_axes(pos[ok], yk[ok], np.broadcast_to(-n, (len(ok), 3)), width[ok],
-                                1.0 - sigma[ok] / np.pi)
-    blocked = _boxes_blocked(made, scene) if cfg.check_gripper_boxes else np.zeros(len(ok), bool)
-    for j, gr, bl in zip(ok, made, blocked):
-        if bl:
-            reason[j] = R["gripper_collision"]
-        else:
-            grasps[j] = gr
-
-    for key, val in (("width", width), ("sigma", sigma), ("variance", variance),
-                     ("variance_sum", v_l * n_l + v_r * n_r), ("k_theta", k_l), ("k_xi", k_r),
-                     ("enclosed", count), ("side_points", n_l + n_r), ("position", pos),
-                     ("contact_width", contact_width), ("extent", extent), ("round", is_round.astype(float)),
-                     ("circle_residual", resid), ("steep", steep.astype(float))):
-        full = np.full((len(scene.angles),) + np.shape(val)[1:], np.nan)
-        full[alive] = val
-        out[key] = full
-    out["reason"][alive] = reason
-    out["grasps"] = {int(alive[j]): gr for j, gr in enumerate(grasps) if gr is not None}
+def screen_rows(setup: SearchSetup, table: CandidateTable, ms: np.ndarray) -> None:
+    """Steps 5-6 (centre, collisions) of the normals `ms`, one normal at a time, then the table
+    test for all of them: their zc, collision counts, centres and reasons."""
+    c, cfg = setup.c, setup.cfg
+    K = len(setup.angles)
+    for m in ms:
+        rows = slice(m * K, (m + 1) * K)
+        s = screen_normal(c, setup.obstacles, setup.n_visible, setup.cos, setup.sin, table.points[m],
+                          table.normals[m], table.frames.a[m], table.frames.b[m])
+        table.zc[rows], table.reason[rows] = s.zc, s.reason
+        table.coll_visible[rows], table.coll_unseen[rows] = s.coll_visible, s.coll_unseen
+    zc = table.zc.reshape(-1, K)[ms]
+    if setup.table is not None:
+        low = below_table(c, setup.outline, setup.table, cfg.table.clearance, table.points[ms], table.normals[ms],
+                          table.frames.x[ms], table.frames.y[ms], zc)
+        reason = table.reason.reshape(-1, K)  # a view: rows by normal
+        reason[ms] = np.where((reason[ms] == 0) & low, R["table"], reason[ms])
+    table.centre.reshape(-1, K, 3)[ms] = table.points[ms, None, :] + zc[:, :, None] * table.normals[ms, None, :]
 
 
-def _compact(mask, *arrays):
-    """Rows of `arrays` keeping only the masked entries, left-aligned and padded to the longest
-    row (the new mask marks the real ones): everything after uses only enclosed points."""
-    rows, cols = np.nonzero(mask)
-    counts = np.bincount(rows, minlength=mask.shape[0])
-    width = max(int(counts.max(initial=0)), 1)
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    slot = np.arange(len(rows)) - starts[rows]
-    out = []
-    for a in arrays:
-        packed = np.zeros((mask.shape[0], width))
-        packed[rows, slot] = a[rows, cols]
-        out.append(packed)
-    new_mask = np.zeros((mask.shape[0], width), bool)
-    new_mask[rows, slot] = True
-    return (*out, new_mask)
+def finish_rows(setup: SearchSetup, table: CandidateTable, ms: np.ndarray) -> int:
+    """Steps 7-8 for the screened C-shapes of the normals `ms` that passed, then their grasps and
+    gripper boxes. Returns the number of grasps found."""
+    K = len(setup.angles)
+    for m in ms:
+        alive = np.flatnonzero(table.reason[m * K:(m + 1) * K] == 0)
+        if len(alive):
+            grasp_geometry(setup, table, m, alive)
+    return emit_grasps(setup, table, np.concatenate([np.arange(m * K, (m + 1) * K) for m in ms]))
 
 
-def _fit_circles(y, z, mask):
-    """Algebraic (Kåsa) least-squares circle per row through the masked (y, z) points:
-    centre, radius and the mean distance of the points to the circle."""
-    m = mask.astype(float)
-    ones = m.sum(axis=1)
-    yy, zz = y * m, z * m
-    sy, sz = yy.sum(axis=1), zz.sum(axis=1)
-    syy, szz, syz = (yy * y).sum(axis=1), (zz * z).sum(axis=1), (yy * z).sum(axis=1)
-    rr = y * y + z * z
-    b = np.stack([(rr * yy).sum(axis=1), (rr * zz).sum(axis=1), (rr * m).sum(axis=1)], axis=1)
-    A = np.stack([np.stack([syy, syz, sy], 1), np.stack([syz, szz, sz], 1), np.stack([sy, sz, ones], 1)], 1)
-    ok = ones >= 3
-    A[~ok] = np.eye(3)
-    with np.errstate(invalid="ignore"):
-        try:
-            sol = np.linalg.solve(A, b[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            sol = np.array([np.linalg.lstsq(Ai, bi, rcond=None)[0] for Ai, bi in zip(A, b)])
-        cy, cz = sol[:, 0] / 2, sol[:, 1] / 2
-        radius = np.sqrt(np.maximum(sol[:, 2] + cy * cy + cz * cz, 0.0))
-        d = np.abs(np.sqrt((y - cy[:, None]) ** 2 + (z - cz[:, None]) ** 2) - radius[:, None])
-        resid = (d * m).sum(axis=1) / np.maximum(ones, 1)
-    resid = np.where(ok & np.isfinite(resid), resid, np.inf)
-    return cy, cz, radius, resid
+def grasp_geometry(setup: SearchSetup, table: CandidateTable, m: int, alive: np.ndarray) -> None:
+    """Steps 7-8 and the emitted pose for the C-shapes `alive` (angle indices) of normal m, on
+    the object cloud (one point per geometry_voxel): their columns and reasons."""
+    c, K = setup.c, len(setup.angles)
+    p, n = table.points[m], table.normals[m]
+    zc = table.zc[m * K + alive]
+    e = enclosed_points(c, setup.geometry, p, n, table.frames.a[m], table.frames.b[m], setup.angles[alive], zc)
+    ct = contacts(c, setup.cfg, setup.gripper, e)
+    rows = m * K + alive
+    z_grasp = zc + ct.z_grasp
+    table.position[rows] = p + ct.y_mid[:, None] * table.frames.y[m][alive] + z_grasp[:, None] * n
+    sd = ct.sides
+    for name, val in (("width", ct.width), ("sigma", sd.sigma), ("variance", sd.variance),
+                      ("variance_sum", sd.variance_sum), ("k_theta", sd.k_theta), ("k_xi", sd.k_xi),
+                      ("enclosed", ct.enclosed), ("side_points", sd.side_points),
+                      ("contact_width", ct.contact_width), ("extent", ct.extent), ("round", ct.round),
+                      ("circle_residual", ct.circle_residual), ("steep", ct.steep)):
+        table[name][rows] = val
+    table.reason[rows] = ct.reason
 
 
-def _boxes_blocked(grasps: list[Grasp], scene: Scene) -> np.ndarray:
+def emit_grasps(setup: SearchSetup, table: CandidateTable, rows: np.ndarray) -> int:
+    """The grasps of those `rows` that passed steps 5-8, their gripper boxes checked
+    (`check_gripper_boxes`): a blocked one becomes `gripper_collision`, the others go into
+    `table.grasps`. One rotation conversion and one tree query per box for all of them.
+    Returns the number of grasps."""
+    rows = rows[table.reason[rows] == 0]
+    if len(rows) == 0:
+        return 0
+    made = Grasp.many_from_axes(table.position[rows], table.y[rows], -table.z[rows], table.width[rows],
+                                1.0 - table.sigma[rows] / np.pi)
+    blocked = _boxes_blocked(made, setup) if setup.cfg.check_gripper_boxes else np.zeros(len(rows), bool)
+    table.reason[rows[blocked]] = R["gripper_collision"]
+    table.grasps.update({int(r): g for r, g, bl in zip(rows, made, blocked) if not bl})
+    return int((~blocked).sum())
+
+
+def _boxes_blocked(grasps: list[Grasp], scene: SearchSetup) -> np.ndarray:
     """Per grasp: the gripper's palm and fingers (open, on approach) hold a cloud or manmade
     point, or do not stay above the table all the way in from `approach_distance` back.
     The rotations are converted in one call and each box's nearby obstacles found in one tree
@@ -434,88 +299,86 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, sce
     features: dict = {}
     if len(cloud) == 0:
         raise InputError("empty cloud")
-    scene, normals, why = prepare(cloud, gripper, cfg, timing, features)
-    if scene is None:
+    setup, normals, why = prepare(cloud, gripper, cfg, timing, features)
+    if setup is None:
         timing["total"] = time.perf_counter() - t_all
         return GraspResult(ALGORITHM, [], timing, why, features)
     if obstacles is not None and len(obstacles):
-        scene = replace(scene, neighbours=np.asarray(obstacles, float).reshape(-1, 3))
+        setup = replace(setup, neighbours=np.asarray(obstacles, float).reshape(-1, 3))
     sel, nrm, axes = normals
 
     t = time.perf_counter()
-    m = len(sel)
-    if cfg.mode == "first":
-        order = np.random.default_rng(cfg.seed).permutation(m)
-    else:
-        order = np.arange(m)
+    order = np.random.default_rng(cfg.seed).permutation(len(sel)) if cfg.mode == "first" else np.arange(len(sel))
     if cfg.max_normals is not None:
         order = order[: cfg.max_normals]
-    found: list[tuple] = []  # (sigma, variance, normal rank, angle, grasp)
-    log_rows = []
-    tested = 0
-    for rank, i in enumerate(order):
-        res = evaluate_normal(scene, scene.points[sel[i]], nrm[i], axes[i])
-        tested += 1
-        log_rows.append((int(i), res))
-        for k, gr in res.get("grasps", {}).items():
-            gr.metrics = {
-                "sigma": float(res["sigma"][k]), "variance": float(res["variance"][k]),
-                "variance_sum": float(res["variance_sum"][k]), "delta": float(res["delta"][k]),
-                "delta_deg": float(np.degrees(res["delta"][k])), "normal_index": int(i),
-                "normal_rank": int(rank), "point_index": int(sel[i]), "zc": float(res["zc"][k]),
-                "k_theta": float(res["k_theta"][k]), "k_xi": float(res["k_xi"][k]),
-                "enclosed_points": int(res["enclosed"][k]), "side_points": int(res["side_points"][k]),
-                "extent": float(res["extent"][k]), "contact_width": float(res["contact_width"][k]),
-                "round": bool(res["round"][k]), "circle_residual": float(res["circle_residual"][k]),
-                "collisions_visible": int(res["coll_visible"][k]),
-                "collisions_unseen": int(res["coll_unseen"][k]),
-            }
-            found.append((float(res["sigma"][k]), float(res["variance"][k]), rank, k, gr))
-        if cfg.mode == "first" and found:
-            break
+    table = search(setup, sel, nrm, axes, order, first=cfg.mode == "first")
+    found = passed_candidates(table, sel, len(setup.angles))
     timing["search"] = time.perf_counter() - t
 
-    # rank by σ, then variance (rounded so float noise cannot reorder equal candidates), then
-    # search order; or by the gravity arm first
-    if cfg.rank in ("gravity", "gravity-sigma", "learned"):
-        centre = scene.obstacles.mean(axis=0)  # visible and manmade points: the whole object's estimate
-        top = None if scene.table is None else float(scene.table.height(scene.points).max())
-        for f in found:
-            f[4].metrics["gravity_arm"] = gravity_arm(f[4], centre)
-            if scene.table is not None:
-                f[4].metrics.update(support_metrics(f[4], centre, scene.table, top))
-        found.sort(key=lambda f: (round(f[4].metrics["gravity_arm"], 6), round(f[0], 9), f[2], f[3]))
-        if cfg.rank == "gravity-sigma":
-            found = central_then_balanced(found, cfg.gravity_shortlist)
-        if cfg.rank == "learned" and scene.table is not None:  # its features need the table
-            order = reorder([f[4].metrics for f in found], load_model(cfg.learned_model))
-            found = [found[i] for i in order]
-    else:
-        found.sort(key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
+    found = rank_candidates(found, setup, cfg)
     grasps = [f[4] for f in (found if cfg.all_candidates else found[: cfg.top_k])]
-    features["cshapes"] = _candidate_table(log_rows, scene)
-    counts = {name: int((features["cshapes"]["reason"] == i).sum()) for i, name in enumerate(REASONS)}
-    extra = {"normals": int(m), "normals_tested": tested, "candidates": int(len(features["cshapes"]["reason"])),
-             "rejected": {k: v for k, v in counts.items() if k != "ok"}, "passed": len(found),
-             "c_shape": {"w": scene.c.w, "r1": scene.c.r1, "r2": scene.c.r2},
-             "table": None if scene.table is None else {"plane": scene.table.as_list(), "source": scene.table.source,
-                                                          "removed_points": scene.table.removed},
-             "points": int(len(scene.points)), "unseen_points": int(len(scene.obstacles) - scene.n_visible)}
-    if cfg.rank == "learned":
-        # said in the JSON, not silent: without a table the learned order has no features
-        extra["rank_used"] = "learned" if scene.table is not None else "gravity"
-        if scene.table is None:
-            extra["rank_note"] = "rank learned needs the table; no table known, so the gravity order was used"
-    if cfg.include_rejected:
-        cs = features["cshapes"]
-        extra["tested_candidates"] = {
-            "fields": ["normal_index", "delta_deg", "reason", "zc"],
-            "rows": [[int(i), round(float(np.degrees(d)), 6), REASONS[int(r)], round(float(z), 6)]
-                     for i, d, r, z in zip(cs["normal_index"], cs["delta"], cs["reason"], cs["zc"])]}
+    features["cshapes"] = table
     features["grasps"] = grasps
+    tested = len(table) // len(setup.angles)
+    extra = result_extra(setup, table, len(sel), tested, len(found))
     timing["total"] = time.perf_counter() - t_all
     reason = None if grasps else f"no collision-free, balanced C-shape over {tested} normals"
     return GraspResult(ALGORITHM, grasps, timing, reason, features, extra)
+
+
+def passed_candidates(table: CandidateTable, sel: np.ndarray, n_angles: int) -> list[tuple]:
+    """(σ, variance, normal rank, angle index, grasp) of every candidate that passed, in search
+    order, each grasp given its metrics."""
+    found = []
+    for row in sorted(table.grasps):
+        rank, k = divmod(row, n_angles)
+        g = table.grasps[row]
+        g.metrics = table.grasp_metrics(row, rank, int(sel[table.normal_index[row]]))
+        found.append((float(table.sigma[row]), float(table.variance[row]), rank, k, g))
+    return found
+
+
+def rank_candidates(found: list[tuple], setup: SearchSetup, cfg: CShapeConfig) -> list[tuple]:
+    """The passed candidates best first: by σ, then variance (rounded so float noise cannot
+    reorder equal candidates), then search order; or by the gravity arm first (rank gravity,
+    gravity-sigma, learned; their metrics are added to the grasps)."""
+    if cfg.rank not in ("gravity", "gravity-sigma", "learned"):
+        return sorted(found, key=lambda f: (round(f[0], 9), round(f[1], 12), f[2], f[3]))
+    centre = setup.obstacles.mean(axis=0)  # visible and manmade points: the whole object's estimate
+    top = None if setup.table is None else float(setup.table.height(setup.points).max())
+    for f in found:
+        f[4].metrics["gravity_arm"] = gravity_arm(f[4], centre)
+        if setup.table is not None:
+            f[4].metrics.update(support_metrics(f[4], centre, setup.table, top))
+    found = sorted(found, key=lambda f: (round(f[4].metrics["gravity_arm"], 6), round(f[0], 9), f[2], f[3]))
+    if cfg.rank == "gravity-sigma":
+        found = central_then_balanced(found, cfg.gravity_shortlist)
+    if cfg.rank == "learned" and setup.table is not None:  # its features need the table
+        order = reorder([f[4].metrics for f in found], load_model(cfg.learned_model))
+        found = [found[i] for i in order]
+    return found
+
+
+def result_extra(setup: SearchSetup, table: CandidateTable, normals: int, tested: int, passed: int) -> dict:
+    """The result's `extra`: counts of candidates per rejection reason, normals tested, the C's
+    sizes, the table used, the numbers of object and manmade points (and the tested list and
+    the order used when asked for)."""
+    cfg = setup.cfg
+    counts = table.counts()
+    extra = {"normals": int(normals), "normals_tested": tested, "candidates": len(table),
+             "rejected": {k: v for k, v in counts.items() if k != "ok"}, "passed": passed,
+             "c_shape": {"w": setup.c.w, "r1": setup.c.r1, "r2": setup.c.r2},
+             "table": None if setup.table is None else {"plane": setup.table.as_list(), "source": setup.table.source,
+                                                          "removed_points": setup.table.removed},
+             "points": int(len(setup.points)), "unseen_points": int(len(setup.obstacles) - setup.n_visible)}
+    if cfg.rank == "learned":
+        # said in the JSON, not silent: without a table the learned order has no features
+        extra["rank_used"] = "learned" if setup.table is not None else "gravity"
+        if setup.table is None:
+            extra["rank_note"] = "rank learned needs the table; no table known, so the gravity order was used"
+    if cfg.include_rejected:
+        extra["tested_candidates"] = table.rejected_rows()
+    return extra
 
 
 def central_then_balanced(found: list[tuple], shortlist: int) -> list[tuple]:
@@ -533,7 +396,7 @@ def balanced_head_order(sigma: list[float], arm: list[float], shortlist: int) ->
     return head + list(range(len(head), len(sigma)))
 
 
-def support_metrics(grasp: Grasp, centre: np.ndarray, table: Table, object_height: float) -> dict:
+def support_metrics(grasp: Grasp, centre: np.ndarray, table: SupportPlane, object_height: float) -> dict:
     """Where the grasp holds the object against its weight (the table's normal is up): the
     levers of the weight about and across the closing line (pinch_statics), the grasp's height
     above the table beside the object's (its highest point's), and how the closing line and the
@@ -550,30 +413,6 @@ def gravity_arm(grasp: Grasp, centre: np.ndarray) -> float:
     about the axis a two-finger pinch can turn on."""
     d = np.asarray(centre, float) - grasp.position
     return float(np.linalg.norm(d - np.dot(d, grasp.closing) * grasp.closing))
-
-
-def _candidate_table(rows, scene: Scene) -> dict:
-    """Every tested C-shape (centre, axes, reason) as flat arrays for the log."""
-    if not rows:
-        return {"centre": np.zeros((0, 3)), "x": np.zeros((0, 3)), "y": np.zeros((0, 3)),
-                "z": np.zeros((0, 3)), "reason": np.zeros(0, int), "normal_index": np.zeros(0, int),
-                "delta": np.zeros(0), "zc": np.zeros(0), "reasons": list(REASONS), "r1": scene.c.r1,
-                "r2": scene.c.r2, "w": scene.c.w}
-    cen, xs, ys, zs, rs, ni, ds, zcs = [], [], [], [], [], [], [], []
-    for i, res in rows:
-        K = len(res["reason"])
-        ds.append(res["delta"])
-        zcs.append(res["zc"])
-        cen.append(res["p"] + res["zc"][:, None] * res["n"])
-        xs.append(res["x"])
-        ys.append(res["y"])
-        zs.append(np.broadcast_to(res["n"], (K, 3)))
-        rs.append(res["reason"])
-        ni.append(np.full(K, i))
-    return {"centre": np.vstack(cen), "x": np.vstack(xs), "y": np.vstack(ys), "z": np.vstack(zs),
-            "reason": np.concatenate(rs), "normal_index": np.concatenate(ni), "delta": np.concatenate(ds),
-            "zc": np.concatenate(zcs),
-            "reasons": list(REASONS), "r1": scene.c.r1, "r2": scene.c.r2, "w": scene.c.w}
 
 
 def with_scene(cfg: CShapeConfig, scene) -> CShapeConfig:

@@ -20,6 +20,7 @@ from grasptool.cloud import Cloud
 from grasptool.grasping import cshape as C
 from grasptool.grasping.cshape_config import CShapeConfig
 from grasptool.grasping.cshape_geometry import in_approach_path, inside_cshape
+from grasptool.grasping.cshape_screen import frames
 from grasptool.grasping.types import GraspResult, Gripper
 from grasptool.perception.features import estimate_normals
 
@@ -37,41 +38,41 @@ def hull_centre(y: np.ndarray, z: np.ndarray, r1: float) -> float:
     return float(np.max(verts[:, 1] - np.sqrt(r1**2 - verts[:, 0] ** 2)))
 
 
-def evaluate_normal_loop(scene: C.Scene, p, n, a) -> dict:
+def evaluate_normal_loop(setup: C.SearchSetup, p, n, a) -> C.CandidateTable:
     """`cshape.evaluate_normal` one candidate at a time (same outputs)."""
-    c, cfg = scene.c, scene.cfg
-    K = len(scene.angles)
-    a, b, xk, yk = C._frame(n, a, scene.angles)
-    out = {"reason": np.zeros(K, int), "zc": np.full(K, np.nan), "x": xk, "y": yk, "n": n, "p": p,
-           "delta": scene.angles.copy(), "coll_visible": np.zeros(K, int), "coll_unseen": np.zeros(K, int)}
-    q = scene.obstacles - p
-    is_vis = np.arange(len(q)) < scene.n_visible
+    c, cfg = setup.c, setup.cfg
+    K = len(setup.angles)
+    fr = frames(n[None], a[None], setup.angles)
+    xk, yk = fr.x[0], fr.y[0]
+    table = C.CandidateTable.allocate(c, setup.angles, p[None], n[None], fr, np.array([-1]))
+    reason, zcs, coll_visible, coll_unseen = table.reason, table.zc, table.coll_visible, table.coll_unseen
+    q = setup.obstacles - p
+    is_vis = np.arange(len(q)) < setup.n_visible
     for k in range(K):
         X, Y, Z = q @ xk[k], q @ yk[k], q @ n
         slab = np.abs(X) <= c.w / 2
         # points whose hull vertex could matter: the slab of this candidate
         zc = hull_centre(Y[slab & (np.abs(Y) <= c.r1)], Z[slab & (np.abs(Y) <= c.r1)], c.r1) if slab.any() else -np.inf
         zc = max(zc, -c.r1)
-        out["zc"][k] = zc
+        zcs[k] = zc
         if zc > c.r1:
-            out["reason"][k] = C.R["overhang"]
+            reason[k] = C.R["overhang"]
             continue
         hit = slab & (inside_cshape(Y, Z, X, c, zc) | in_approach_path(Y, Z, X, c, zc))
-        out["coll_visible"][k] = int((hit & is_vis).sum())
-        out["coll_unseen"][k] = int((hit & ~is_vis).sum())
-        if out["coll_visible"][k]:
-            out["reason"][k] = C.R["collision"]
-        elif out["coll_unseen"][k]:
-            out["reason"][k] = C.R["collision_unseen"]
-        elif scene.table is not None:
-            ol = scene.outline
+        coll_visible[k] = int((hit & is_vis).sum())
+        coll_unseen[k] = int((hit & ~is_vis).sum())
+        if coll_visible[k]:
+            reason[k] = C.R["collision"]
+        elif coll_unseen[k]:
+            reason[k] = C.R["collision_unseen"]
+        elif setup.table is not None:
+            ol = setup.outline
             world = [p + sx * c.w / 2 * xk[k] + (zc + oz) * n + oy * yk[k] for sx in (-1, 1) for oy, oz in ol]
-            if scene.table.height(np.array(world)).min() < cfg.table.clearance:
-                out["reason"][k] = C.R["table"]
-    alive = np.flatnonzero(out["reason"] == 0)
-    if len(alive):
-        C._grasp_geometry(scene, out, alive, p, n, a, b)
-    return out
+            if setup.table.height(np.array(world)).min() < cfg.table.clearance:
+                reason[k] = C.R["table"]
+    table.centre[:] = p + zcs[:, None] * n
+    C.finish_rows(setup, table, np.array([0]))
+    return table
 
 
 def plan_reference(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None) -> GraspResult:
@@ -96,9 +97,9 @@ def plan_reference(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = No
     found = []
     for rank, i in enumerate(order):
         res = evaluate_normal_loop(scene, scene.points[sel[i]], nrm[i], axes[i])
-        for k, g in res.get("grasps", {}).items():
-            g.metrics = {"sigma": float(res["sigma"][k]), "normal_index": int(i), "delta": float(res["delta"][k])}
-            found.append((round(float(res["sigma"][k]), 9), round(float(res["variance"][k]), 12), rank, k, g))
+        for k, g in sorted(res.grasps.items()):
+            g.metrics = {"sigma": float(res.sigma[k]), "normal_index": int(i), "delta": float(res.delta[k])}
+            found.append((round(float(res.sigma[k]), 9), round(float(res.variance[k]), 12), rank, k, g))
         if cfg.mode == "first" and found:
             break
     timing["search"] = time.perf_counter() - t

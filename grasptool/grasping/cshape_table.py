@@ -15,7 +15,9 @@ from grasptool.grasping.cshape_config import TableConfig
 
 
 @dataclass(frozen=True)
-class Table:
+class SupportPlane:
+    """The plane the object stands on, as the C-shape search uses it."""
+
     normal: np.ndarray  # unit, pointing to the object's side
     offset: float  # normal·p + offset = signed height above the table
     source: str  # "config" | "ransac" | "support"
@@ -29,7 +31,7 @@ class Table:
 
 
 def find_table(points: np.ndarray, viewpoint: np.ndarray, frame: str, cfg: TableConfig,
-               rng: np.random.Generator) -> tuple[Table | None, np.ndarray]:
+               rng: np.random.Generator) -> tuple[SupportPlane | None, np.ndarray]:
     """Returns the table (or None) and the mask of points that belong to the object.
 
     - mode "plane": cfg.plane [a, b, c, d] (a·x + b·y + c·z + d = 0), oriented towards the object.
@@ -57,7 +59,7 @@ def find_table(points: np.ndarray, viewpoint: np.ndarray, frame: str, cfg: Table
         n, d = n / norm, float(cfg.plane[3]) / norm
         if np.median(points @ n + d) < 0:
             n, d = -n, -d
-        return Table(n, d, "config"), keep
+        return SupportPlane(n, d, "config"), keep
     from grasptool.perception.segment import TableRemoval, ransac_plane
 
     up = None if cfg.up is None else np.asarray(cfg.up, float) / np.linalg.norm(cfg.up)
@@ -71,7 +73,7 @@ def find_table(points: np.ndarray, viewpoint: np.ndarray, frame: str, cfg: Table
         rest = h[~inl]
         if inl.mean() >= cfg.min_inlier_fraction and len(rest) >= 20 and np.mean(rest > 0) >= 0.95:
             keep = h > cfg.ransac_threshold
-            return Table(plane.normal, plane.offset, "ransac", int((~keep).sum())), keep
+            return SupportPlane(plane.normal, plane.offset, "ransac", int((~keep).sum())), keep
     if cfg.support_fallback and up is not None and frame != "camera":
-        return Table(up, -float(np.min(points @ up)), "support"), keep
+        return SupportPlane(up, -float(np.min(points @ up)), "support"), keep
     return None, keep

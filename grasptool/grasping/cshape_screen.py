@@ -1,0 +1,132 @@
+"""Steps 4-6 of the C-shape search: the C frames about each normal, the centre height (Eq 6.9),
+the collision screen (Eq 6.1 and the approach corridor) and the table test.
+
+Most C-shapes end here (a collision), so this is the hot loop of `cshape.plan`; the frames are
+built for every normal in one vectorised pass, the screen runs per normal, vectorised over its
+angles x the obstacle points near it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from grasptool.grasping.cshape_geometry import CShape
+
+# inside_cshape's default tolerance: the point that defines the centre stays out of the ring
+RING_TOL = 1e-9
+
+# Rejection reasons, in the order the tests run (codes are stored per candidate).
+REASONS = ("ok", "overhang", "collision", "collision_unseen", "table", "empty", "too_narrow",
+           "few_side_points", "variance", "unbalanced", "gripper_collision", "too_wide")
+R = {name: i for i, name in enumerate(REASONS)}
+
+
+@dataclass(frozen=True)
+class Frames:
+    """C frames of M normals at K angles: `a` the first C axis (the local main axis projected
+    ⟂ the normal), `b` = n × a, `x` the C axes rotated about n by δ_k, `y` the closing
+    directions (z = the normal)."""
+
+    a: np.ndarray  # (M, 3)
+    b: np.ndarray  # (M, 3)
+    x: np.ndarray  # (M, K, 3)
+    y: np.ndarray  # (M, K, 3)
+
+
+@dataclass(frozen=True)
+class Screen:
+    """Steps 5-6 for the K C-shapes about one normal."""
+
+    zc: np.ndarray  # (K,) centre height above the normal's point along n
+    coll_visible: np.ndarray  # (K,) object points inside C_c or its approach corridor
+    coll_unseen: np.ndarray  # (K,) manmade points inside it
+    reason: np.ndarray  # (K,) 0 or overhang / collision / collision_unseen / table
+
+
+def frames(normals: np.ndarray, axes: np.ndarray, angles: np.ndarray) -> Frames:
+    """The C frames of every normal (rows of `normals`, `axes`) at `angles` (K,): x rotated about
+    n from the main axis (projected ⟂ n) by δ_k. Per row the same arithmetic as one normal at a
+    time, so the frames do not depend on how many normals are built together."""
+    n = np.asarray(normals, float)
+    a = np.asarray(axes, float)
+    a = a - n * (a * n).sum(axis=1)[:, None]
+    na = np.linalg.norm(a, axis=1)
+    for i in np.flatnonzero(na < 1e-9):  # main axis along the normal (degenerate): any perpendicular
+        a[i] = np.cross(n[i], np.eye(3)[int(np.argmin(np.abs(n[i])))])
+        na[i] = np.linalg.norm(a[i])
+    a = a / na[:, None]
+    b = np.column_stack([n[:, 1] * a[:, 2] - n[:, 2] * a[:, 1], n[:, 2] * a[:, 0] - n[:, 0] * a[:, 2],
+                         n[:, 0] * a[:, 1] - n[:, 1] * a[:, 0]])
+    ca, sa = np.cos(angles)[None, :, None], np.sin(angles)[None, :, None]
+    A, B = a[:, None, :], b[:, None, :]
+    return Frames(a, b, ca * A + sa * B, -sa * A + ca * B)
+
+
+def screen_normal(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.ndarray, sin: np.ndarray,
+                  p: np.ndarray, n: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple:
+    """Steps 5-6 for the C-shapes about the normal `n` at `p` (C axes at angles with `cos`, `sin`
+    from `a` towards `b`): centre heights zc (K,), collision counts of the visible and manmade
+    points (obstacles[:n_visible] are the visible ones), and the first reason (overhang,
+    collision, collision_unseen) or 0, vectorised over angles x near points."""
+    K = len(cos)
+    # Only points that can touch a C of this normal or block its way in: within
+    # sqrt((w/2)² + r2²) of the normal line, and not below the lowest C (its centre is at least
+    # -r1 along n: the normal's own point). Everything above counts: the C comes in along -n.
+    q = obstacles - p
+    z = q @ n
+    u, v = q @ a, q @ b
+    near = (z >= -c.r1 - c.tip_depth) & (u * u + v * v <= (c.w / 2) ** 2 + c.r2**2)
+    idx = np.flatnonzero(near)
+    u, v, z = u[idx], v[idx], z[idx]
+    X = cos[:, None] * u + sin[:, None] * v
+    # Work on the slab members only (|x| <= w/2, a fifth of the points or less), as flat
+    # (angle, point) pairs in angle order; per-angle results are reduced over runs / bincount.
+    flat = np.flatnonzero(np.abs(X) <= c.w / 2)
+    kk = flat // len(idx)
+    jj = flat - kk * len(idx)
+    y = -sin[kk] * u[jj] + cos[kk] * v[jj]
+    zz = z[jj]
+    ay = np.abs(y)
+    # Step 5: Zc_max (as cshape_geometry.centre_height) over the points with |y| <= r1; the
+    # normal's own point bounds it below by -r1.
+    inner = ay <= c.r1
+    zc = np.full(K, -c.r1)
+    ki, yi = kk[inner], y[inner]
+    if len(ki):
+        f = zz[inner] - np.sqrt(np.maximum(c.r1**2 - yi * yi, 0.0))
+        starts = np.flatnonzero(np.r_[True, ki[1:] != ki[:-1]])  # ki is sorted: one run per angle
+        zc[ki[starts]] = np.maximum(zc[ki[starts]], np.maximum.reduceat(f, starts))
+    # Step 6: a slab point inside C_c (Eq 6.1), or in the path the C swept to get there, is a
+    # collision. Only points at r1 < |y| <= r2 can be: one at |y| <= r1 is never above the inner
+    # circle (zc is the maximum of Eq 6.9 over them) nor below the slot, one at |y| > r2 is
+    # outside the ring and the corridor; so the test runs on that band alone, where Eq 6.1
+    # (cshape_geometry.inside_cshape) is the ring r1 < ρ <= r2 and the corridor
+    # (in_approach_path) is everything above the outer circle.
+    band = np.flatnonzero(~inner & (ay <= c.r2))
+    kb, yb = kk[band], y[band]
+    zr = zz[band] - zc[kb]
+    rho2 = yb * yb + zr * zr
+    hit = (((rho2 > (c.r1 + RING_TOL) ** 2) & (rho2 <= c.r2**2))
+           | (zr > np.sqrt(np.maximum(c.r2**2 - yb * yb, 0.0))))
+    is_vis = idx[jj[band]] < n_visible
+    coll_visible = np.bincount(kb[hit & is_vis], minlength=K)
+    coll_unseen = np.bincount(kb[hit & ~is_vis], minlength=K)
+    reason = np.where(zc > c.r1, R["overhang"], 0)
+    reason = np.where((reason == 0) & (coll_visible > 0), R["collision"], reason)
+    reason = np.where((reason == 0) & (coll_unseen > 0), R["collision_unseen"], reason)
+    return Screen(zc, coll_visible, coll_unseen, reason)
+
+
+def below_table(c: CShape, outline: np.ndarray, table, clearance: float, p: np.ndarray, n: np.ndarray,
+                x: np.ndarray, y: np.ndarray, zc: np.ndarray) -> np.ndarray:
+    """(M, K) True where the C about the normal n[m] (its outline at both ends of the slab,
+    centred zc[m, k] above p[m] along n[m], axes x[m, k], closing y[m, k]) comes lower than
+    `clearance` above the table."""
+    hy = y @ table.normal  # (M, K)
+    hx = np.abs(x @ table.normal) * c.w / 2
+    hn = n @ table.normal  # (M,)
+    base = table.height(p)[:, None] + zc * hn[:, None]
+    ring = outline[:, 0] * hy[..., None] + outline[:, 1] * hn[:, None, None]
+    return base - hx + ring.min(axis=-1) < clearance
