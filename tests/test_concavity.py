@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import Delaunay
 
+from grasptool.geometry.clusters import euclidean_clusters
 from grasptool.grasping import concavity_field as cf
 from grasptool.grasping import concavity_grasps as cg
 from grasptool.grasping import concavity_regions as cr
@@ -180,10 +181,10 @@ def test_clusters_split_the_faces_of_a_thin_wall_by_normals():
     b[:, 2] = 0.004  # 4 mm apart: closer than the 8 mm tolerance
     pts = np.vstack([a, b])
     nrm = np.vstack([np.tile([0, 0, -1.0], (400, 1)), np.tile([0, 0, 1.0], (400, 1))])
-    assert len(cr.euclidean_clusters(pts, 0.008, 10)) == 1
-    split = cr.euclidean_clusters(pts, 0.008, 10, nrm, 0.3)
+    assert len(euclidean_clusters(pts, 0.008, 10)) == 1
+    split = euclidean_clusters(pts, 0.008, 10, normals=nrm, min_normal_dot=0.3)
     assert sorted(len(c) for c in split) == [400, 400]
-    vox = cr.euclidean_clusters(pts, 0.008, 10, nrm, 0.3, voxel=0.0025)
+    vox = euclidean_clusters(pts, 0.008, 10, normals=nrm, min_normal_dot=0.3, voxel=0.0025)
     assert sorted(len(c) for c in vox) == [400, 400]
 
 

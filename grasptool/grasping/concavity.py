@@ -31,7 +31,10 @@ from grasptool.grasping import concavity_grasps as cg
 from grasptool.grasping import concavity_regions as cr
 from grasptool.grasping.concavity_views import ViewsConfig
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
-from grasptool.perception.features import OrientedBox, concave_hull_2d, pca_frame, project
+from grasptool.geometry.boxes import OrientedBox, pca_box
+from grasptool.geometry.clusters import euclidean_clusters
+from grasptool.geometry.voxels import voxel_first
+from grasptool.perception.features import concave_hull_2d, project
 
 ALGORITHM = "concavity"
 
@@ -132,7 +135,7 @@ def compute_concavity(cloud: Cloud, cfg: ConcavityConfig, timing: dict, mesh=Non
     if mesh is None:
         src, nrm = pts, cloud.normals
         if cfg.mesh.voxel > 0:
-            first = cr.voxel_first(pts, cfg.mesh.voxel)
+            first = voxel_first(pts, cfg.mesh.voxel)
             src = pts[first]
             nrm = None if nrm is None else nrm[first]
         mv, mf = cfield.reconstruct_mesh(src, nrm, cfg.mesh.method, poisson_depth=cfg.mesh.poisson_depth,
@@ -277,7 +280,8 @@ def _enlarged_cloud(idx, pts, values, thr, normals, radius: float, rc: RegionCon
     member = np.zeros(len(pts), bool)
     member[idx] = True
     nc = None if normals is None else normals[cand]
-    parts = cr.euclidean_clusters(pts[cand], rc.cluster_tolerance, 1, nc, rc.min_normal_dot, rc.cluster_voxel)
+    parts = euclidean_clusters(pts[cand], rc.cluster_tolerance, 1, normals=nc, min_normal_dot=rc.min_normal_dot,
+                               voxel=rc.cluster_voxel)
     enl = np.concatenate([cand[c] for c in parts if member[cand[c]].any()] or [idx])
     return voxel_points(pts[enl], rc.enlarged_voxel)
 
@@ -352,23 +356,9 @@ def _analyse_plane(rid, idx, pts, values, thr, normals, tree, gripper: Gripper, 
     return grasps, info, rf
 
 
-def pca_box(points: np.ndarray) -> OrientedBox:
-    """OBB from the moment of inertia (thesis 5.2.3, PCL's MomentOfInertiaEstimation): PCA
-    axes, largest extent first, centred on the extents' middle."""
-    f = pca_frame(points)
-    local = project(points, f.centroid, f.axes)
-    lo, hi = local.min(axis=0), local.max(axis=0)
-    ext = hi - lo
-    order = np.argsort(-ext, kind="stable")
-    axes = f.axes[:, order]
-    if np.linalg.det(axes) < 0:
-        axes[:, 2] = -axes[:, 2]
-    return OrientedBox(f.centroid + f.axes @ ((lo + hi) / 2), axes, ext[order])
-
-
 def voxel_points(points: np.ndarray, voxel: float) -> np.ndarray:
     """One point per voxel (the first in order): keeps surface points, deterministic."""
-    return points[cr.voxel_first(points, voxel)]
+    return points[voxel_first(points, voxel)]
 
 
 def _lift(xy: np.ndarray, z0: float, obb) -> np.ndarray:

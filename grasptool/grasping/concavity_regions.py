@@ -1,6 +1,7 @@
 """Concavity extraction and the 2-D analysis of one concavity (thesis 5.2.2 - 5.2.5).
 
-salient_regions: the most concave points, split into single concavities by Euclidean clusters.
+salient_regions: the most concave points, split into single concavities by Euclidean clusters
+    (grasptool.geometry.clusters, normal-aware and linked per voxel).
 boundary_points: the projected concavity's concave hull, kept where it runs along the concave
     hull of the enlarged (less concave added) cloud: the distance rule of Eq 5.1.
 order_boundary: from the x_min point, repeatedly the nearest remaining point.
@@ -10,60 +11,8 @@ step_points / circle_hit: the circle-segment intersections of Eq 5.2 / 5.3.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
-
-def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
-    """One int64 key per point naming its voxel (1-D keys: np.unique is much faster on them
-    than on rows)."""
-    k = np.floor(points / voxel).astype(np.int64)
-    k -= k.min(axis=0)
-    dims = k.max(axis=0) + 1
-    return (k[:, 0] * dims[1] + k[:, 1]) * dims[2] + k[:, 2]
-
-
-def voxel_first(points: np.ndarray, voxel: float) -> np.ndarray:
-    """Index of the first point in each voxel, in input order (deterministic, keeps points on
-    the surface unlike centroid averaging)."""
-    if voxel <= 0 or len(points) == 0:
-        return np.arange(len(points))
-    return np.sort(np.unique(voxel_keys(points, voxel), return_index=True)[1])
-
-
-def euclidean_clusters(points: np.ndarray, tolerance: float, min_points: int,
-                       normals: np.ndarray | None = None, min_normal_dot: float = 0.0,
-                       voxel: float = 0.0) -> list[np.ndarray]:
-    """Connected components of the `tolerance`-neighbour graph (PCL's Euclidean cluster
-    extraction), largest first, those of at least `min_points`. Returns index arrays.
-    With `normals`, neighbours whose normals disagree (dot < min_normal_dot) are not linked:
-    the two faces of a wall thinner than the tolerance stay apart (a mug's inside and the
-    outside under its handle)."""
-    n = len(points)
-    if n == 0:
-        return []
-    # `voxel` > 0: link one representative per voxel (and its normal), every point takes its
-    # voxel's label: the same components for a voxel well below the tolerance, far fewer pairs
-    rep = np.arange(n)
-    inv = np.arange(n)
-    if voxel > 0:
-        keys = voxel_keys(points, voxel) * 2
-        if normals is not None:  # the two faces of a thin wall may share a voxel: keep them apart
-            keys += (normals @ np.array([0.577, 0.578, 0.577]) > 0)
-        _, rep, inv = np.unique(keys, return_index=True, return_inverse=True)
-        inv = inv.reshape(-1)
-    m = len(rep)
-    pairs = cKDTree(points[rep]).query_pairs(tolerance, output_type="ndarray")
-    if normals is not None and len(pairs):
-        nr = normals[rep]
-        pairs = pairs[np.einsum("ij,ij->i", nr[pairs[:, 0]], nr[pairs[:, 1]]) >= min_normal_dot]
-    g = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(m, m))
-    _, lab = connected_components(g, directed=False)
-    lab = lab[inv]
-    sizes = np.bincount(lab)
-    order = np.argsort(-sizes, kind="stable")
-    return [np.flatnonzero(lab == k) for k in order if sizes[k] >= min_points]
+from grasptool.geometry.clusters import euclidean_clusters
 
 
 def salient_regions(points: np.ndarray, values: np.ndarray, min_concavity: float, fraction: float,
@@ -76,12 +25,14 @@ def salient_regions(points: np.ndarray, values: np.ndarray, min_concavity: float
     cand = np.flatnonzero(values >= min_concavity)
     out = []
     nc = None if normals is None else normals[cand]
-    for pocket in euclidean_clusters(points[cand], tolerance, min_points, nc, min_normal_dot, voxel):
+    for pocket in euclidean_clusters(points[cand], tolerance, min_points, normals=nc, min_normal_dot=min_normal_dot,
+                                     voxel=voxel):
         idx = cand[pocket]
         thr = max(float(min_concavity), float(fraction) * float(values[idx].max()))
         keep = idx[values[idx] >= thr]
         nk = None if normals is None else normals[keep]
-        for cl in euclidean_clusters(points[keep], tolerance, min_points, nk, min_normal_dot, voxel):
+        for cl in euclidean_clusters(points[keep], tolerance, min_points, normals=nk, min_normal_dot=min_normal_dot,
+                                     voxel=voxel):
             out.append((keep[cl], thr))
     out.sort(key=lambda r: -float(values[r[0]].max()))
     return out

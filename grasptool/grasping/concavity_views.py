@@ -42,7 +42,7 @@ def fuse_views(mesh, views: ViewsConfig | None = None, seed: int = 0) -> Cloud:
     """Full cloud of `mesh` (trimesh, in the world frame) from the ring of `views`."""
     from grasptool.perception.features import estimate_normals
     from grasptool.perception.scan import SceneObject, load_camera, render, scene_center
-    from grasptool.grasping.concavity_regions import voxel_first
+    from grasptool.geometry.voxels import voxel_first
 
     views = views or ViewsConfig()
     obj = SceneObject(name="object", mesh=mesh)

@@ -18,13 +18,12 @@ from typing import Literal
 
 import numpy as np
 from pydantic import Field
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel
 from grasptool.errors import NoResultError
+from grasptool.geometry import clusters as geometry_clusters
 from grasptool.geometry.planes import Plane, PlaneFit, fit_plane_ransac
 from grasptool.perception.lccp import LCCPConfig, lccp_labels
 from grasptool.perception.region_growing import RegionGrowingConfig, region_growing_labels
@@ -125,14 +124,9 @@ def _table_fit(points: np.ndarray, cfg: TableRemoval, viewpoint: np.ndarray,
 
 def euclidean_clusters(points: np.ndarray, cfg: Clustering) -> list[np.ndarray]:
     """Connected components of the graph linking points closer than `tolerance` (PCL's
-    Euclidean cluster extraction), largest first; clusters outside [min, max] points dropped."""
-    n = len(points)
-    if n == 0:
-        return []
-    pairs = cKDTree(points).query_pairs(cfg.tolerance, output_type="ndarray")
-    graph = coo_matrix((np.ones(len(pairs), bool), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
-    return groups_from_labels(labels, cfg)
+    Euclidean cluster extraction, grasptool.geometry.clusters), largest first (ties: smallest
+    point index first); clusters outside [min, max] points dropped."""
+    return geometry_clusters.euclidean_clusters(points, cfg.tolerance, cfg.min_points, cfg.max_points)
 
 
 def groups_from_labels(labels: np.ndarray, cfg: Clustering) -> list[np.ndarray]:

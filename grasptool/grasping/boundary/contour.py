@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grasptool.geometry.boxes import pca_box
 from grasptool.perception.features import (
     concave_hull_2d,
     oriented_bounding_box,
-    pca_frame,
     points_in_polygon,
     project,
 )
@@ -61,10 +61,7 @@ def main_plane(points: np.ndarray, viewpoint: np.ndarray, method: str = "inertia
         box = oriented_bounding_box(hull_pts)
         axes = box.rotation.copy()
     else:
-        f = pca_frame(pts)
-        local = (pts - f.centroid) @ f.axes
-        order = np.argsort(np.ptp(local, axis=0), kind="stable")[::-1]
-        axes = f.axes[:, order]
+        axes = pca_box(pts).rotation  # PCA axes, largest extent first (signs are fixed below)
     centroid = pts.mean(axis=0)
     e1 = axes[:, 0]
     s1 = ((pts - centroid) @ e1) ** 3
