@@ -29,10 +29,7 @@ def scene_config(cloud: Cloud, scene: SceneContext, cfg: SegmentConfig) -> tuple
 
 
 def _plane_back(plane: Plane | None, pose: np.ndarray) -> Plane | None:
-    if plane is None:
-        return None
-    n = pose[:3, :3] @ plane.normal
-    return replace(plane, normal=n, offset=float(plane.offset - n @ pose[:3, 3]))
+    return None if plane is None else plane.transformed(pose)
 
 
 def segment_in_scene(cloud: Cloud, scene: SceneContext, cfg: SegmentConfig) -> Segmentation:
