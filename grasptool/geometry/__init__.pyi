@@ -1,7 +1,10 @@
 from . import (
     boxes,
     clusters,
+    morphology,
+    neighbours,
     planes,
+    rotations,
     timing,
     voxels,
 )
