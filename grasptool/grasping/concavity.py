@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
@@ -367,106 +368,145 @@ def _lift(xy: np.ndarray, z0: float, obb) -> np.ndarray:
     return obb.center + local @ obb.rotation.T
 
 
+@dataclass
+class _Candidates:
+    """Every approach pose of every chord: pose k is chord `chord[k]` approached along
+    `approach[k]` (in_plane / front / back) with its fingertips `depth[k]` along it."""
+    pose: cg.Pose
+    chord: np.ndarray
+    approach: list
+    depth: np.ndarray
+
+
+@dataclass
+class _Feasible:
+    """The poses that pass the collision checks, centred on their contacts (`pose`, with the
+    check `chk` of those centred poses); `rows` are the candidates they came from, `ok` those
+    whose width fits the gripper and that hold enough points."""
+    pose: cg.Pose
+    chk: cg.PoseCheck
+    rows: np.ndarray
+    width: np.ndarray
+    ok: np.ndarray
+
+
 def _evaluate(rid, mid, x, zin, obb, chord_kind, pts, normals, tree, gripper: Gripper,
               cfg: ConcavityConfig, check_pts: np.ndarray, caster=None) -> list[Grasp]:
     """All approach poses of all chords, checked on `check_pts` (the voxelised cloud); the
-    feasible ones become grasps."""
-    cc, qc = cfg.candidates, cfg.quality
-    support = _support_plane(qc)
-    K = len(mid)
-    normal = obb.rotation[:, 2]
-
-    def half_extent(direction):  # the concavity's OBB half size along a direction
-        return float(np.abs(obb.rotation.T @ direction) @ obb.extents / 2)
-
-    origins, xs, zs, kinds, depth = [], [], [], [], []
-    n_off = 0
-    for kind in cc.approaches:
-        if kind == "in_plane":
-            a = zin
-        else:
-            a = np.tile(normal if kind == "front" else -normal, (K, 1))
-        # fingertip line at s along the approach from the chord (in-plane) / concavity plane,
-        # back as far as the object reaches towards the gripper (a rim above a deep inside)
-        am = a.mean(axis=0)
-        am /= max(np.linalg.norm(am), 1e-12)
-        reach = -((check_pts - mid.mean(axis=0)) @ am).min(initial=0.0)
-        back = float(np.clip(min(reach, half_extent(am) + gripper.finger_depth), 0.0, cc.max_retreat))
-        offsets = np.arange(-back, cc.advance + 1e-9, cc.depth_step)
-        n_off = len(offsets)
-        for s in offsets:
-            origins.append(mid + a * s)
-            xs.append(x)
-            zs.append(a)
-            kinds.extend([kind] * K)
-            depth.append(np.full(K, s))
-    pose = cg.Pose(np.vstack(origins), np.vstack(xs), np.vstack(zs))
-    chord_id = np.tile(np.arange(K), len(depth))
-    depth = np.concatenate(depth)
-    del n_off
-    band = qc.line_band
-    # screen every pose on a coarse cloud (a point per coarse voxel stands for its neighbours,
-    # so the margin grows by the voxel's half diagonal), then re-check the survivors finely
-    coarse = voxel_points(check_pts, qc.screen_voxel) if qc.screen_voxel > 0 else check_pts
-    grow = 0.87 * qc.screen_voxel if qc.screen_voxel > 0 else 0.0
-    chk = cg.check_poses(coarse, pose, gripper, max(qc.collision_margin, 0.0) + grow, band + grow, prescreen=8)
-    ok = (chk.collisions == 0) & np.isfinite(chk.left) & (chk.n_between >= 1)
-    cand = np.flatnonzero(ok)
-    if cand.size == 0:
+    feasible ones become grasps (5.2.6: manipulability, then force balance)."""
+    qc = cfg.quality
+    cands = _approach_poses(mid, x, zin, obb, check_pts, gripper, cfg.candidates)
+    feas = _collision_free(cands.pose, check_pts, gripper, qc)
+    if feas is None:
         return []
-    # centre the fingers on the contacts and check the shifted pose again
-    shift = (chk.left[cand] + chk.right[cand]) / 2
-    pose2 = cg.Pose(pose.origin[cand] + pose.x[cand] * shift[:, None], pose.x[cand], pose.z[cand])
-    chk2 = cg.check_poses(check_pts, pose2, gripper, qc.collision_margin, band, between=True)
-    good = (chk2.collisions == 0) & np.isfinite(chk2.left) & (chk2.n_between >= qc.min_points_between)
-    width = chk2.right - chk2.left + qc.clearance
-    good &= (width >= gripper.min_opening) & (width <= gripper.max_opening)
-    js = np.flatnonzero(good)
-    if js.size == 0:
-        return []
-    # fingertips end half the contact band back (see below): judge the contacts there
-    tips = pose2.origin[js] - pose2.z[js] * (band / 2)
-    X = pose2.x[js]
-    cone = np.arctan(qc.friction_mu)
-    # the contact normals of all poses at once (each test below only drops poses, so their
-    # order does not change which survive)
-    if caster is not None:
-        angs = caster.angles(tips, X, width[js])
-        keep = np.isfinite(angs).all(axis=1) & ~np.any(angs > cone, axis=1)
-    else:
-        contacts = np.stack([tips + X * chk2.left[js, None], tips + X * chk2.right[js, None]], axis=1)
-        angs = cg.contact_normal_angles(pts, normals, tree, contacts, X, qc.contact_radius)
-        keep = ~(np.isfinite(angs).all(axis=1) & np.any(angs > cone, axis=1))
-    max_beta = np.radians(qc.max_beta_deg)
-    rows = []
-    for i in np.flatnonzero(keep):
-        j = js[i]
-        k = cand[j]
-        fit = cg.force_balance_sides(chk2.between_xy[j], qc.side_strip)
-        if fit is None or fit.beta > max_beta:
-            continue
-        if support is not None and not _above_support(pose2.origin[j], pose2.x[j], pose2.z[j], gripper, support,
-                                                      qc.approach_distance):
-            continue
-        metrics = {
-            "region": int(rid), "approach": kinds[k], "candidate": str(chord_kind[chord_id[k]]),
-            "chord": int(chord_id[k]), "depth": float(depth[k]),
-            "beta_deg": float(np.degrees(fit.beta)), "sigma_deg": float(np.degrees(fit.sigma)),
-            "k_left": fit.k_left, "k_right": fit.k_right, "n_between": int(len(chk2.between_xy[j])),
-            "contact_angles_deg": [float(a) for a in np.degrees(angs[i])],
-            "contact_width": float(chk2.right[j] - chk2.left[j]),
-        }
-        score = float(1.0 - fit.beta / (np.pi / 2))
-        # the contacts were found up to line_band behind the fingertips: pull the tips back into
-        # that band so the closing line runs through material, not along an edge (the retreat
-        # only moves the fingers into the palm's checked-free volume)
-        rows.append((tips[i], X[i], pose2.z[j], float(width[j]), score, metrics))
+    js = np.flatnonzero(feas.ok)
+    # fingertips end half the contact band back (see _grasp_rows): judge the contacts there
+    tips = feas.pose.origin[js] - feas.pose.z[js] * (qc.line_band / 2)
+    keep, angs = _contacts_within_cone(tips, feas, js, pts, normals, tree, caster, qc)
+    rows = _grasp_rows(rid, cands, feas, js, tips, keep, angs, chord_kind, gripper, qc)
     kept = _dedupe(rows)
     # the rotations of all kept grasps in one conversion (the same values as one by one)
     grasps = Grasp.many_from_axes(*zip(*[r[:5] for r in kept])) if kept else []
     for g, r in zip(grasps, kept):
         g.metrics.update(r[5])
     return grasps
+
+
+def _approach_poses(mid, x, zin, obb, check_pts, gripper: Gripper, cc: CandidateConfig) -> _Candidates:
+    """Per approach (the chord's in-plane perpendicular `zin`, or through the OBB's front / back
+    face), fingertip lines every `depth_step` from `advance` beyond the chord / concavity plane
+    back as far as the object reaches towards the gripper (a rim above a deep inside)."""
+    K = len(mid)
+    normal = obb.rotation[:, 2]
+    origins, xs, zs, kinds, depth = [], [], [], [], []
+    for kind in cc.approaches:
+        if kind == "in_plane":
+            a = zin
+        else:
+            a = np.tile(normal if kind == "front" else -normal, (K, 1))
+        am = a.mean(axis=0)
+        am /= max(np.linalg.norm(am), 1e-12)
+        reach = -((check_pts - mid.mean(axis=0)) @ am).min(initial=0.0)
+        half_extent = float(np.abs(obb.rotation.T @ am) @ obb.extents / 2)  # the OBB's half size along am
+        back = float(np.clip(min(reach, half_extent + gripper.finger_depth), 0.0, cc.max_retreat))
+        for s in np.arange(-back, cc.advance + 1e-9, cc.depth_step):
+            origins.append(mid + a * s)
+            xs.append(x)
+            zs.append(a)
+            kinds.extend([kind] * K)
+            depth.append(np.full(K, s))
+    pose = cg.Pose(np.vstack(origins), np.vstack(xs), np.vstack(zs))
+    return _Candidates(pose, np.tile(np.arange(K), len(depth)), kinds, np.concatenate(depth))
+
+
+def _collision_free(pose: cg.Pose, check_pts: np.ndarray, gripper: Gripper, qc: QualityConfig) -> _Feasible | None:
+    """Screen every pose on a coarse cloud (a point per coarse voxel stands for its neighbours,
+    so the margin grows by the voxel's half diagonal), centre the survivors' fingers on their
+    contacts and check those poses again on the whole voxelised cloud. None when no pose is free."""
+    band = qc.line_band
+    coarse = voxel_points(check_pts, qc.screen_voxel) if qc.screen_voxel > 0 else check_pts
+    grow = 0.87 * qc.screen_voxel if qc.screen_voxel > 0 else 0.0
+    chk = cg.check_poses(coarse, pose, gripper, max(qc.collision_margin, 0.0) + grow, band + grow, prescreen=8)
+    cand = np.flatnonzero((chk.collisions == 0) & np.isfinite(chk.left) & (chk.n_between >= 1))
+    if cand.size == 0:
+        return None
+    shift = (chk.left[cand] + chk.right[cand]) / 2
+    pose2 = cg.Pose(pose.origin[cand] + pose.x[cand] * shift[:, None], pose.x[cand], pose.z[cand])
+    chk2 = cg.check_poses(check_pts, pose2, gripper, qc.collision_margin, band, between=True)
+    good = (chk2.collisions == 0) & np.isfinite(chk2.left) & (chk2.n_between >= qc.min_points_between)
+    width = chk2.right - chk2.left + qc.clearance
+    good &= (width >= gripper.min_opening) & (width <= gripper.max_opening)
+    return _Feasible(pose2, chk2, cand, width, good)
+
+
+def _contacts_within_cone(tips, feas: _Feasible, js, pts, normals, tree, caster, qc: QualityConfig):
+    """The contact normals of the poses `js` at once, and which poses have both within the
+    friction cone atan(mu) of the closing line: cast onto the mesh (`caster`), else from the
+    cloud's normals near the contacts (a pose without normals there is kept). Each later test
+    only drops poses, so their order does not change which survive."""
+    X = feas.pose.x[js]
+    cone = np.arctan(qc.friction_mu)
+    if caster is not None:
+        angs = caster.angles(tips, X, feas.width[js])
+        return np.isfinite(angs).all(axis=1) & ~np.any(angs > cone, axis=1), angs
+    chk = feas.chk
+    contacts = np.stack([tips + X * chk.left[js, None], tips + X * chk.right[js, None]], axis=1)
+    angs = cg.contact_normal_angles(pts, normals, tree, contacts, X, qc.contact_radius)
+    return ~(np.isfinite(angs).all(axis=1) & np.any(angs > cone, axis=1)), angs
+
+
+def _grasp_rows(rid, cands: _Candidates, feas: _Feasible, js, tips, keep, angs, chord_kind,
+                gripper: Gripper, qc: QualityConfig) -> list[tuple]:
+    """(position, closing, approach, width, score, metrics) of every kept pose whose two sides
+    are parallel enough (Eq 5.4 force balance, β <= max_beta_deg) and whose open gripper stays
+    above the table."""
+    support = _support_plane(qc)
+    max_beta = np.radians(qc.max_beta_deg)
+    chk, pose = feas.chk, feas.pose
+    rows = []
+    for i in np.flatnonzero(keep):
+        j = js[i]
+        k = feas.rows[j]
+        fit = cg.force_balance_sides(chk.between_xy[j], qc.side_strip)
+        if fit is None or fit.beta > max_beta:
+            continue
+        if support is not None and not _above_support(pose.origin[j], pose.x[j], pose.z[j], gripper, support,
+                                                      qc.approach_distance):
+            continue
+        metrics = {
+            "region": int(rid), "approach": cands.approach[k], "candidate": str(chord_kind[cands.chord[k]]),
+            "chord": int(cands.chord[k]), "depth": float(cands.depth[k]),
+            "beta_deg": float(np.degrees(fit.beta)), "sigma_deg": float(np.degrees(fit.sigma)),
+            "k_left": fit.k_left, "k_right": fit.k_right, "n_between": int(len(chk.between_xy[j])),
+            "contact_angles_deg": [float(a) for a in np.degrees(angs[i])],
+            "contact_width": float(chk.right[j] - chk.left[j]),
+        }
+        score = float(1.0 - fit.beta / (np.pi / 2))
+        # the contacts were found up to line_band behind the fingertips: pull the tips back into
+        # that band so the closing line runs through material, not along an edge (the retreat
+        # only moves the fingers into the palm's checked-free volume)
+        rows.append((tips[i], pose.x[j], pose.z[j], float(feas.width[j]), score, metrics))
+    return rows
 
 
 def _support_plane(qc) -> tuple | None:
