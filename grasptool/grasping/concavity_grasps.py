@@ -155,20 +155,24 @@ def force_balance_sides(xy: np.ndarray, strip: float, min_strips: int = 3) -> Si
     with the axes swapped: a side parallel to the fingers has k = 0, not an infinite slope)."""
     if len(xy) < 6 or np.ptp(xy[:, 1]) < strip:
         return None
-    b = np.floor((xy[:, 1] - xy[:, 1].min()) / strip).astype(int)
-    nb = int(b.max()) + 1
-    lo = np.full(nb, np.inf)
-    hi = np.full(nb, -np.inf)
-    np.minimum.at(lo, b, xy[:, 0])
-    np.maximum.at(hi, b, xy[:, 0])
-    yc = xy[:, 1].min() + (np.arange(nb) + 0.5) * strip
-    used = np.isfinite(lo)
-    if used.sum() < min_strips:
+    y0 = xy[:, 1].min()
+    b = np.floor((xy[:, 1] - y0) / strip).astype(int)
+    # per occupied strip (ascending) its leftmost and rightmost x: one stable sort and a
+    # reduceat, not ufunc.at (several times slower on a few thousand points)
+    order = np.argsort(b, kind="stable")
+    bs = b[order]
+    starts = np.flatnonzero(np.r_[True, bs[1:] != bs[:-1]])
+    used = bs[starts]
+    if len(used) < min_strips:
         return None
-    kl = line_slope(np.column_stack([yc[used], lo[used]]))
-    kr = line_slope(np.column_stack([yc[used], hi[used]]))
+    xo = xy[order, 0]
+    lo = np.minimum.reduceat(xo, starts).astype(float)
+    hi = np.maximum.reduceat(xo, starts).astype(float)
+    yc = y0 + (used + 0.5) * strip
+    kl = line_slope(np.column_stack([yc, lo]))
+    kr = line_slope(np.column_stack([yc, hi]))
     al, ar = np.arctan(kl), np.arctan(kr)
-    return SideFit(float(abs(al - ar)), float(abs(al) + abs(ar)), kl, kr, int(used.sum()), int(used.sum()))
+    return SideFit(float(abs(al - ar)), float(abs(al) + abs(ar)), kl, kr, len(used), len(used))
 
 
 def contact_normal_angles(points: np.ndarray, normals: np.ndarray | None, tree: cKDTree,
