@@ -25,6 +25,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from grasptool.cloud import Cloud
+from grasptool.geometry import rotations
+from grasptool.geometry.planes import fit_plane_ransac
 
 SCHEMA_ID = "grasptool.scene/1"
 SOURCES = ("given", "extrinsics", "tf", "file", "segment", "estimated", "default", "none")
@@ -42,9 +44,7 @@ def quat_to_matrix(q) -> np.ndarray:
 
 def matrix_to_quat(r) -> np.ndarray:
     """Unit quaternion (x, y, z, w) of a rotation matrix, w >= 0."""
-    from scipy.spatial.transform import Rotation
-
-    q = Rotation.from_matrix(np.asarray(r, float)).as_quat()
+    q = rotations.matrix_to_quat(np.asarray(r, float))
     return -q if q[3] < 0 else q
 
 
@@ -244,22 +244,21 @@ def estimate_support(points: np.ndarray, seed: int = 0, max_planes: int = 3, rea
     scores few (they stand away from it). With a known `viewpoint` only the side facing the
     sensor counts (a sensor sees a table's top). A table holds at least `min_fraction` of the
     points and half as many as stand on it; an object cloud without a table gets None."""
-    from grasptool.perception.segment import TableRemoval, ransac_plane
-
     pts = np.asarray(points, float)
     if len(pts) > 60000:  # the estimate needs the shape, not every point
         pts = pts[np.random.default_rng(seed).choice(len(pts), 60000, replace=False)]
     rng = np.random.default_rng(seed)
     remaining = np.ones(len(pts), bool)
-    cfg = TableRemoval(distance_threshold=threshold, iterations=600)
     best: SupportPlane | None = None
     for _ in range(max_planes):
         idx = np.flatnonzero(remaining)
         if len(idx) < max(50, min_fraction * len(pts)):
             break
-        plane = ransac_plane(pts[idx], cfg, pts[idx].mean(axis=0), rng)
-        if plane is None:
+        # segmentation's table fit (perception/segment.py: TableRemoval's defaults), 600 hypotheses
+        fit = fit_plane_ransac(pts[idx], threshold, 600, rng, towards=pts[idx].mean(axis=0))
+        if fit is None:
             break
+        plane = fit.plane
         h = pts @ plane.normal + plane.offset
         inl = remaining & (np.abs(h) <= threshold)
         if inl.sum() < min_fraction * len(pts):

@@ -24,11 +24,11 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.spatial import cKDTree
-from scipy.spatial.transform import Rotation
 
 from grasptool.cloud import Cloud
 from grasptool.errors import InputError
+from grasptool.geometry.neighbours import KDTree
+from grasptool.geometry.rotations import quat_to_matrix
 from grasptool.grasping.cshape_config import CShapeConfig, load_config  # noqa: F401 - the algorithm's config entry point
 from grasptool.grasping.cshape_candidates import CandidateTable
 from grasptool.grasping.cshape_contacts import contacts, enclosed_points
@@ -56,11 +56,11 @@ class SearchSetup:
     gripper: Gripper
     cfg: CShapeConfig
     points: np.ndarray  # object points (table removed)
-    tree: cKDTree  # over `points`
+    tree: KDTree  # over `points`
     geometry: np.ndarray  # object points for steps 7-8 (one per geometry_voxel)
     obstacles: np.ndarray  # collision cloud: down-sampled object points, then manmade points
     n_visible: int  # obstacles[:n_visible] are object points
-    obstacle_tree: cKDTree
+    obstacle_tree: KDTree
     table: SupportPlane | None
     angles: np.ndarray  # (K,) δ multiples
     cos: np.ndarray  # cos/sin of the angles
@@ -78,13 +78,13 @@ def voxel_representatives(points: np.ndarray, voxel: float) -> np.ndarray:
 
 
 def downsampled_normals(points: np.ndarray, viewpoint: np.ndarray, voxel: float, k: int,
-                        tree: cKDTree | None = None, axis_k: int = 64, grid_points: np.ndarray | None = None,
+                        tree: KDTree | None = None, axis_k: int = 64, grid_points: np.ndarray | None = None,
                         sign_ref: np.ndarray | None = None):
     """Steps 2-3: indices of the down-sampled points, their normals (towards the viewpoint) and
     local main axes. The thesis computes every normal and then looks up the one of the nearest
     cloud point to each down-sampled point; computing the normal only at those points gives the
     same normals for a fraction of the work."""
-    tree = tree or cKDTree(points)
+    tree = tree or KDTree(points)
     sel = voxel_representatives(points if grid_points is None else grid_points, voxel)
     k = int(min(k, len(points)))
     _, nb = tree.query(points[sel], k=k)
@@ -117,7 +117,7 @@ def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, fea
         features["table"] = table.as_list()
 
     t = time.perf_counter()
-    tree = cKDTree(points)
+    tree = KDTree(points)
     # voxel grids are laid out in a frame that moves with the cloud and the viewpoint
     basis = view_basis(points, cloud.viewpoint)
     local = (points - points.mean(axis=0)) @ basis.T
@@ -148,7 +148,7 @@ def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, fea
     k_angles = max(1, int(round(np.pi / np.radians(cfg.delta_deg))))
     angles = np.arange(k_angles) * np.radians(cfg.delta_deg)
     geometry = points[voxel_representatives(local, cfg.geometry_voxel)]
-    setup = SearchSetup(c, gripper, cfg, points, tree, geometry, obstacles, len(visible), cKDTree(obstacles),
+    setup = SearchSetup(c, gripper, cfg, points, tree, geometry, obstacles, len(visible), KDTree(obstacles),
                         table, angles, np.cos(angles), np.sin(angles), outline(c))
     timing["collision_cloud"] = time.perf_counter() - t
     return setup, (sel, normals, axes), None
@@ -263,7 +263,7 @@ def _boxes_blocked(grasps: list[Grasp], scene: SearchSetup) -> np.ndarray:
     out = np.zeros(len(grasps), bool)
     if not grasps:
         return out
-    rots = Rotation.from_quat(np.array([g.quaternion for g in grasps])).as_matrix()
+    rots = quat_to_matrix(np.array([g.quaternion for g in grasps]))
     boxes = [g.gripper_boxes(scene.gripper, rotation=rot) for g, rot in zip(grasps, rots)]
     for b in range(len(boxes[0])):
         r = float(np.linalg.norm(boxes[0][b].half_extents))

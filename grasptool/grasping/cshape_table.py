@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grasptool.geometry.planes import fit_plane_ransac
 from grasptool.grasping.cshape_config import TableConfig
 
 
@@ -60,13 +61,11 @@ def find_table(points: np.ndarray, viewpoint: np.ndarray, frame: str, cfg: Table
         if np.median(points @ n + d) < 0:
             n, d = -n, -d
         return SupportPlane(n, d, "config"), keep
-    from grasptool.perception.segment import TableRemoval, ransac_plane
-
     up = None if cfg.up is None else np.asarray(cfg.up, float) / np.linalg.norm(cfg.up)
-    tr = TableRemoval(distance_threshold=cfg.ransac_threshold, iterations=cfg.ransac_iterations,
-                      normal_hint=None if up is None else tuple(up), max_tilt_deg=cfg.max_tilt_deg,
-                      min_inlier_fraction=cfg.min_inlier_fraction)
-    plane = ransac_plane(points, tr, viewpoint, rng) if len(points) >= 50 else None
+    # segmentation's table fit (perception/segment.py), with this config's threshold and tilt
+    fit = fit_plane_ransac(points, cfg.ransac_threshold, cfg.ransac_iterations, rng, towards=viewpoint,
+                           normal_hint=up, max_tilt_deg=cfg.max_tilt_deg) if len(points) >= 50 else None
+    plane = None if fit is None else fit.plane
     if plane is not None:
         h = plane.signed_distance(points)
         inl = np.abs(h) <= cfg.ransac_threshold

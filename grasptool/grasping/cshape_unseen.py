@@ -12,7 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
+
+from grasptool.geometry import morphology
 
 
 @dataclass(frozen=True)
@@ -62,8 +63,8 @@ def boundary_points(points: np.ndarray, viewpoint: np.ndarray, cell: float) -> n
     shape = ij.max(axis=0) + 3
     occ = np.zeros(shape, bool)
     occ[ij[:, 0], ij[:, 1]] = True
-    occ = ndimage.binary_closing(occ, structure=np.ones((3, 3), bool))
-    border = occ & ~ndimage.binary_erosion(occ, structure=ndimage.generate_binary_structure(2, 1))
+    occ = morphology.binary_closing(occ, morphology.SQUARE)
+    border = occ & ~morphology.binary_erosion(occ, morphology.CROSS)
     on_border = np.flatnonzero(border[ij[:, 0], ij[:, 1]])
     if len(on_border) == 0:
         return seen[on_border]

@@ -14,9 +14,9 @@ from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
-from scipy.spatial.transform import Rotation
 
 from grasptool.config import StrictModel, load_model, resolve_named
+from grasptool.geometry.rotations import matrix_to_quat, quat_to_matrix
 
 
 class Gripper(StrictModel):
@@ -121,7 +121,7 @@ class Grasp:
         z = z / np.linalg.norm(z)
         y = np.cross(z, x)
         rot = np.column_stack([x, y, z])
-        q = Rotation.from_matrix(rot).as_quat()
+        q = matrix_to_quat(rot)
         if q[3] < 0:  # canonical sign so equal grasps serialise equally
             q = -q
         return Grasp(np.asarray(position, float), q, float(width), float(score), dict(metrics or {}))
@@ -138,14 +138,14 @@ class Grasp:
             rots.append(np.column_stack([x, np.cross(z, x), z]))
         if not rots:
             return []
-        q = Rotation.from_matrix(np.stack(rots)).as_quat()
+        q = matrix_to_quat(np.stack(rots))
         q[q[:, 3] < 0] *= -1  # canonical sign, as from_axes
         return [Grasp(np.asarray(p, float), qi, float(w), float(s), {})
                 for p, qi, w, s in zip(positions, q, widths, scores)]
 
     @property
     def rotation(self) -> np.ndarray:
-        return Rotation.from_quat(self.quaternion).as_matrix()
+        return quat_to_matrix(self.quaternion)
 
     @property
     def closing(self) -> np.ndarray:

@@ -124,10 +124,10 @@ def check_units(cloud: Cloud) -> None:
         extent = float(np.linalg.norm(np.percentile(pts, 99, axis=0) - np.percentile(pts, 1, axis=0)))
     if not np.isfinite(extent) or extent < 30.0:
         return
-    from scipy.spatial import cKDTree
+    from grasptool.geometry.neighbours import KDTree
 
     sample = pts[np.random.default_rng(0).choice(len(pts), min(len(pts), 2000), replace=False)]
-    d, _ = cKDTree(sample).query(sample, k=2)
+    d, _ = KDTree(sample).query(sample, k=2)
     spacing = float(np.median(d[:, 1]) * np.sqrt(len(sample) / len(pts)))
     if spacing > 0.5:
         raise InputError(f"{cloud.source or 'cloud'}: looks like millimetres: pass --scale 0.001 (extent "

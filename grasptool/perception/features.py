@@ -1,6 +1,7 @@
 """Geometric features shared by the grasp algorithms: PCA frames, normals, OBBs, 2-D hulls.
 
-All functions are vectorised over points (numpy / scipy cKDTree / shapely); none loops per point.
+All functions are vectorised over points (numpy / the KD-tree of geometry.neighbours / shapely); none
+loops per point.
 """
 
 from __future__ import annotations
@@ -9,7 +10,8 @@ import numpy as np
 
 # the PCA frame and the oriented box are geometry (grasptool.geometry.boxes); named here too
 from grasptool.geometry.boxes import OrientedBox, PCAFrame, box_in_axes, pca_frame  # noqa: F401
-from scipy.spatial import cKDTree
+
+from grasptool.geometry.neighbours import KDTree
 
 
 def local_pca(points: np.ndarray, neighbours: np.ndarray):
@@ -24,14 +26,14 @@ def local_pca(points: np.ndarray, neighbours: np.ndarray):
 
 
 def estimate_normals(points: np.ndarray, viewpoint: np.ndarray, k: int = 16,
-                     tree: cKDTree | None = None) -> tuple[np.ndarray, np.ndarray]:
+                     tree: KDTree | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Normals by local PCA over the k nearest neighbours, oriented towards the viewpoint
     (thesis Eq 6.5). Returns (normals (N,3), curvature (N,) = λ0 / Σλ)."""
     pts = np.asarray(points, float)
     k = int(min(k, len(pts)))
     if k < 3:
         raise ValueError("need at least 3 points to estimate normals")
-    tree = tree or cKDTree(pts)
+    tree = tree or KDTree(pts)
     _, idx = tree.query(pts, k=k)
     w, v = local_pca(pts, idx)
     normals = v[:, :, 0]
