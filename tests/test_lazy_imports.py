@@ -18,7 +18,7 @@ import pytest
 from conftest import ROOT
 
 PACKAGES = ["grasptool", "grasptool.io", "grasptool.perception", "grasptool.perception.scan", "grasptool.planning", "grasptool.reports",
-            "grasptool.sim", "grasptool.corpus", "grasptool.robots", "grasptool.grasping"]
+            "grasptool.sim", "grasptool.corpus", "grasptool.robots", "grasptool.grasping", "grasptool.geometry"]
 HEAVY = ("scipy", "open3d", "trimesh", "pybullet", "matplotlib", "mcap", "foxglove_schemas_protobuf", "rich",
          "shapely", "sklearn", "jsonschema", "coacd", "tetgen", "pydantic", "numpy")
 
@@ -63,8 +63,9 @@ def test_help_loads_no_library():
 def test_one_cloud_cshape_loads_only_what_it_uses(tmp_path):
     loaded = _loaded_by("cshape", ROOT / "clouds" / "mug_notable.pcd", "-o", tmp_path / "g.json")
     assert (tmp_path / "g.json").exists()
-    # numpy, scipy (KD-tree, image closing), pydantic (configs), jsonschema (the output's check)
-    assert loaded == {"numpy", "scipy", "pydantic", "jsonschema"}
+    # numpy, pydantic (configs), jsonschema (the output's check); no scipy: the KD-tree, the
+    # rotations and the unseen part's closing come from grasptool.geometry (pykdtree, numpy)
+    assert loaded == {"numpy", "pydantic", "jsonschema"}
 
 
 def test_compare_and_evaluate_help_load_no_scipy_subpackage():
