@@ -33,16 +33,19 @@ from grasptool.grasping.cshape_config import CShapeConfig, load_config  # noqa: 
 from grasptool.grasping.cshape_candidates import CandidateTable
 from grasptool.grasping.cshape_contacts import contacts, enclosed_points
 from grasptool.grasping.cshape_geometry import CShape, outline
-from grasptool.grasping.cshape_screen import REASONS, R, below_table, frames, screen_normal
+from grasptool.grasping.cshape_screen import REASONS, R, below_table, frames, screen_normals
 from grasptool.grasping.cshape_table import SupportPlane, find_table
 from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
 from grasptool.grasping.cshape_ranker import load_model, reorder
 from grasptool.grasping.pinch_statics import pinch_levers
-from grasptool.grasping.types import Grasp, GraspResult, Gripper, lowest_on_approach
+from grasptool.grasping.types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import local_pca
 from grasptool.geometry.voxels import voxel_downsample
 
 ALGORITHM = "cshape"
+# normals screened together (cshape_screen.screen_normals): 4 measured fastest (0.8-0.9x the CPU of
+# one at a time; 8 about even, 16 and more slower); the result does not depend on it
+SCREEN_CHUNK = 4
 
 __all__ = ["plan", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "voxel_representatives",
            "SearchSetup", "CandidateTable", "prepare", "evaluate_normal"]
@@ -87,16 +90,17 @@ def downsampled_normals(points: np.ndarray, viewpoint: np.ndarray, voxel: float,
     tree = tree or KDTree(points)
     sel = voxel_representatives(points if grid_points is None else grid_points, voxel)
     k = int(min(k, len(points)))
-    _, nb = tree.query(points[sel], k=k)
-    _, vecs = local_pca(points, nb.reshape(len(sel), k))
+    ka = int(min(axis_k, len(points)))
+    # one query for both neighbourhoods: the k nearest are the first k of the ka nearest (sorted)
+    _, nb = tree.query(points[sel], k=max(k, ka))
+    nb = nb.reshape(len(sel), max(k, ka))
+    _, vecs = local_pca(points, np.ascontiguousarray(nb[:, :k]))
     normals = vecs[:, :, 0]
     flip = np.einsum("ij,ij->i", normals, viewpoint - points[sel]) < 0
     normals[flip] *= -1
     # The first C axis: the principal axis of a wider neighbourhood (the local shape, not the
     # sensor's sampling pattern that dominates a 16-point neighbourhood).
-    ka = int(min(axis_k, len(points)))
-    _, nb = tree.query(points[sel], k=ka)
-    _, avecs = local_pca(points, nb.reshape(len(sel), ka))
+    _, avecs = local_pca(points, np.ascontiguousarray(nb[:, :ka]))
     axes = avecs[:, :, 2]
     if sign_ref is not None:  # eigenvector signs are arbitrary: fix them by a frame that moves
         axes[axes @ sign_ref < 0] *= -1  # with the cloud
@@ -192,12 +196,12 @@ def screen_rows(setup: SearchSetup, table: CandidateTable, ms: np.ndarray) -> No
     test for all of them: their zc, collision counts, centres and reasons."""
     c, cfg = setup.c, setup.cfg
     K = len(setup.angles)
-    for m in ms:
-        rows = slice(m * K, (m + 1) * K)
-        s = screen_normal(c, setup.obstacles, setup.n_visible, setup.cos, setup.sin, table.points[m],
-                          table.normals[m], table.frames.a[m], table.frames.b[m])
-        table.zc[rows], table.reason[rows] = s.zc, s.reason
-        table.coll_visible[rows], table.coll_unseen[rows] = s.coll_visible, s.coll_unseen
+    for chunk in np.array_split(ms, -(-len(ms) // SCREEN_CHUNK)):
+        s = screen_normals(c, setup.obstacles, setup.n_visible, setup.cos, setup.sin, table.points[chunk],
+                           table.normals[chunk], table.frames.a[chunk], table.frames.b[chunk])
+        rows = (chunk[:, None] * K + np.arange(K)).ravel()
+        table.zc[rows], table.reason[rows] = s.zc.ravel(), s.reason.ravel()
+        table.coll_visible[rows], table.coll_unseen[rows] = s.coll_visible.ravel(), s.coll_unseen.ravel()
     zc = table.zc.reshape(-1, K)[ms]
     if setup.table is not None:
         low = below_table(c, setup.outline, setup.table, cfg.table.clearance, table.points[ms], table.normals[ms],
@@ -268,14 +272,10 @@ def _boxes_blocked(grasps: list[Grasp], scene: SearchSetup) -> np.ndarray:
     for b in range(len(boxes[0])):
         r = float(np.linalg.norm(boxes[0][b].half_extents))
         near = scene.obstacle_tree.query_ball_point(np.array([bx[b].center for bx in boxes]), r)
-        for j, idx in enumerate(near):
-            if idx and not out[j] and boxes[j][b].contains(scene.obstacles[np.asarray(idx)]).any():
-                out[j] = True
+        out |= _box_holds_any(boxes, b, rots, near, scene.obstacles)
     if scene.table is not None:
-        plane = np.r_[scene.table.normal, scene.table.offset]
-        for j in np.flatnonzero(~out):
-            out[j] = (lowest_on_approach(boxes[j], rots[j][:, 2], plane, scene.cfg.approach_distance)
-                      < scene.cfg.table.clearance)
+        free = np.flatnonzero(~out)
+        out[free] = _lowest_on_approach(boxes, rots, free, scene.table, scene.cfg.approach_distance) < scene.cfg.table.clearance
     if len(scene.neighbours) and not out.all():
         from grasptool.grasping.clearance import obstacle_hits
 
@@ -283,6 +283,35 @@ def _boxes_blocked(grasps: list[Grasp], scene: SearchSetup) -> np.ndarray:
         hits = obstacle_hits([grasps[j] for j in free], scene.gripper, scene.neighbours, scene.cfg.approach_distance)
         out[free[hits > 0]] = True
     return out
+
+
+def _box_holds_any(boxes: list[list], b: int, rots: np.ndarray, near: list, obstacles: np.ndarray) -> np.ndarray:
+    """Per grasp j: its box b (`boxes[j][b]`, rotation rots[j]) holds one of the obstacle points
+    `near[j]` (indices): `types.Box.contains` for all grasps in one pass."""
+    lens = np.fromiter((len(i) for i in near), int, len(near))
+    if not lens.any():
+        return np.zeros(len(near), bool)
+    gid = np.repeat(np.arange(len(near)), lens)
+    idx = np.concatenate([np.asarray(i, int) for i in near if len(i)])
+    centres = np.array([bx[b].center for bx in boxes])
+    local = np.einsum("ij,ijk->ik", obstacles[idx] - centres[gid], rots[gid])
+    inside = np.all(np.abs(local) <= boxes[0][b].half_extents, axis=1)
+    return np.bincount(gid[inside], minlength=len(near)) > 0
+
+
+def _lowest_on_approach(boxes: list[list], rots: np.ndarray, which: np.ndarray, table: SupportPlane,
+                        distance: float) -> np.ndarray:
+    """`types.lowest_on_approach` of the grasps `which`: the least height above the table of
+    their open gripper's box corners on the way in from `distance` back."""
+    if len(which) == 0:
+        return np.zeros(0)
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    half = np.array([bx.half_extents for bx in boxes[0]])  # (B, 3): the same boxes for every grasp
+    centres = np.array([[bx.center for bx in boxes[j]] for j in which])  # (G, B, 3)
+    R = rots[which]
+    corners = centres[:, :, None, :] + np.einsum("bci,gki->gbck", signs[None] * half[:, None, :], R)
+    lowest = (corners @ table.normal).min(axis=(1, 2)) + table.offset
+    return lowest + np.minimum(0.0, -distance * (R[:, :, 2] @ table.normal))
 
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, scene=None,

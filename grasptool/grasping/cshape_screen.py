@@ -37,12 +37,12 @@ class Frames:
 
 @dataclass(frozen=True)
 class Screen:
-    """Steps 5-6 for the K C-shapes about one normal."""
+    """Steps 5-6 for the K C-shapes about each of M normals."""
 
-    zc: np.ndarray  # (K,) centre height above the normal's point along n
-    coll_visible: np.ndarray  # (K,) object points inside C_c or its approach corridor
-    coll_unseen: np.ndarray  # (K,) manmade points inside it
-    reason: np.ndarray  # (K,) 0 or overhang / collision / collision_unseen / table
+    zc: np.ndarray  # (M, K) centre height above the normal's point along n
+    coll_visible: np.ndarray  # (M, K) object points inside C_c or its approach corridor
+    coll_unseen: np.ndarray  # (M, K) manmade points inside it
+    reason: np.ndarray  # (M, K) 0 or overhang / collision / collision_unseen
 
 
 def frames(normals: np.ndarray, axes: np.ndarray, angles: np.ndarray) -> Frames:
@@ -64,40 +64,49 @@ def frames(normals: np.ndarray, axes: np.ndarray, angles: np.ndarray) -> Frames:
     return Frames(a, b, ca * A + sa * B, -sa * A + ca * B)
 
 
-def screen_normal(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.ndarray, sin: np.ndarray,
-                  p: np.ndarray, n: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple:
-    """Steps 5-6 for the C-shapes about the normal `n` at `p` (C axes at angles with `cos`, `sin`
-    from `a` towards `b`): centre heights zc (K,), collision counts of the visible and manmade
-    points (obstacles[:n_visible] are the visible ones), and the first reason (overhang,
-    collision, collision_unseen) or 0, vectorised over angles x near points."""
-    K = len(cos)
-    # Only points that can touch a C of this normal or block its way in: within
-    # sqrt((w/2)² + r2²) of the normal line, and not below the lowest C (its centre is at least
-    # -r1 along n: the normal's own point). Everything above counts: the C comes in along -n.
-    q = obstacles - p
-    z = q @ n
-    u, v = q @ a, q @ b
-    near = (z >= -c.r1 - c.tip_depth) & (u * u + v * v <= (c.w / 2) ** 2 + c.r2**2)
-    idx = np.flatnonzero(near)
-    u, v, z = u[idx], v[idx], z[idx]
+def screen_normals(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.ndarray, sin: np.ndarray,
+                   p: np.ndarray, n: np.ndarray, a: np.ndarray, b: np.ndarray) -> Screen:
+    """Steps 5-6 for the C-shapes about the M normals `n` (M, 3) at `p` (C axes at the angles with
+    `cos`, `sin` (K,) from `a` towards `b`): centre heights zc (M, K), collision counts of the
+    visible and manmade points (obstacles[:n_visible] are the visible ones), and the first
+    reason (overhang, collision, collision_unseen) or 0.
+
+    Vectorised over normals x angles x near points, as flat pairs: a handful of normals at a
+    time costs less per normal than one (fewer numpy calls), many at a time more (the (M, N)
+    temporaries leave the cache). Each value is computed as for one normal alone, so the result
+    does not depend on how the normals are grouped."""
+    M, N, K = len(p), len(obstacles), len(cos)
+    # Only points that can touch a C of a normal or block its way in: within sqrt((w/2)² + r2²)
+    # of the normal line, and not below the lowest C (its centre is at least -r1 along n: the
+    # normal's own point). Everything above counts: the C comes in along -n.
+    q = obstacles[None] - p[:, None]
+    z = np.matmul(q, n[:, :, None])[..., 0]
+    u = np.matmul(q, a[:, :, None])[..., 0]
+    v = np.matmul(q, b[:, :, None])[..., 0]
+    near = np.flatnonzero((z >= -c.r1 - c.tip_depth) & (u * u + v * v <= (c.w / 2) ** 2 + c.r2**2))
+    normal = near // N  # (normal, point) pairs, in normal order
+    point = near - normal * N
+    u, v, z = u.ravel()[near], v.ravel()[near], z.ravel()[near]
     X = cos[:, None] * u + sin[:, None] * v
-    # Work on the slab members only (|x| <= w/2, a fifth of the points or less), as flat
-    # (angle, point) pairs in angle order; per-angle results are reduced over runs / bincount.
+    # Work on the slab members only (|x| <= w/2, a fifth of the points or less) as flat
+    # (angle, pair) entries in angle order, so that the candidate number k·M + m never decreases
+    # and per-candidate results are reduced over runs / bincount.
     flat = np.flatnonzero(np.abs(X) <= c.w / 2)
-    kk = flat // len(idx)
-    jj = flat - kk * len(idx)
+    kk = flat // len(near)
+    jj = flat - kk * len(near)
+    cand = kk * M + normal[jj]
     y = -sin[kk] * u[jj] + cos[kk] * v[jj]
     zz = z[jj]
     ay = np.abs(y)
     # Step 5: Zc_max (as cshape_geometry.centre_height) over the points with |y| <= r1; the
     # normal's own point bounds it below by -r1.
     inner = ay <= c.r1
-    zc = np.full(K, -c.r1)
-    ki, yi = kk[inner], y[inner]
-    if len(ki):
+    zc = np.full(K * M, -c.r1)
+    ci, yi = cand[inner], y[inner]
+    if len(ci):
         f = zz[inner] - np.sqrt(np.maximum(c.r1**2 - yi * yi, 0.0))
-        starts = np.flatnonzero(np.r_[True, ki[1:] != ki[:-1]])  # ki is sorted: one run per angle
-        zc[ki[starts]] = np.maximum(zc[ki[starts]], np.maximum.reduceat(f, starts))
+        starts = np.flatnonzero(np.r_[True, ci[1:] != ci[:-1]])  # one run per candidate
+        zc[ci[starts]] = np.maximum(zc[ci[starts]], np.maximum.reduceat(f, starts))
     # Step 6: a slab point inside C_c (Eq 6.1), or in the path the C swept to get there, is a
     # collision. Only points at r1 < |y| <= r2 can be: one at |y| <= r1 is never above the inner
     # circle (zc is the maximum of Eq 6.9 over them) nor below the slot, one at |y| > r2 is
@@ -105,14 +114,16 @@ def screen_normal(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.ndar
     # (cshape_geometry.inside_cshape) is the ring r1 < ρ <= r2 and the corridor
     # (in_approach_path) is everything above the outer circle.
     band = np.flatnonzero(~inner & (ay <= c.r2))
-    kb, yb = kk[band], y[band]
-    zr = zz[band] - zc[kb]
+    cb, yb = cand[band], y[band]
+    zr = zz[band] - zc[cb]
     rho2 = yb * yb + zr * zr
     hit = (((rho2 > (c.r1 + RING_TOL) ** 2) & (rho2 <= c.r2**2))
            | (zr > np.sqrt(np.maximum(c.r2**2 - yb * yb, 0.0))))
-    is_vis = idx[jj[band]] < n_visible
-    coll_visible = np.bincount(kb[hit & is_vis], minlength=K)
-    coll_unseen = np.bincount(kb[hit & ~is_vis], minlength=K)
+    is_vis = point[jj[band]] < n_visible
+    by_normal = lambda arr: arr.reshape(K, M).T  # noqa: E731 - candidate k·M + m -> [m, k]
+    coll_visible = by_normal(np.bincount(cb[hit & is_vis], minlength=K * M))
+    coll_unseen = by_normal(np.bincount(cb[hit & ~is_vis], minlength=K * M))
+    zc = by_normal(zc)
     reason = np.where(zc > c.r1, R["overhang"], 0)
     reason = np.where((reason == 0) & (coll_visible > 0), R["collision"], reason)
     reason = np.where((reason == 0) & (coll_unseen > 0), R["collision_unseen"], reason)
