@@ -74,6 +74,7 @@ def torus_accuracy() -> dict:
 OPTIONS = {
     "default": {},
     "poisson depth 5": {"mesh": {"poisson_depth": 5}},
+    "poisson linear fit": {"mesh": {"poisson_linear_fit": True}},
     "ball pivoting": {"mesh": {"method": "ball_pivoting"}},
     "TetGen on a coarser surface (cluster voxel 6.5 mm)": {"mesh": {"cluster_voxel": 0.0065}},
     "fewer free-space nodes (sample spacing 12 mm)": {"free_space": {"sample_spacing": 0.012}},

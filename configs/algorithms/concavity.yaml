@@ -7,6 +7,7 @@ mesh:                        # 5.2.1: meshed model from the full cloud (skipped 
   method: poisson            # poisson (watertight; needs normals, estimated when the cloud has none) | ball_pivoting
   voxel: 0.004               # cloud downsampled to one point per voxel before meshing; 0 = all points
   poisson_depth: 6           # octree depth of the Poisson solve (6: 64^3 cells over the object)
+  poisson_linear_fit: false  # iso-surface vertices by a linear fit: 3-7 % less CPU end to end, but another mesh (the mug loses a grasp)
   density_quantile: 0.0      # drop Poisson vertices below this density quantile (0 = keep the closed surface)
   bpa_radii: [1.5, 3.0]      # ball pivoting radii as multiples of the median point spacing
   normal_k: 20               # neighbours for normal estimation when the cloud has no normals

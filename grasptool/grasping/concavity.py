@@ -44,6 +44,7 @@ class MeshConfig(StrictModel):
     method: Literal["poisson", "ball_pivoting"] = "poisson"
     voxel: float = Field(0.004, ge=0, description="downsample the cloud before meshing (m); 0 = off")
     poisson_depth: int = Field(6, ge=4, le=10)
+    poisson_linear_fit: bool = Field(False, description="Poisson iso-vertices placed by a linear fit (a little less CPU, another mesh)")
     density_quantile: float = Field(0.0, ge=0, lt=1)
     bpa_radii: tuple[float, ...] = Field((1.5, 3.0), description="ball radii as multiples of the point spacing")
     normal_k: int = Field(20, ge=5, le=100)
@@ -140,6 +141,7 @@ def compute_concavity(cloud: Cloud, cfg: ConcavityConfig, timing: dict, mesh=Non
             src = pts[first]
             nrm = None if nrm is None else nrm[first]
         mv, mf = cfield.reconstruct_mesh(src, nrm, cfg.mesh.method, poisson_depth=cfg.mesh.poisson_depth,
+                                         poisson_linear_fit=cfg.mesh.poisson_linear_fit,
                                          density_quantile=cfg.mesh.density_quantile,
                                          bpa_radii_factors=cfg.mesh.bpa_radii, normal_k=cfg.mesh.normal_k,
                                          target_vertices=cfg.mesh.target_vertices, decimate=cfg.mesh.decimate,

@@ -69,7 +69,7 @@ def _check_solid(points: np.ndarray, rel: float = 1e-6) -> None:
 
 
 def reconstruct_mesh(points: np.ndarray, normals: np.ndarray | None, method: str, *,
-                     poisson_depth: int = 7, density_quantile: float = 0.0,
+                     poisson_depth: int = 7, poisson_linear_fit: bool = False, density_quantile: float = 0.0,
                      bpa_radii_factors=(1.0, 2.0, 4.0), normal_k: int = 20,
                      target_vertices: int = 3000, decimate: str = "cluster",
                      cluster_voxel: float = 0.005) -> tuple[np.ndarray, np.ndarray]:
@@ -94,7 +94,9 @@ def reconstruct_mesh(points: np.ndarray, normals: np.ndarray | None, method: str
         pcd.normals = o3d.utility.Vector3dVector(normals)
     if method == "poisson":
         # one thread: open3d's parallel Poisson solve differs in the last bits from run to run
-        mesh, dens = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pcd, depth=poisson_depth, n_threads=1)
+        # (more threads measured: no less CPU, and no less wall time on a busy machine)
+        mesh, dens = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(
+            pcd, depth=poisson_depth, linear_fit=poisson_linear_fit, n_threads=1)
         if density_quantile > 0:
             dens = np.asarray(dens)
             mesh.remove_vertices_by_mask(dens < np.quantile(dens, density_quantile))
