@@ -14,9 +14,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 MAX_LINES = 80
 # path patterns (relative to the repository) still allowed longer functions
-ALLOWED = (
-    "grasptool/grasping/concavity*",  # likewise concavity
-)
+ALLOWED: tuple[str, ...] = ()
 
 
 def _long_functions() -> list[tuple[str, str, int, int]]:
