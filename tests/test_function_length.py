@@ -1,9 +1,9 @@
 """No function in grasptool/ is longer than 80 lines (a longer one does several jobs: split it
 into named steps).
 
-ALLOWED holds the files whose long functions are being split now. It must shrink to nothing:
-an entry that no longer holds a long function fails here, so it is removed as soon as its split
-lands, and nothing may be added to it."""
+ALLOWED held the files whose long functions were being split (cshape's and concavity's); it is
+empty now and must stay so. Were an entry ever needed again, one that no longer holds a long
+function fails the second test, so it goes as soon as its split lands."""
 
 from __future__ import annotations
 
