@@ -23,7 +23,7 @@ import trimesh
 
 from grasptool.cloud import Cloud
 from grasptool.corpus.objects import make
-from grasptool.grasping import concavity_field as cf
+from grasptool.grasping.concavity import field as cf
 from grasptool.grasping.concavity import load_config, plan
 from grasptool.grasping.types import load_gripper
 

@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 from scipy.spatial import Delaunay
 
 from grasptool.geometry.clusters import euclidean_clusters
-from grasptool.grasping import concavity_field as cf
-from grasptool.grasping import concavity_grasps as cg
-from grasptool.grasping import concavity_regions as cr
+from grasptool.grasping.concavity import field as cf
+from grasptool.grasping.concavity import grasps as cg
+from grasptool.grasping.concavity import regions as cr
 
 R_MAJOR, R_MINOR = 0.05, 0.015
 

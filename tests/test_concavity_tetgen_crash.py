@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasptool.grasping import concavity_field as cf
+from grasptool.grasping.concavity import field as cf
 
 CLOUD = Path(__file__).parent / "data" / "oatmeal_box_pose2_cloud.npz"
 

@@ -32,7 +32,7 @@ def _read_input(path: Path, read_opts, mesh_path: str | None, sample_points: int
     if path.suffix.lower() in MESH_INPUT_SUFFIXES:
         m = io.meshes.load_mesh(path)
         if fuse:
-            cloud = grasping.concavity_views.fuse_views(m, cfg.views, seed=cfg.seed)
+            cloud = grasping.concavity.views.fuse_views(m, cfg.views, seed=cfg.seed)
         else:
             pts, face = trimesh.sample.sample_surface(m, sample_points, seed=cfg.seed)
             cloud = Cloud(points=pts, normals=m.face_normals[face], frame="world", source=str(path))

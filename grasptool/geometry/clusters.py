@@ -2,7 +2,7 @@
 components of the graph linking points closer than a tolerance.
 
 One definition for segmentation's object clusters (perception/segment.py, thesis 3.2.2) and the
-concavities of chapter 5 (grasping/concavity_regions.py), which add two options: neighbours whose
+concavities of chapter 5 (grasping/concavity/regions.py), which add two options: neighbours whose
 normals disagree are not linked (the two faces of a thin wall stay apart), and the graph may be
 built on one point per voxel (far fewer pairs; every point takes its voxel's label).
 """

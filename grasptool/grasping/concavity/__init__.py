@@ -4,7 +4,7 @@
 
 1. mesh the full cloud (Poisson or ball pivoting), its convex hull, the free space between
    them as a constrained Delaunay tetrahedralisation, and the concavity of every point as the
-   shortest distance from the hull through that space (concavity_field, 5.2.1);
+   shortest distance from the hull through that space (field.py, 5.2.1);
 2. the salient concave points, split into single concavities by Euclidean clusters (5.2.2);
 3. per concavity: OBB and its frame (5.2.3), projection on its XOY plane, the boundary from the
    concave hulls of the concavity and of the enlarged cloud with the distance rule of Eq 5.1,
@@ -12,6 +12,11 @@
 4. per chord: local frame, approach poses checked for collision against the cloud, Eq 5.4 line
    fits of the two grasp sides, force balance angle β (5.2.6);
 5. the best grasp of each concavity, then overall (smallest β, then deepest enclosure).
+
+The package: this module (the config, `plan`, `analyse` and the steps of one concavity),
+`field.py` (mesh, hull, free space, shortest-path distances), `regions.py` (salient concavities,
+boundary, step points), `grasps.py` (pose checks, force balance, contact normals) and `views.py`
+(a full cloud of a mesh from virtual cameras).
 """
 
 from __future__ import annotations
@@ -27,10 +32,10 @@ from scipy.spatial import cKDTree
 
 from grasptool.cloud import Cloud
 from grasptool.config import CONFIG_ROOT, StrictModel, load_model
-from grasptool.grasping import concavity_field as cfield
-from grasptool.grasping import concavity_grasps as cg
-from grasptool.grasping import concavity_regions as cr
-from grasptool.grasping.concavity_views import ViewsConfig
+from grasptool.grasping.concavity import field as cfield
+from grasptool.grasping.concavity import grasps as cg
+from grasptool.grasping.concavity import regions as cr
+from grasptool.grasping.concavity.views import ViewsConfig
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
 from grasptool.geometry.boxes import OrientedBox, pca_box
 from grasptool.geometry.clusters import euclidean_clusters
