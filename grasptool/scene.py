@@ -191,7 +191,10 @@ class SceneContext:
 
 # -- estimation -----------------------------------------------------------------------------
 @dataclass(frozen=True)
-class SupportPlane:
+class SupportEstimate:
+    """A candidate table of `estimate_support` and what it was judged by (not cshape's
+    SupportPlane, the table its search uses)."""
+
     plane: np.ndarray  # [a, b, c, d], normal towards the side the objects stand on
     supported: int  # points standing on it (within reach above it, over its footprint)
     inliers: int
@@ -235,7 +238,7 @@ def _supported(points, plane, inlier_pts, reach: float, min_extent: float = 0.25
 
 def estimate_support(points: np.ndarray, seed: int = 0, max_planes: int = 3, reach: float = 0.35,
                      min_fraction: float = 0.15, threshold: float = 0.006,
-                     viewpoint: np.ndarray | None = None) -> SupportPlane | None:
+                     viewpoint: np.ndarray | None = None) -> SupportEstimate | None:
     """The dominant supporting plane of a scene and the side objects stand on.
 
     Up to `max_planes` planes are found by sequential RANSAC; each is scored by the points that
@@ -249,7 +252,7 @@ def estimate_support(points: np.ndarray, seed: int = 0, max_planes: int = 3, rea
         pts = pts[np.random.default_rng(seed).choice(len(pts), 60000, replace=False)]
     rng = np.random.default_rng(seed)
     remaining = np.ones(len(pts), bool)
-    best: SupportPlane | None = None
+    best: SupportEstimate | None = None
     for _ in range(max_planes):
         idx = np.flatnonzero(remaining)
         if len(idx) < max(50, min_fraction * len(pts)):
@@ -269,7 +272,7 @@ def estimate_support(points: np.ndarray, seed: int = 0, max_planes: int = 3, rea
             p = -p
         above = _supported(pts, p, pts[inl], reach)
         below = 0 if viewpoint is not None else _supported(pts, -p, pts[inl], reach)
-        cand = SupportPlane(p if above >= below else -p, int(max(above, below)), int(inl.sum()))
+        cand = SupportEstimate(p if above >= below else -p, int(max(above, below)), int(inl.sum()))
         if cand.inliers < 0.5 * cand.supported:
             continue
         if cand.supported and (best is None or cand.supported > best.supported):
