@@ -30,6 +30,7 @@ OPTION_NOTES = {
     "poisson depth 5": "not adopted: two golden tests fail at depth 5, a mug and a teddy-bear grasp "
                        "not antipodal on the true mesh at μ 0.6",
     "ball pivoting": "not adopted: holes let distances run through the mug's wall",
+    "poisson linear fit": "not adopted: another mesh, on which the mug keeps one of its two grasps, for a few per cent",
     "TetGen on a coarser surface (cluster voxel 6.5 mm)": "not adopted: the torus's inner equator drops "
                                                           "to 13.5 mm of the analytic 15 mm",
 }
