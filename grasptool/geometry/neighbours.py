@@ -15,16 +15,43 @@ distances (computed in the same order, bit for bit). Where several points lie at
 same distance from a query, the two libraries may order them, or choose among them at the k-th
 place, differently; nothing else differs. The radius query is a k-NN query bounded by the radius,
 its k doubled for the query points that had more neighbours inside than it returned.
+
+pykdtree runs each query on a team of OpenMP threads. The queries of one cloud take a few
+milliseconds, less than a team costs to wake and to spin down: on 2 cores at a load of 8, a
+one-cloud call took 0.1 s more CPU and 0.3 s more wall time (medians) with the default team than
+with one thread. So the copy of libgomp that pykdtree's wheel carries is set to one thread,
+unless OMP_NUM_THREADS says otherwise; the queries are then single-threaded, as cKDTree's were.
 """
 
 from __future__ import annotations
 
+import functools
+import os
+from pathlib import Path
+
 import numpy as np
+import pykdtree
 from pykdtree.kdtree import KDTree as _PyKDTree
 
 __all__ = ["KDTree"]
 
 _FIRST_BALL_K = 32  # neighbours asked for first in a radius query (doubled where too few)
+
+
+@functools.lru_cache(maxsize=1)
+def _one_openmp_thread() -> None:
+    """Set the OpenMP runtime bundled with pykdtree's wheel to one thread (see the module
+    docstring); nothing to do for a pykdtree built against the system's OpenMP or for a user
+    who set OMP_NUM_THREADS."""
+    if os.environ.get("OMP_NUM_THREADS"):
+        return
+    import ctypes
+
+    for lib in sorted((Path(pykdtree.__file__).parent.parent / "pykdtree.libs").glob("libgomp*")):
+        try:
+            ctypes.CDLL(str(lib)).omp_set_num_threads(1)
+        except (OSError, AttributeError):
+            pass
 
 
 class KDTree:
@@ -44,6 +71,7 @@ class KDTree:
             raise ValueError(f"points must be an (n, d) array, got shape {data.shape}")
         self.data = data
         self.n, self.m = data.shape
+        _one_openmp_thread()
         self._tree = _PyKDTree(data, leafsize=leafsize) if self.n else None
 
     def __len__(self) -> int:
