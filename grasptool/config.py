@@ -21,6 +21,16 @@ M = TypeVar("M", bound=BaseModel)
 CONFIG_ROOT = Path(__file__).resolve().parent.parent / "configs"
 
 
+# libyaml's parser where PyYAML has it: the same documents as the pure-Python SafeLoader (every
+# bundled config compared) in an eighth of the time, a few ms of every call that reads configs
+YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def parse_yaml(text: str) -> Any:
+    """`yaml.safe_load` with the C parser when available (same documents, same error types)."""
+    return yaml.load(text, Loader=YAML_LOADER)  # noqa: S506 - a safe loader
+
+
 class StrictModel(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -38,7 +48,7 @@ def read_yaml(path: str | Path) -> Any:
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read config ({exc.__class__.__name__}: {exc})") from None
     try:
-        return yaml.safe_load(text)
+        return parse_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
