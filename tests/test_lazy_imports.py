@@ -63,9 +63,10 @@ def test_help_loads_no_library():
 def test_one_cloud_cshape_loads_only_what_it_uses(tmp_path):
     loaded = _loaded_by("cshape", ROOT / "clouds" / "mug_notable.pcd", "-o", tmp_path / "g.json")
     assert (tmp_path / "g.json").exists()
-    # numpy, pydantic (configs), jsonschema (the output's check); no scipy: the KD-tree, the
-    # rotations and the unseen part's closing come from grasptool.geometry (pykdtree, numpy)
-    assert loaded == {"numpy", "pydantic", "jsonschema"}
+    # numpy and pydantic (configs). No scipy: the KD-tree, the rotations and the unseen part's
+    # closing come from grasptool.geometry (pykdtree, numpy). No jsonschema: jsonschema-rs checks
+    # the output, jsonschema words the problems of a document that fails (io/grasps.py)
+    assert loaded == {"numpy", "pydantic"}
 
 
 def test_compare_and_evaluate_help_load_no_scipy_subpackage():

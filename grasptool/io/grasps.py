@@ -37,8 +37,23 @@ def _validator():
     return jsonschema.Draft202012Validator(schema())
 
 
+@lru_cache(maxsize=1)
+def _check():
+    # jsonschema-rs says whether a document is valid and imports in a few ms; jsonschema (the
+    # readable messages users see) takes ~50 ms to import, so it is loaded only for a document
+    # that fails. tests/test_io_schema_check.py holds the two to the same verdicts.
+    import jsonschema_rs
+
+    return jsonschema_rs.validator_for(schema())
+
+
 def validation_errors(data) -> list[str]:
     """Readable schema violations ('where: what'), empty when valid."""
+    try:
+        if _check().is_valid(data):
+            return []
+    except (ValueError, TypeError, OverflowError, RecursionError):
+        pass  # a value it cannot take (an integer past 64 bits): jsonschema decides
     out = []
     for err in sorted(_validator().iter_errors(data), key=lambda e: list(map(str, e.absolute_path))):
         where = "/".join(str(p) for p in err.absolute_path) or "(top level)"

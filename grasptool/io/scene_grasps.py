@@ -32,7 +32,20 @@ def schema() -> dict:
     return doc
 
 
+@lru_cache(maxsize=1)
+def _check():
+    # a fast yes/no first, jsonschema's messages only for a failing document (io/grasps.py)
+    import jsonschema_rs
+
+    return jsonschema_rs.validator_for(schema())
+
+
 def validation_errors(data) -> list[str]:
+    try:
+        if _check().is_valid(data):
+            return []
+    except (ValueError, TypeError, OverflowError, RecursionError):
+        pass  # a value it cannot take (an integer past 64 bits): jsonschema decides
     import jsonschema
 
     errs = jsonschema.Draft202012Validator(schema()).iter_errors(data)
