@@ -63,7 +63,6 @@ class SearchSetup:
     geometry: np.ndarray  # object points for steps 7-8 (one per geometry_voxel)
     obstacles: np.ndarray  # collision cloud: down-sampled object points, then manmade points
     n_visible: int  # obstacles[:n_visible] are object points
-    obstacle_tree: KDTree
     table: SupportPlane | None
     angles: np.ndarray  # (K,) δ multiples
     cos: np.ndarray  # cos/sin of the angles
@@ -152,7 +151,7 @@ def prepare(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig, timing: dict, fea
     k_angles = max(1, int(round(np.pi / np.radians(cfg.delta_deg))))
     angles = np.arange(k_angles) * np.radians(cfg.delta_deg)
     geometry = points[voxel_representatives(local, cfg.geometry_voxel)]
-    setup = SearchSetup(c, gripper, cfg, points, tree, geometry, obstacles, len(visible), KDTree(obstacles),
+    setup = SearchSetup(c, gripper, cfg, points, tree, geometry, obstacles, len(visible),
                         table, angles, np.cos(angles), np.sin(angles), outline(c))
     timing["collision_cloud"] = time.perf_counter() - t
     return setup, (sel, normals, axes), None
@@ -262,17 +261,14 @@ def emit_grasps(setup: SearchSetup, table: CandidateTable, rows: np.ndarray) -> 
 def _boxes_blocked(grasps: list[Grasp], scene: SearchSetup) -> np.ndarray:
     """Per grasp: the gripper's palm and fingers (open, on approach) hold a cloud or manmade
     point, or do not stay above the table all the way in from `approach_distance` back.
-    The rotations are converted in one call and each box's nearby obstacles found in one tree
-    query for all grasps, then each box is tested exactly."""
+    The rotations are converted in one call, then each box is tested exactly against the
+    obstacle points in its bounds."""
     out = np.zeros(len(grasps), bool)
     if not grasps:
         return out
     rots = quat_to_matrix(np.array([g.quaternion for g in grasps]))
     boxes = [g.gripper_boxes(scene.gripper, rotation=rot) for g, rot in zip(grasps, rots)]
-    for b in range(len(boxes[0])):
-        r = float(np.linalg.norm(boxes[0][b].half_extents))
-        near = scene.obstacle_tree.query_ball_point(np.array([bx[b].center for bx in boxes]), r)
-        out |= _box_holds_any(boxes, b, rots, near, scene.obstacles)
+    out |= _boxes_hold_any(boxes, rots, scene.obstacles)
     if scene.table is not None:
         free = np.flatnonzero(~out)
         out[free] = _lowest_on_approach(boxes, rots, free, scene.table, scene.cfg.approach_distance) < scene.cfg.table.clearance
@@ -285,18 +281,28 @@ def _boxes_blocked(grasps: list[Grasp], scene: SearchSetup) -> np.ndarray:
     return out
 
 
-def _box_holds_any(boxes: list[list], b: int, rots: np.ndarray, near: list, obstacles: np.ndarray) -> np.ndarray:
-    """Per grasp j: its box b (`boxes[j][b]`, rotation rots[j]) holds one of the obstacle points
-    `near[j]` (indices): `types.Box.contains` for all grasps in one pass."""
-    lens = np.fromiter((len(i) for i in near), int, len(near))
-    if not lens.any():
-        return np.zeros(len(near), bool)
-    gid = np.repeat(np.arange(len(near)), lens)
-    idx = np.concatenate([np.asarray(i, int) for i in near if len(i)])
-    centres = np.array([bx[b].center for bx in boxes])
-    local = np.einsum("ij,ijk->ik", obstacles[idx] - centres[gid], rots[gid])
-    inside = np.all(np.abs(local) <= boxes[0][b].half_extents, axis=1)
-    return np.bincount(gid[inside], minlength=len(near)) > 0
+def _boxes_hold_any(boxes: list[list], rots: np.ndarray, obstacles: np.ndarray) -> np.ndarray:
+    """Per grasp j: one of its boxes (`boxes[j]`, rotation rots[j]) holds an obstacle point
+    (`types.Box.contains`). Only the points in a box's axis-aligned bounds (a hair wider: every
+    point the exact test keeps is among them) are tested: the obstacles sorted along x, y and z
+    give the bounds' slab along each axis as one slice, and the thinnest slab is filtered."""
+    order = [np.argsort(obstacles[:, d], kind="stable") for d in range(3)]
+    by_axis = [obstacles[o] for o in order]
+    out = np.zeros(len(boxes), bool)
+    for b in range(len(boxes[0])):
+        half = boxes[0][b].half_extents
+        centres = np.array([bx[b].center for bx in boxes])
+        reach = np.abs(rots) @ half + 1e-9  # (G, 3) half sizes of the boxes' bounds
+        lo, hi = centres - reach, centres + reach
+        start = np.stack([np.searchsorted(by_axis[d][:, d], lo[:, d]) for d in range(3)], axis=1)
+        stop = np.stack([np.searchsorted(by_axis[d][:, d], hi[:, d], side="right") for d in range(3)], axis=1)
+        axis = np.argmin(stop - start, axis=1)
+        for j in np.flatnonzero(~out & (stop[np.arange(len(boxes)), axis] > start[np.arange(len(boxes)), axis])):
+            d = axis[j]
+            pts = by_axis[d][start[j, d]:stop[j, d]]
+            pts = pts[np.all((pts >= lo[j]) & (pts <= hi[j]), axis=1)]
+            out[j] = len(pts) > 0 and bool(boxes[j][b].contains(pts).any())
+    return out
 
 
 def _lowest_on_approach(boxes: list[list], rots: np.ndarray, which: np.ndarray, table: SupportPlane,
