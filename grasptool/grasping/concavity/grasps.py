@@ -50,36 +50,45 @@ def chord_frames(P: np.ndarray, Q: np.ndarray, inward: np.ndarray, plane_normal:
     return x, z
 
 
-def _local(points: np.ndarray, pose: Pose, k) -> np.ndarray:
-    """(K, N, 3) coordinates of the points in the grasp frames of poses k (a slice or indices)."""
+def _cloud32(points: np.ndarray) -> np.ndarray:
+    """(3, N) float32 coordinates of the cloud, the layout `_local` multiplies."""
+    return np.ascontiguousarray(np.asarray(points, np.float32).T)
+
+
+def _local(P: np.ndarray, pose: Pose, k) -> np.ndarray:
+    """(K, 3, N) coordinates of the cloud `P` (from _cloud32) in the grasp frames of poses k (a
+    slice or indices): one row per local axis, so each mask below runs over contiguous memory."""
     R = np.stack([pose.x[k], np.cross(pose.z[k], pose.x[k]), pose.z[k]], axis=-1)  # columns x, y, z
     # batched matmul (BLAS) is ~20x faster than the equivalent einsum here; float32 halves the
     # memory traffic (sub-micrometre rounding on coordinates of a few decimetres)
     R32 = R.astype(np.float32)
-    return np.matmul(points.astype(np.float32)[None], R32) - np.matmul(pose.origin[k][:, None, :].astype(np.float32), R32)
+    offset = np.matmul(pose.origin[k][:, None, :].astype(np.float32), R32)  # (K, 1, 3)
+    return np.matmul(R32.transpose(0, 2, 1), P) - offset.transpose(0, 2, 1)
 
 
 def _masks(L: np.ndarray, gripper: Gripper, margin: float, line_band: float):
+    """Per pose and point (K, N): inside the open gripper, between the fingers, on the closing line."""
     w, t = gripper.max_opening, gripper.finger_thickness
     fd, pd = gripper.finger_depth, gripper.palm_depth
     fy = gripper.finger_width / 2
     palm_x = max(gripper.outer_width, w + 2 * t) / 2
     palm_y = (gripper.palm_height or gripper.finger_width) / 2
-    lx, ly, lz = L[..., 0], L[..., 1], L[..., 2]
+    lx, ly, lz = L[:, 0], L[:, 1], L[:, 2]
     ax = np.abs(lx)
-    in_y = np.abs(ly) <= fy + margin
+    ay = np.abs(ly)
+    in_y = ay <= fy + margin
     finger = in_y & (ax >= w / 2 - margin) & (ax <= w / 2 + t + margin) & (lz <= margin) & (lz >= -fd - margin)
-    palm = (ax <= palm_x + margin) & (np.abs(ly) <= palm_y + margin) & (lz <= -fd + margin) & (lz >= -fd - pd - margin)
+    palm = (ax <= palm_x + margin) & (ay <= palm_y + margin) & (lz <= -fd + margin) & (lz >= -fd - pd - margin)
     between = in_y & (ax < w / 2 - margin) & (lz <= 0) & (lz >= -fd)
     # the closing line through the fingertips' midpoint, where the contacts are
-    line = between & (np.abs(ly) <= line_band) & (lz >= -line_band)
+    line = between & (ay <= line_band) & (lz >= -line_band)
     return finger | palm, between, line
 
 
 def check_poses(points: np.ndarray, pose: Pose, gripper: Gripper, margin: float, line_band: float,
                 chunk: int = 48, between: bool = False, prescreen: int = 1) -> PoseCheck:
     """Cloud points in the open gripper (fingers at max opening, palm), between the fingers,
-    and the first contacts on the fingertips' closing line, for all poses (chunked einsums).
+    and the first contacts on the fingertips' closing line, for all poses (chunked matmuls).
     With `between`, also the points between the fingers of each collision-free pose (the same
     local coordinates, so the force balance needs no second pass over the cloud).
 
@@ -102,17 +111,19 @@ def check_poses(points: np.ndarray, pose: Pose, gripper: Gripper, margin: float,
         hit = _collision_counts(points[::prescreen], pose, gripper, margin - 1e-6, chunk)
         coll[:] = hit
         todo = np.flatnonzero(hit == 0)
+    P = _cloud32(points)
     for s in range(0, len(todo), chunk):
         rows = todo[s:s + chunk]
-        L = _local(points, pose, rows)
+        L = _local(P, pose, rows)
         c, b, line = _masks(L, gripper, margin, line_band)
         coll[rows] = c.sum(axis=1)
         nb[rows] = b.sum(axis=1)
         if kept is not None:
             for i in np.flatnonzero(coll[rows] == 0):
-                kept[rows[i]] = L[i, b[i], :2]
-        lo = np.where(line, L[..., 0], np.inf).min(axis=1)
-        hi = np.where(line, L[..., 0], -np.inf).max(axis=1)
+                kept[rows[i]] = np.column_stack([L[i, 0, b[i]], L[i, 1, b[i]]])
+        lx = L[:, 0]
+        lo = np.where(line, lx, np.inf).min(axis=1)
+        hi = np.where(line, lx, -np.inf).max(axis=1)
         has = np.isfinite(lo)
         left[rows] = np.where(has, lo, np.nan)
         right[rows] = np.where(has, hi, np.nan)
@@ -123,18 +134,19 @@ def _collision_counts(points: np.ndarray, pose: Pose, gripper: Gripper, margin: 
     """Points inside the open gripper of every pose (the collision part of check_poses)."""
     K = len(pose.origin)
     out = np.zeros(K, int)
+    P = _cloud32(points)
     for s in range(0, K, chunk):
         rows = np.arange(s, min(K, s + chunk))
-        c, _, _ = _masks(_local(points, pose, rows), gripper, margin, 0.0)
+        c, _, _ = _masks(_local(P, pose, rows), gripper, margin, 0.0)
         out[rows] = c.sum(axis=1)
     return out
 
 
 def between_points(points: np.ndarray, pose: Pose, j: int, gripper: Gripper, margin: float) -> np.ndarray:
-    """Local coordinates of the points between the fingers of pose j."""
-    L = _local(points, pose, slice(j, j + 1))
+    """Local coordinates (n, 3) of the points between the fingers of pose j."""
+    L = _local(_cloud32(points), pose, slice(j, j + 1))
     _, b, _ = _masks(L, gripper, margin, 0.0)
-    return L[0][b[0]]
+    return L[0][:, b[0]].T
 
 
 @dataclass
