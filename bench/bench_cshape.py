@@ -3,7 +3,7 @@ naive per-candidate baseline in the same run.
 
 The nine objects are rendered like the corpus at VGA (4.6k-11.5k object points, the thesis's
 4.4k-12.5k). Timed: `cshape.plan` in mode first (one run per seed) and best, and
-`cshape_reference.plan_reference` (dense normals, a Python loop over candidates with a convex
+`cshape.reference.plan_reference` (dense normals, a Python loop over candidates with a convex
 hull each, as the thesis describes the steps) in both modes. Reported as ratios; the targets
 (first: median <= 50 ms, max <= 150 ms; best: max <= 300 ms, median <= 60 ms) are printed as
 met or not, never asserted. The k-NN floor (a KD-tree and the 30 nearest neighbours of every
@@ -54,7 +54,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="3 objects, 3 seeds")
     args = ap.parse_args(argv)
 
-    from grasptool.grasping.cshape_reference import plan_reference
+    from grasptool.grasping.cshape.reference import plan_reference
     from grasptool.grasping.types import load_gripper
 
     gripper = load_gripper("lacquey_fetch")

@@ -141,7 +141,7 @@ def config_loaders() -> dict[str, callable]:
                 from grasptool.perception.segment import SegmentConfig
 
                 return load_model(SegmentConfig, path)
-            mod = {"cshape": "cshape_config", "random": "baseline"}.get(name, name)
+            mod = {"cshape": "cshape.config", "random": "baseline"}.get(name, name)
             return importlib.import_module(f"grasptool.grasping.{mod}").load_config(path)
         return load
 

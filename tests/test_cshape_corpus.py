@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from grasptool.grasping.cshape import plan
-from grasptool.grasping.cshape_config import CShapeConfig
+from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.quality import MUS, MeshChecker, check_grasps
 from grasptool.grasping.types import load_gripper
 from grasptool.io.clouds import read_cloud

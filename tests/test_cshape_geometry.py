@@ -9,8 +9,8 @@ from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 from grasptool.grasping import cshape as C
-from grasptool.grasping.cshape_config import CShapeConfig
-from grasptool.grasping.cshape_geometry import CShape, centre_height, circle_points, fit_lines, inside_cshape, outline
+from grasptool.grasping.cshape.config import CShapeConfig
+from grasptool.grasping.cshape.geometry import CShape, centre_height, circle_points, fit_lines, inside_cshape, outline
 from grasptool.grasping.types import load_gripper
 
 FETCH = load_gripper("lacquey_fetch")
@@ -164,7 +164,7 @@ def test_plan_invariant_under_rigid_motion(rot, shift, mode):
 @settings(max_examples=200, deadline=None)
 @given(c=shapes, x=coord, y=coord, z=coord)
 def test_approach_path_is_the_corridor_above_the_c(c, x, y, z):
-    from grasptool.grasping.cshape_geometry import in_approach_path
+    from grasptool.grasping.cshape.geometry import in_approach_path
 
     got = bool(in_approach_path(np.float64(y), np.float64(z), np.float64(x), c))
     want = abs(x) <= c.w / 2 and c.r1 < abs(y) <= c.r2 and z > np.sqrt(c.r2**2 - y * y)

@@ -11,7 +11,7 @@ import trimesh
 
 from grasptool.corpus.objects import make
 from grasptool.grasping.cshape import plan
-from grasptool.grasping.cshape_config import CShapeConfig
+from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.quality import MeshChecker
 from grasptool.grasping.types import load_gripper
 from test_cshape_scenes import shot

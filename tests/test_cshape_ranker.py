@@ -1,5 +1,5 @@
 """The learned C-shape order: features, model file, training table, leave-one-object-out, and the
-planner's rank "learned" (grasptool/grasping/cshape_ranker.py, grasptool/sim/ranker_training.py)."""
+planner's rank "learned" (grasptool/grasping/cshape/ranker.py, grasptool/sim/ranker_training.py)."""
 
 import json
 
@@ -9,8 +9,8 @@ import pytest
 from grasptool.corpus.objects import make
 from grasptool.errors import ConfigError
 from grasptool.grasping.cshape import plan
-from grasptool.grasping.cshape_config import CShapeConfig
-from grasptool.grasping.cshape_ranker import FEATURES, feature_matrix, load_model, reorder
+from grasptool.grasping.cshape.config import CShapeConfig
+from grasptool.grasping.cshape.ranker import FEATURES, feature_matrix, load_model, reorder
 from grasptool.grasping.types import load_gripper
 from grasptool.sim import ranker_training as rt
 from test_cshape_scenes import shot

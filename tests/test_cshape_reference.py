@@ -7,8 +7,8 @@ import numpy as np
 
 from grasptool.corpus.objects import make
 from grasptool.grasping import cshape as C
-from grasptool.grasping.cshape_config import CShapeConfig
-from grasptool.grasping.cshape_reference import evaluate_normal_loop, plan_reference
+from grasptool.grasping.cshape.config import CShapeConfig
+from grasptool.grasping.cshape.reference import evaluate_normal_loop, plan_reference
 from grasptool.grasping.types import load_gripper
 from test_cshape_scenes import shot
 

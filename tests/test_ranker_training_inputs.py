@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from grasptool.grasping.cshape_ranker import load_model
+from grasptool.grasping.cshape.ranker import load_model
 from grasptool.sim import ranker_training as rt
 from test_cshape_ranker import _synthetic_run
 

@@ -28,7 +28,7 @@ REASON_COLORS = {
 
 
 def load_config(path: str | None, overrides: dict):
-    return grasping.cshape_config.load_config(path, overrides)
+    return grasping.cshape.config.load_config(path, overrides)
 
 
 def _cshape_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts) -> int:
@@ -70,9 +70,9 @@ def write_log(path: Path, cloud, result, gripper, max_cshapes: int = 4000, max_g
             sq = [centre + 0.2 * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
             log.scene("/cshape/table", [ml.entity("table", ml.line_strip(sq, ml.GREY, closed=True), frame=frame)],
                       t=0.3)
-        cs = f.get("cshapes")  # grasping.cshape_candidates.CandidateTable
+        cs = f.get("cshapes")  # grasping.cshape.candidates.CandidateTable
         if cs is not None and len(cs):
-            poly = grasping.cshape_geometry.c_polygon(cs.shape)
+            poly = grasping.cshape.geometry.c_polygon(cs.shape)
             ents = []
             for code, name in enumerate(cs.reasons):
                 idx = np.flatnonzero(cs.reason == code)[:max_cshapes]

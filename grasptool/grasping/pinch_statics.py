@@ -5,7 +5,7 @@ A pinch with contacts at the grasp position ± w/2 along the closing line c carr
 position. The torque's part about c turns the object in the pinch, and only the contacts'
 torsional friction resists it; its part across c tilts the object out of the pinch, resisted by
 a friction couple over the grip width; the force's part across c is carried by the contacts'
-friction. These three are features of the learned C-shape order (cshape_ranker); they need no
+friction. These three are features of the learned C-shape order (cshape.ranker); they need no
 mass, only the geometry.
 
 A ranking by the grip force that a soft-finger point-contact model derives from them (torsion

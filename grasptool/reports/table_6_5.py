@@ -69,7 +69,7 @@ def measure(cloud, plane, gripper, trials: int = 10, modes=("first", "best"), pl
     """Wall and CPU seconds of `planner` (default cshape.plan) per mode: `trials` seeds in
     mode first (the thesis's 10 trials), the same number of repeats in mode best."""
     from grasptool.grasping.cshape import plan
-    from grasptool.grasping.cshape_config import CShapeConfig
+    from grasptool.grasping.cshape.config import CShapeConfig
 
     planner = planner or plan
     table = {"mode": "plane", "plane": tuple(float(v) for v in plane)}

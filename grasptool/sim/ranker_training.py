@@ -1,10 +1,10 @@
-"""Train and cross-check the learned C-shape order (grasptool.grasping.cshape_ranker).
+"""Train and cross-check the learned C-shape order (grasptool.grasping.cshape.ranker).
 
 Data: a `grasptool evaluate --algorithm cshape-gravity --top K --no-baseline` run executes the K
 most central C-shape candidates of every pose, so each executed candidate is a labelled example
 (its planning metrics -> held or not). `trials_table` flattens that run into rows (written as
 CSV, the training table); `fit` is a standardised L2 logistic regression (scikit-learn) over
-cshape_ranker.FEATURES; `leave_one_object_out` retrains without each object in turn and picks that
+cshape.ranker.FEATURES; `leave_one_object_out` retrains without each object in turn and picks that
 object's grasp per pose, which is what the order does on an object it never saw.
 
     python -m grasptool.sim.ranker_training RESULTS.json|TRIALS.csv... --model MODEL.json --report DIR
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.grasping.cshape_ranker import FEATURES, RankerModel, feature_matrix
+from grasptool.grasping.cshape.ranker import FEATURES, RankerModel, feature_matrix
 
 SOURCE = "cshape-gravity"  # the evaluation variant whose executed shortlists are the examples
 REGULARISATION = 1.0  # scikit-learn's C (inverse L2 strength): its default, not tuned

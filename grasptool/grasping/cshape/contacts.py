@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasptool.grasping.cshape_geometry import CShape, fit_lines
-from grasptool.grasping.cshape_screen import R
+from grasptool.grasping.cshape.geometry import CShape, fit_lines
+from grasptool.grasping.cshape.screen import R
 
 _INF = np.inf
 
@@ -179,7 +179,7 @@ def fit_circles(y, z, mask):
     return cy, cz, radius, resid
 
 
-def contacts(c: CShape, cfg, gripper, e: Enclosed) -> Contacts:
+def measure_contacts(c: CShape, cfg, gripper, e: Enclosed) -> Contacts:
     """Steps 7-8 for the rows of `e`: sides, σ and variance, the grasp depth (a round
     cross-section gives its centre and diameter directly, whatever the sensor lost at the
     grazing sides), the widths, and the first failed test of each row (0: passes)."""

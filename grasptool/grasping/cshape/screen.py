@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasptool.grasping.cshape_geometry import CShape
+from grasptool.grasping.cshape.geometry import CShape
 
 # inside_cshape's default tolerance: the point that defines the centre stays out of the ring
 RING_TOL = 1e-9
@@ -98,7 +98,7 @@ def screen_normals(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.nda
     y = -sin[kk] * u[jj] + cos[kk] * v[jj]
     zz = z[jj]
     ay = np.abs(y)
-    # Step 5: Zc_max (as cshape_geometry.centre_height) over the points with |y| <= r1; the
+    # Step 5: Zc_max (as cshape.geometry.centre_height) over the points with |y| <= r1; the
     # normal's own point bounds it below by -r1.
     inner = ay <= c.r1
     zc = np.full(K * M, -c.r1)
@@ -111,7 +111,7 @@ def screen_normals(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.nda
     # collision. Only points at r1 < |y| <= r2 can be: one at |y| <= r1 is never above the inner
     # circle (zc is the maximum of Eq 6.9 over them) nor below the slot, one at |y| > r2 is
     # outside the ring and the corridor; so the test runs on that band alone, where Eq 6.1
-    # (cshape_geometry.inside_cshape) is the ring r1 < ρ <= r2 and the corridor
+    # (cshape.geometry.inside_cshape) is the ring r1 < ρ <= r2 and the corridor
     # (in_approach_path) is everything above the outer circle.
     band = np.flatnonzero(~inner & (ay <= c.r2))
     cb, yb = cand[band], y[band]

@@ -3,7 +3,7 @@
 `plan(cloud, gripper, cfg)`:
   step 2-3  normals by local PCA towards the viewpoint (Eq 6.5), at a KD-tree down-sampled set
             of points (the nearest cloud point to each voxel centre), with their local main axis;
-  step 4    the manmade unseen part (Eq 6.8, cshape_unseen.py); per normal, C-shapes rotated
+  step 4    the manmade unseen part (Eq 6.8, cshape/unseen.py); per normal, C-shapes rotated
             about the normal by k·δ, the first C axis along the local principal axis;
   step 5    C centre from the YOZ projection (Eq 6.9);
   step 6    collision: no cloud or manmade point of the slab |x| <= w/2 inside C_c (Eq 6.1),
@@ -16,6 +16,13 @@ mode "first": normals in a seeded random order until one yields a grasp (the the
 mode "best": every normal, all passing candidates ranked by σ (rank "sigma"), by the lever of
 the object's weight about the closing line (rank "gravity", not in the thesis), or by σ among
 the `gravity_shortlist` most central (rank "gravity-sigma", not in the thesis).
+
+The package: this module (`plan`, `prepare`, the search loop, the gripper-box check and the
+ranking), `config.py` (CShapeConfig, load_config), `table.py` (the support plane), `unseen.py`
+(the manmade unseen part), `geometry.py` (the C of Eq 6.1-6.4 and Eq 6.9), `screen.py` (steps
+4-6 per normal), `contacts.py` (steps 7-8), `candidates.py` (the typed table of every tested
+C-shape), `ranker.py` (the learned order) and `reference.py` (the literal per-candidate search,
+the benchmark's baseline).
 """
 
 from __future__ import annotations
@@ -29,21 +36,21 @@ from grasptool.cloud import Cloud
 from grasptool.errors import InputError
 from grasptool.geometry.neighbours import KDTree
 from grasptool.geometry.rotations import quat_to_matrix
-from grasptool.grasping.cshape_config import CShapeConfig, load_config  # noqa: F401 - the algorithm's config entry point
-from grasptool.grasping.cshape_candidates import CandidateTable
-from grasptool.grasping.cshape_contacts import contacts, enclosed_points
-from grasptool.grasping.cshape_geometry import CShape, outline
-from grasptool.grasping.cshape_screen import REASONS, R, below_table, frames, screen_normals
-from grasptool.grasping.cshape_table import SupportPlane, find_table
-from grasptool.grasping.cshape_unseen import manmade_unseen, view_basis
-from grasptool.grasping.cshape_ranker import load_model, reorder
+from grasptool.grasping.cshape.config import CShapeConfig, load_config  # noqa: F401 - the algorithm's config entry point
+from grasptool.grasping.cshape.candidates import CandidateTable
+from grasptool.grasping.cshape.contacts import enclosed_points, measure_contacts
+from grasptool.grasping.cshape.geometry import CShape, outline
+from grasptool.grasping.cshape.screen import REASONS, R, below_table, frames, screen_normals
+from grasptool.grasping.cshape.table import SupportPlane, find_table
+from grasptool.grasping.cshape.unseen import manmade_unseen, view_basis
+from grasptool.grasping.cshape.ranker import load_model, reorder
 from grasptool.grasping.pinch_statics import pinch_levers
 from grasptool.grasping.types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import local_pca
 from grasptool.geometry.voxels import voxel_downsample
 
 ALGORITHM = "cshape"
-# normals screened together (cshape_screen.screen_normals): 4 measured fastest (0.8-0.9x the CPU of
+# normals screened together (cshape.screen.screen_normals): 4 measured fastest (0.8-0.9x the CPU of
 # one at a time; 8 about even, 16 and more slower); the result does not depend on it
 SCREEN_CHUNK = 4
 
@@ -228,7 +235,7 @@ def grasp_geometry(setup: SearchSetup, table: CandidateTable, m: int, alive: np.
     p, n = table.points[m], table.normals[m]
     zc = table.zc[m * K + alive]
     e = enclosed_points(c, setup.geometry, p, n, table.frames.a[m], table.frames.b[m], setup.angles[alive], zc)
-    ct = contacts(c, setup.cfg, setup.gripper, e)
+    ct = measure_contacts(c, setup.cfg, setup.gripper, e)
     rows = m * K + alive
     z_grasp = zc + ct.z_grasp
     table.position[rows] = p + ct.y_mid[:, None] * table.frames.y[m][alive] + z_grasp[:, None] * n

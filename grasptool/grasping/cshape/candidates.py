@@ -10,8 +10,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from grasptool.grasping.cshape_geometry import CShape
-from grasptool.grasping.cshape_screen import REASONS, Frames
+from grasptool.grasping.cshape.geometry import CShape
+from grasptool.grasping.cshape.screen import REASONS, Frames
 
 # the steps 7-8 columns, NaN where a candidate did not get that far (rejected by the screen)
 GEOMETRY_COLUMNS = ("width", "sigma", "variance", "variance_sum", "k_theta", "k_xi", "enclosed", "side_points",

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasptool.geometry.planes import fit_plane_ransac
-from grasptool.grasping.cshape_config import TableConfig
+from grasptool.grasping.cshape.config import TableConfig
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,9 @@ from scipy.spatial import ConvexHull, QhullError
 
 from grasptool.cloud import Cloud
 from grasptool.grasping import cshape as C
-from grasptool.grasping.cshape_config import CShapeConfig
-from grasptool.grasping.cshape_geometry import in_approach_path, inside_cshape
-from grasptool.grasping.cshape_screen import frames
+from grasptool.grasping.cshape.config import CShapeConfig
+from grasptool.grasping.cshape.geometry import in_approach_path, inside_cshape
+from grasptool.grasping.cshape.screen import frames
 from grasptool.grasping.types import GraspResult, Gripper
 from grasptool.perception.features import estimate_normals
 

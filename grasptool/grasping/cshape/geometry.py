@@ -36,7 +36,7 @@ class CShape:
         - r2 = r1 + finger_thickness: the ring is the finger material around that space;
         - w = finger_width: the extent of the fingers along the C axis (Eq 6.4, 0 <= s <= w).
         finger_depth does not shape the C (its horns reach sqrt(r2² - r1²) below the centre); it
-        places the emitted grasp's finger boxes, which are checked separately (see cshape.py)."""
+        places the emitted grasp's finger boxes, which are checked separately (see cshape/__init__.py)."""
         r1 = g.max_opening / 2.0
         return CShape(w=g.finger_width, r1=r1, r2=r1 + g.finger_thickness)
 
