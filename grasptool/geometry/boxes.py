@@ -28,7 +28,19 @@ class OrientedBox:
 
 
 def pca_frame(points: np.ndarray) -> PCAFrame:
-    """Centroid (Eq 3.1) and principal axes of the covariance (Eq 3.2), largest first."""
+    """Centroid (Eq 3.1) and principal axes of the covariance (Eq 3.2), largest first.
+
+    Parameters
+    ----------
+    points : (N, 3) array, m.
+
+    Returns
+    -------
+    PCAFrame
+        Centroid, eigenvalues (descending, m^2) and axes (columns): each axis's largest-magnitude
+        component made positive (so the frame does not depend on the solver's signs), then the
+        third flipped if needed for a right-handed frame.
+    """
     pts = np.asarray(points, float)
     c = pts.mean(axis=0)
     d = pts - c

@@ -24,7 +24,18 @@ def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
 
 def voxel_first(points: np.ndarray, voxel: float) -> np.ndarray:
     """Indices of the first point of each voxel, ascending (deterministic; the kept points are
-    real surface points, unlike voxel centroids). `voxel` <= 0 or no points: every index.
+    real surface points, unlike voxel centroids).
+
+    Parameters
+    ----------
+    points : (N, 3) array, m.
+    voxel : float
+        Voxel edge (m); <= 0 keeps every point.
+
+    Returns
+    -------
+    (M,) int array
+        Ascending indices into `points`, one per occupied voxel.
 
     Examples
     --------
