@@ -183,9 +183,14 @@ def search(setup: SearchSetup, sel: np.ndarray, normals: np.ndarray, axes: np.nd
     if not first:
         search_normals(setup, table, np.arange(len(order)))
         return table
-    for m in range(len(order)):
-        if search_normals(setup, table, np.array([m])):
-            return table.head(m + 1)
+    # screened a few at a time (cheaper per normal), finished one at a time up to the first grasp;
+    # the rows of the normals screened past it are dropped
+    for start in range(0, len(order), SCREEN_CHUNK):
+        chunk = np.arange(start, min(start + SCREEN_CHUNK, len(order)))
+        screen_rows(setup, table, chunk)
+        for m in chunk:
+            if finish_rows(setup, table, np.array([m])):
+                return table.head(m + 1)
     return table
 
 
