@@ -4,15 +4,19 @@ all measured interleaved in the same run.
 
 Calls timed: `grasptool --help`, `grasptool cshape --help`, `grasptool cshape ONE.pcd -o g.json`
 (a bundled object cloud) and the cshape call's work alone (its `timing_s.total` from the JSON).
-The floor is `python -c "import <what the call needs>"`: numpy, scipy.spatial (the KD-tree the
-C-shape search queries; importing it loads scipy.sparse, scipy.linalg and scipy.special too),
-scipy.ndimage (the closing of the unseen part's image), pydantic and yaml (the configs), click,
-and jsonschema (every grasp JSON is checked before it is written). No start-up work can go below
-it without another KD-tree. Targets of the issue: `--help` <= 0.15 s and the one-cloud call
-<= 0.4 s wall on an idle machine; reported here as ratios to `python -c pass` (which a busy machine
-slows as much), next to the absolute medians, and as CPU seconds (user + system, which a busy
-machine inflates less than wall time). Where the imports go: `python -X importtime -m grasptool
-cshape ...` (the top entries are written to the JSON).
+The floor is the libraries the call cannot do without, loaded and used as the call first uses
+them: numpy (with the numpy.random and numpy.ma that `default_rng` and `np.unique` load),
+pykdtree (the KD-tree of grasptool/geometry/neighbours.py), pydantic with one constrained model
+(the configs: a first model loads most of pydantic), yaml, click and jsonschema-rs (every grasp
+JSON is checked before it is written); `import numpy` alone is timed too, the largest part.
+The call needs no scipy: the KD-tree, the grasp rotations (geometry/rotations.py) and the
+closing of the unseen part's image (geometry/morphology.py) were what loaded scipy.spatial
+(with scipy.sparse, scipy.linalg and scipy.special) and scipy.ndimage, about 0.8 s on an idle
+machine. Targets of the issue: `--help` <= 0.15 s and the one-cloud call <= 0.4 s wall on an idle
+machine; reported here as ratios to `python -c pass` (which a busy machine slows as much), next
+to the absolute medians, and as CPU seconds (user + system, which a busy machine inflates less
+than wall time). Where the imports go: `python -X importtime -m grasptool cshape ...` (the top
+entries are written to the JSON).
 """
 
 from __future__ import annotations
@@ -29,7 +33,22 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 CLOUD = ROOT / "clouds" / "mug_notable.pcd"
-FLOOR_IMPORTS = "numpy, scipy.spatial, scipy.ndimage, pydantic, yaml, click, jsonschema"
+FLOOR_IMPORTS = "numpy (+ numpy.random, numpy.ma), pykdtree.kdtree, pydantic (+ one model), yaml, click, jsonschema_rs"
+FLOOR_CODE = ("import numpy, pykdtree.kdtree, yaml, click, jsonschema_rs\n"
+              "from pydantic import BaseModel, ConfigDict, Field\n"
+              "class M(BaseModel):\n    model_config = ConfigDict(extra='forbid', frozen=True)\n"
+              "    x: float = Field(1.0, gt=0)\n"
+              "numpy.random.default_rng(0); numpy.unique(numpy.zeros(3))")
+
+
+def compile_bytecode() -> None:
+    """Compile grasptool's modules to bytecode, as pip does on a regular install. An editable
+    install gets its bytecode on first import, unless PYTHONDONTWRITEBYTECODE is set (as in some
+    CI runners and sandboxes): every call would then compile the ~40 modules of the one-cloud
+    path again, about 0.1 s, which no installed copy pays."""
+    import compileall
+
+    compileall.compile_dir(ROOT / "grasptool", quiet=1)
 
 
 def _timed(cmd: list[str], env: dict) -> tuple[float, float]:
@@ -60,6 +79,8 @@ def main() -> None:
     ap.add_argument("--out", default="results/bench")
     ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
+    compile_bytecode()
+    load_start = os.getloadavg()[0]
     env = dict(os.environ, CI="true")
     env.pop("GRASPTOOL_DEBUG", None)
     py = sys.executable
@@ -68,7 +89,8 @@ def main() -> None:
         out = Path(d) / "g.json"
         calls = {
             "python -c pass": [py, "-c", "pass"],
-            "imports the call needs (floor)": [py, "-c", f"import {FLOOR_IMPORTS}"],
+            "import numpy": [py, "-c", "import numpy"],
+            "imports the call needs (floor)": [py, "-c", FLOOR_CODE],
             "grasptool --help": [py, "-m", "grasptool", "--help"],
             "grasptool cshape --help": [py, "-m", "grasptool", "cshape", "--help"],
             one: [py, "-m", "grasptool", "cshape", str(CLOUD), "-o", str(out)],
@@ -99,7 +121,8 @@ def main() -> None:
         "cshape_above_floor_s": round(med[one] - work - floor, 4),
         "targets_s": {"grasptool --help": 0.15, one: 0.4},
         "top_imports_of_cshape_ms": imports,
-        "load_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
+        "bytecode": "compiled before timing (bench_startup.compile_bytecode)",
+        "load_1min_start": load_start, "load_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
     }
     Path(args.out).mkdir(parents=True, exist_ok=True)
     path = Path(args.out) / "startup.json"
