@@ -102,11 +102,11 @@ def screen_normals(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.nda
     # normal's own point bounds it below by -r1.
     inner = ay <= c.r1
     zc = np.full(K * M, -c.r1)
-    ci, yi = cand[inner], y[inner]
-    if len(ci):
-        f = zz[inner] - np.sqrt(np.maximum(c.r1**2 - yi * yi, 0.0))
-        starts = np.flatnonzero(np.r_[True, ci[1:] != ci[:-1]])  # one run per candidate
-        zc[ci[starts]] = np.maximum(zc[ci[starts]], np.maximum.reduceat(f, starts))
+    if len(cand):
+        f = np.where(inner, zz - np.sqrt(np.maximum(c.r1**2 - y * y, 0.0)), -np.inf)
+        counts = np.bincount(cand, minlength=K * M)
+        has = np.flatnonzero(counts)  # cand never decreases: one run of entries per candidate
+        zc[has] = np.maximum(zc[has], np.maximum.reduceat(f, (np.cumsum(counts) - counts)[has]))
     # Step 6: a slab point inside C_c (Eq 6.1), or in the path the C swept to get there, is a
     # collision. Only points at r1 < |y| <= r2 can be: one at |y| <= r1 is never above the inner
     # circle (zc is the maximum of Eq 6.9 over them) nor below the slot, one at |y| > r2 is
