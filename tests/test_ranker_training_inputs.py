@@ -37,7 +37,9 @@ def test_a_run_and_a_table_train_one_model_with_a_row_per_input(tmp_path):
     assert rt.main([str(run), str(table), "--model", str(tmp_path / "ab.json"), "--report", str(both)]) == 0
     prov = load_model(tmp_path / "ab.json").provenance
     assert prov["objects"] == ["a", "b", "c", "x", "y", "z"] and prov["examples"] == 2 * 3 * 6 * 8
-    assert [i.get("table") or i.get("results") for i in prov["inputs"]] == [str(run), str(table)]
+    # named without the machine's folders
+    assert [i.get("table") or i.get("results") for i in prov["inputs"]] == ["collect-a/results.json",
+                                                                            "collect-b/trials.csv"]
     loo = (both / "loo.md").read_text()
     assert "| ALL collect-a |" in loo and "| ALL collect-b |" in loo
     assert len(rt.read_table(both / "trials.csv")) == 2 * len(rt.read_table(first / "trials.csv"))

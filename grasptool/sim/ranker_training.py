@@ -156,20 +156,29 @@ def _total_row(label: str, tallies) -> str:
     return f"| {label} | " + " | ".join(cells) + " |"
 
 
+def _shown(path: Path) -> str:
+    """An input as the provenance names it: relative to the working directory when it lies below
+    it, else its last two parts (where it lay is the machine's, not the model's)."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(Path(*path.parts[-2:]))
+
+
 def training_rows(paths) -> tuple[list[dict], dict, dict[str, list[str]]]:
     """The training rows of every input (an evaluate results.json, or a trials.csv), the
     provenance of the whole set and the objects each input gave."""
     rows, sources, groups = [], [], {}
     for path in map(Path, paths):
         if path.suffix == ".csv":
-            part, meta = read_table(path), {"table": str(path)}
+            part, meta = read_table(path), {"table": _shown(path)}
         else:
             try:
                 doc = json.loads(path.read_text())
                 part = trials_table(doc)
             except (ValueError, KeyError, TypeError) as exc:
                 raise ValueError(f"{path}: not an evaluate results.json ({exc.__class__.__name__}: {exc})") from None
-            meta = {"results": str(path), "corpus": doc.get("corpus"), "gripper": doc.get("gripper"),
+            meta = {"results": _shown(path), "corpus": doc.get("corpus"), "gripper": doc.get("gripper"),
                     "protocol_file": doc.get("protocol_file"), "physics_file": doc.get("physics_file")}
         if not part:
             raise ValueError(f"{path}: no executed {SOURCE} trials on poses that fit the gripper "
