@@ -54,7 +54,8 @@ def merge(folders: list[Path]) -> dict:
     doc.update({"algorithms": algorithms, "records": records,
                 "table": aggregate(records, algorithms, objects, first["top_k"]),
                 # run folders by name only: where they lay is the machine's, not the result's
-                "merged_from": [Path(f).name for f in folders],
+                # an input that is itself a merge contributes the runs it was merged from
+                "merged_from": [n for f, d in zip(folders, docs) for n in (d.get("merged_from") or [Path(f).name])],
                 "log_failures": Path(first["log_failures"]).name if first.get("log_failures") else None,
                 "wall_time_s": round(sum(d.get("wall_time_s", 0.0) for d in docs), 3),
                 "trials": sum(len(r.get("trials", [])) for r in records)})
