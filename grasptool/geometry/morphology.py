@@ -26,6 +26,17 @@ def _offsets(structure) -> tuple[np.ndarray, tuple[int, int]]:
     return np.argwhere(s) - c, c
 
 
+def _shifted(img: np.ndarray, structure, reflect: bool):
+    """The image shifted by each offset of `structure` (negated if `reflect`), as views of one
+    zero-padded copy: pixels off the image read as unset."""
+    offsets, (ci, cj) = _offsets(structure)
+    h, w = img.shape
+    padded = np.zeros((h + 2 * ci, w + 2 * cj), bool)
+    padded[ci:ci + h, cj:cj + w] = img
+    for di, dj in (-offsets if reflect else offsets):
+        yield padded[ci + di:ci + di + h, cj + dj:cj + dj + w]
+
+
 def binary_erosion(image, structure=CROSS) -> np.ndarray:
     """Pixels whose every neighbour under `structure` (centred on the pixel) is set; pixels off
     the image count as unset (scipy.ndimage.binary_erosion, border_value=0).
@@ -40,13 +51,9 @@ def binary_erosion(image, structure=CROSS) -> np.ndarray:
     (H, W) bool ndarray
     """
     img = np.asarray(image, bool)
-    offsets, (ci, cj) = _offsets(structure)
-    h, w = img.shape
-    padded = np.zeros((h + 2 * ci, w + 2 * cj), bool)
-    padded[ci:ci + h, cj:cj + w] = img
     out = np.ones_like(img)
-    for di, dj in offsets:
-        out &= padded[ci + di:ci + di + h, cj + dj:cj + dj + w]
+    for view in _shifted(img, structure, reflect=False):
+        out &= view
     return out
 
 
@@ -63,13 +70,10 @@ def binary_dilation(image, structure=CROSS) -> np.ndarray:
     (H, W) bool ndarray
     """
     img = np.asarray(image, bool)
-    offsets, (ci, cj) = _offsets(structure)
-    h, w = img.shape
-    padded = np.zeros((h + 2 * ci, w + 2 * cj), bool)
-    padded[ci:ci + h, cj:cj + w] = img
     out = np.zeros_like(img)
-    for di, dj in -offsets:  # reflected: a set pixel spreads to where the structure reaches
-        out |= padded[ci + di:ci + di + h, cj + dj:cj + dj + w]
+    # reflected: a set pixel spreads to where the structure reaches
+    for view in _shifted(img, structure, reflect=True):
+        out |= view
     return out
 
 
