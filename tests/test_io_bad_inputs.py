@@ -184,8 +184,12 @@ def test_unreadable_file(capsys):
 def test_ten_million_points_read_within_memory(tmp_path):
     """A 10M-point binary PCD (120 MB) reads in a fresh process with a bounded peak memory."""
     path = write_big_pcd(tmp_path / "big.pcd")
-    code = ("import resource, sys; from grasptool.io.clouds import read_cloud; c = read_cloud(sys.argv[1]); "
-            "print(len(c), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)")
+    # VmHWM: the peak of this process's own memory. ru_maxrss is not: Linux keeps across exec the
+    # high-water mark of the image the child was forked from (here the test worker, which after a
+    # long run of tests is itself well over the bound)
+    code = ("import sys; from grasptool.io.clouds import read_cloud; c = read_cloud(sys.argv[1]); "
+            "hwm = next(int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM:')); "
+            "print(len(c), hwm // 1024)")
     proc = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     n, peak_mb = map(int, proc.stdout.split())
