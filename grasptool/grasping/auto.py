@@ -218,13 +218,46 @@ def member_config(name: str, table_plane, extra: dict | None = None):
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: AutoConfig | None = None, *, table_plane=None,
          scene=None, rescan=None, obstacles=None) -> GraspResult:
-    """auto's grasps, each with its member (`metrics.auto_member`). `rank: calibrated`: every
-    member's grasps ranked by modelled success (`metrics.auto_p`); `rank: order`: the first
-    member (in `choose`'s order) that finds any. `table_plane` [a, b, c, d] or `scene`
-    (grasptool.scene.SceneContext) gives the table; without one the lowest point stands in.
-    `rescan(viewpoint) -> Cloud`, when given, lets the pca member move the camera (3.2.3).
-    `obstacles` (M, 3), points of other objects, go to the members that search around them
-    (cshape)."""
+    """Grasps from a portfolio of the thesis's algorithms, chosen per object (not in the thesis).
+
+    `rank: calibrated`: every member (cshape-learned, boundary-top, pca, random) runs and all
+    their grasps are ranked by the modelled chance that they hold (`metrics.auto_p`, a logistic
+    calibration of each member's own score fitted on the public train part); `rank: order`, and
+    objects outside the calibration's range: the first member in `choose`'s class order
+    (upright, flat, wide) that finds any. docs/execute.md ("auto") gives the measurements.
+
+    Parameters
+    ----------
+    cloud : Cloud
+        The object's points (N, 3) in metres, z up.
+    gripper : Gripper
+        The hand every member plans for.
+    cfg : AutoConfig, optional
+        Members, rank and calibration file; default `configs/algorithms/auto.yaml`.
+    table_plane : sequence of 4 floats, optional
+        [a, b, c, d] of the table; `scene`'s wins. Without either the lowest point stands in.
+    scene : SceneContext, optional
+        The table.
+    rescan : callable, optional
+        `rescan(viewpoint) -> Cloud` lets the pca member move the camera (3.2.3).
+    obstacles : (M, 3) ndarray, optional
+        Points of other objects (m), for the members that search around them (cshape).
+
+    Returns
+    -------
+    GraspResult
+        `grasps` best first, each with its member (`metrics.auto_member`); `extra["auto"]` the
+        class, the geometry it was chosen by and each member's first-grasp chance.
+
+    Examples
+    --------
+    >>> from grasptool.grasping import auto
+    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.io.clouds import read_cloud
+    >>> result = auto.plan(read_cloud("clouds/golden_box_notable.pcd"), load_gripper("lacquey_fetch"))
+    >>> result.algorithm, result.grasps[0].metrics["auto_member"] in auto.load_config().members
+    ('auto', True)
+    """
     cfg = cfg or load_config()
     t0 = time.perf_counter()
     if scene is not None and getattr(scene, "table", None) is not None:

@@ -46,7 +46,36 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: RandomConfig | None = None, *, scene=None) -> GraspResult:
-    """Random antipodal grasps; the table of `scene`, when known, keeps every gripper box above it."""
+    """Random antipodal grasps: the baseline every algorithm is measured against (not in the
+    thesis). Seeded random point pairs whose normals oppose along the line joining them (within
+    `max_angle_deg`) and that fit the opening, each with a random approach about that line,
+    clear of the cloud, ranked by antipodal alignment.
+
+    Parameters
+    ----------
+    cloud : Cloud
+        The object's points (N, 3) in metres.
+    gripper : Gripper
+        The hand: its opening bounds the pairs.
+    cfg : RandomConfig, optional
+        Number of grasps, friction cone, seed; default `configs/algorithms/random.yaml`.
+    scene : SceneContext, optional
+        With a table, every gripper box stays above it.
+
+    Returns
+    -------
+    GraspResult
+        `grasps` best aligned first, or none with `reason`.
+
+    Examples
+    --------
+    >>> from grasptool.grasping import baseline
+    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.io.clouds import read_cloud
+    >>> result = baseline.plan(read_cloud("clouds/mug_notable.pcd"), load_gripper("lacquey_fetch"))
+    >>> result.algorithm, len(result.grasps) > 0
+    ('random', True)
+    """
     cfg = cfg or RandomConfig()
     if scene is not None and scene.table is not None:
         cfg = cfg.model_copy(update={"table_plane": tuple(scene.table_plane)})

@@ -362,8 +362,40 @@ def _features(contour: Contour, table: PairTable | None, gravity: np.ndarray) ->
 
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None, *, scene=None) -> GraspResult:
-    """Ranked boundary grasps (best first) for a cloud of one flat object; the table of `scene`
-    (grasptool.scene.SceneContext), when known, keeps the open gripper above it."""
+    """Grasps across the boundary of the object's main plane, ranked best first.
+
+    Thesis chapter 4: the OBB and its main plane (4.3.1 A), the projection's concave hull
+    (4.3.1 B), step points at radius r (Eq 4.1) and finger candidates with their inward
+    directions (4.3.1 C), then every pair against the force-balance, torque, range, variance and
+    operability criteria (4.3.2 A-E, Eq 4.2), ranked by the distance to the gravity centre.
+    docs/boundary.md maps each step to code.
+
+    Parameters
+    ----------
+    cloud : Cloud
+        The object's points (N, 3) in metres, seen from `cloud.viewpoint`.
+    gripper : Gripper
+        The hand: finger width (the candidates' length) and opening (the range).
+    cfg : BoundaryConfig, optional
+        Step radius, thresholds and `main_plane` (`obb`, the thesis's, or `table`); default
+        `configs/algorithms/boundary.yaml`.
+    scene : SceneContext, optional
+        With a table, the open gripper stays above it (and `main_plane: table` uses its plane).
+
+    Returns
+    -------
+    GraspResult
+        `grasps` best first, or none with `reason` (the criterion that left no pair).
+
+    Examples
+    --------
+    >>> from grasptool.grasping import boundary
+    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.io.clouds import read_cloud
+    >>> result = boundary.plan(read_cloud("clouds/l_plate_notable.pcd"), load_gripper("lacquey_fetch"))
+    >>> result.algorithm, len(result.grasps) > 0
+    ('boundary', True)
+    """
     cfg = cfg or load_config()
     if scene is not None and scene.table is not None:
         cfg = cfg.model_copy(update={"table_plane": tuple(scene.table_plane)})

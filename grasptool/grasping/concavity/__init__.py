@@ -169,9 +169,46 @@ def _stats(v: np.ndarray) -> dict:
 
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: ConcavityConfig | None = None, *, mesh=None, scene=None) -> GraspResult:
-    """Grasps at the salient concavities of a full cloud. `mesh` = (vertices, faces) skips the
-    reconstruction (the `--mesh` option). The table of `scene` (grasptool.scene.SceneContext),
-    when known, keeps the open gripper above it at the grasp and along the approach."""
+    """Grasps across the boundaries of the salient concave regions of a whole (multi-view) cloud.
+
+    Thesis chapter 5: the concavity of every point as its shortest distance from the outer
+    convex hull through the free space (5.2.1), the salient regions (5.2.2), their OBB (5.2.3),
+    the boundary of each region projected on the OBB's plane (5.2.4, Eq 5.1), chords of the
+    hand's width from step points (5.2.5, Eq 5.2-5.3), then manipulability and force balance
+    (5.2.6, Eq 5.4). docs/concavity.md maps each step to code.
+
+    Parameters
+    ----------
+    cloud : Cloud
+        The whole object (N, 3) in metres, e.g. fused from several views; normals optional (the
+        reconstructed mesh's stand in).
+    gripper : Gripper
+        The hand whose width the chords take and whose open boxes are checked.
+    cfg : ConcavityConfig, optional
+        Mesh, free space, salience and grasp settings; default `configs/algorithms/concavity.yaml`.
+    mesh : tuple of ((V, 3) ndarray, (F, 3) int ndarray), optional
+        A surface mesh (m) that replaces the reconstruction (the `--mesh` option).
+    scene : SceneContext, optional
+        With a table, the open gripper stays above it at the grasp and along the approach.
+
+    Returns
+    -------
+    GraspResult
+        `grasps` best first, or none with `reason`; `features["concavity"]` the value (m) of
+        every point; `extra["concavity"]` the regions and which free-space mesh ran.
+
+    Examples
+    --------
+    >>> import numpy as np, trimesh
+    >>> from grasptool.cloud import Cloud
+    >>> from grasptool.grasping import concavity
+    >>> from grasptool.grasping.types import load_gripper
+    >>> torus = trimesh.load("clouds/meshes/torus.obj")
+    >>> points, _ = trimesh.sample.sample_surface(torus, 20000, seed=0)
+    >>> result = concavity.plan(Cloud(np.asarray(points)), load_gripper("lacquey_fetch"))
+    >>> result.algorithm, len(result.grasps) > 0
+    ('concavity', True)
+    """
     cfg = cfg or load_config()
     if scene is not None and scene.table is not None:
         cfg = cfg.model_copy(update={"quality": cfg.quality.model_copy(update={"support_plane": tuple(scene.table_plane)})})

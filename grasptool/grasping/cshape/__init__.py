@@ -336,10 +336,45 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, sce
          obstacles: np.ndarray | None = None) -> GraspResult:
     """C-shape grasps for a (segmented) single-view object cloud, ranked best first.
 
-    `scene` (grasptool.scene.SceneContext) gives the table and up when known; the config's
-    `table` section then only says how far to keep off it. `obstacles` (M, 3): points of other
-    objects beside it; a candidate whose open gripper, swept along its approach, holds any of
-    them is passed over like one that hits the object (`check_gripper_boxes`)."""
+    Thesis chapter 6 (6.3, steps 1-7): normals by local PCA (Eq 6.5), C-shapes about each
+    down-sampled normal at k·δ (Fig 6.7-6.8), the manmade unseen part behind the object (Eq 6.8),
+    the C's centre height (Eq 6.9), the collision test of the C against the cloud and the unseen
+    part, then the grasp sides' local variance (step 7). docs/cshape.md maps each step to code.
+
+    Parameters
+    ----------
+    cloud : Cloud
+        The object's points (N, 3) in metres, seen from `cloud.viewpoint`; z up when a table
+        is known (`grasping.plan` hands it the scene's working frame).
+    gripper : Gripper
+        The hand: its opening, finger and palm sizes (m) give the C (r1, r2, w).
+    cfg : CShapeConfig, optional
+        The search (`mode` first or best, `rank`, `top_k`, `seed`, ...); default: the model's
+        defaults, which `configs/algorithms/cshape.yaml` repeats.
+    scene : SceneContext, optional
+        The table and up when known; the config's `table` section then only says how far to keep
+        off it.
+    obstacles : (M, 3) ndarray, optional
+        Points of other objects beside it (m); a candidate whose open gripper, swept along its
+        approach, holds any of them is passed over like one that hits the object.
+
+    Returns
+    -------
+    GraspResult
+        `grasps` best first (`Grasp`: position in m, x closing, z approach, `width` in m, the
+        C-shape's metrics), or none with `reason`; `timing_s` per stage; `features` the normals,
+        C-shapes and unseen points for pictures and logs.
+
+    Examples
+    --------
+    >>> from grasptool.grasping import cshape
+    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.io.clouds import read_cloud
+    >>> fetch = load_gripper("lacquey_fetch")
+    >>> result = cshape.plan(read_cloud("clouds/mug_notable.pcd"), fetch)
+    >>> result.algorithm, len(result.grasps) > 0, result.grasps[0].width <= fetch.max_opening
+    ('cshape', True, True)
+    """
     cfg = with_scene(cfg or CShapeConfig(), scene)
     t_all = time.perf_counter()
     timing: dict[str, float] = {}

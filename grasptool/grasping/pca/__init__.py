@@ -391,10 +391,49 @@ def plan_two_camera(cloud: Cloud, viewpoints: np.ndarray, gripper: Gripper, cfg:
 def plan(cloud: Cloud, gripper: Gripper, cfg: PcaConfig | None = None, *,
          viewpoints: np.ndarray | None = None, all_candidates: bool = False,
          rescan: Callable[[np.ndarray], Cloud] | None = None, table_plane=None, scene=None) -> GraspResult:
-    """Chapter 3 grasps for `cloud`. With `viewpoints` (hand, head camera positions) the cloud
-    is a two-camera "big" cloud (3.5); otherwise a single view seen from `cloud.viewpoint`.
-    The table, from `scene` (grasptool.scene.SceneContext) or `table_plane` [a, b, c, d], drops
-    grasps whose gripper would reach below it."""
+    """PCA-frame grasps for `cloud`, ranked best first.
+
+    Thesis chapter 3: the object frame from PCA (3.2.1, Eq 3.1-3.3), scan lines across the
+    principal axis and their crossings with the concave hull (3.2.2), the XOY balance of the two
+    grasp sides (Eq 3.5) and their XOZ depth difference below Zdif_max; when no grasp passes,
+    the camera move of the exceptional case (3.2.3, Eq 3.6), carried out by `rescan`. With two
+    cameras, the big cloud and its virtual viewpoints (3.5, Eq 3.8-3.10). docs/pca.md maps each
+    step to code.
+
+    Parameters
+    ----------
+    cloud : Cloud
+        The object's points (N, 3) in metres. Single view: seen from `cloud.viewpoint`.
+    gripper : Gripper
+        The hand: its opening bounds the band's width, its finger width the band.
+    cfg : PcaConfig, optional
+        Scan and balance settings; default `configs/algorithms/pca.yaml`.
+    viewpoints : (2, 3) ndarray, optional
+        Hand and head camera positions (m): `cloud` is then a two-camera big cloud (3.5).
+    all_candidates : bool
+        Return every ranked candidate, not only the first `cfg.max_grasps`.
+    rescan : callable, optional
+        `rescan(viewpoint) -> Cloud`: the object seen from a moved camera (3.2.3); without it the
+        move is only reported (`extra["camera_move"]`).
+    table_plane : sequence of 4 floats, optional
+        [a, b, c, d] of the table (unit normal up); `scene`'s table wins when both are given.
+    scene : SceneContext, optional
+        The table; grasps whose gripper would reach below it are dropped.
+
+    Returns
+    -------
+    GraspResult
+        `grasps` best first, or none with `reason` (and the camera move to make, if any).
+
+    Examples
+    --------
+    >>> from grasptool.grasping import pca
+    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.io.clouds import read_cloud
+    >>> result = pca.plan(read_cloud("clouds/golden_box_notable.pcd"), load_gripper("lacquey_fetch"))
+    >>> result.algorithm, len(result.grasps) > 0
+    ('pca', True)
+    """
     cfg = cfg or PcaConfig()
     if scene is not None and scene.table is not None:
         table_plane = scene.table_plane
