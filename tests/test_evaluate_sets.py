@@ -52,3 +52,7 @@ def test_the_learned_model_can_be_swapped(repo_root, tmp_path):
     a, b = (json.loads((tmp_path / d / "results.json").read_text()) for d in ("default", "swapped"))
     assert b["algorithm_overrides"] == {"cshape": {"learned_model": str(model)}}
     assert without_timing(a["records"]) == without_timing(b["records"])
+    # a model that is not one fails before any trial
+    model.write_text("{}")
+    res = _evaluate(tmp_path / "broken", "--set", f"cshape.learned_model={model}")
+    assert res.code == 2 and "ranker model" in res.stderr and not (tmp_path / "broken").exists()

@@ -155,7 +155,9 @@ def _parse_sets(items, names) -> tuple[dict, dict, dict]:
     for name in names:
         mod = sim.evaluate.algorithm_module(name)
         if mod is not None:
-            sim.evaluate.algorithm_config(name, mod, sets)
+            cfg = sim.evaluate.algorithm_config(name, mod, sets)
+            if hasattr(mod, "check_config"):  # files the config names (cshape's learned model)
+                mod.check_config(cfg)
     return found["protocol"], found["physics"], sets
 
 

@@ -54,7 +54,7 @@ ALGORITHM = "cshape"
 # one at a time; 8 about even, 16 and more slower); the result does not depend on it
 SCREEN_CHUNK = 4
 
-__all__ = ["plan", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "voxel_representatives",
+__all__ = ["plan", "check_config", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "voxel_representatives",
            "SearchSetup", "CandidateTable", "prepare", "evaluate_normal"]
 
 
@@ -330,6 +330,14 @@ def _lowest_on_approach(boxes: list[list], rots: np.ndarray, which: np.ndarray, 
     corners = centres[:, :, None, :] + np.einsum("bci,gki->gbck", signs[None] * half[:, None, :], R)
     lowest = (corners @ table.normal).min(axis=(1, 2)) + table.offset
     return lowest + np.minimum(0.0, -distance * (R[:, :, 2] @ table.normal))
+
+
+def check_config(cfg: CShapeConfig) -> None:
+    """Fail now (ConfigError) on a file the config names that `plan` would read only later: the
+    learned order's model, when `rank` is learned. A batch (evaluate) calls this before its
+    first trial."""
+    if cfg.rank == "learned":
+        load_model(cfg.learned_model)
 
 
 def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, scene=None,
