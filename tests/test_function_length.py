@@ -1,5 +1,5 @@
-"""No function in grasptool/ is longer than 80 lines (a longer one does several jobs: split it
-into named steps).
+"""No function in grasptool/ is longer than 80 lines of code (a longer one does several jobs:
+split it into named steps). Its docstring does not count: documentation is never a reason to split.
 
 ALLOWED held the files whose long functions were being split (cshape's and concavity's); it is
 empty now and must stay so. Were an entry ever needed again, one that no longer holds a long
@@ -19,13 +19,17 @@ ALLOWED: tuple[str, ...] = ()
 
 def _long_functions() -> list[tuple[str, str, int, int]]:
     """(path, function, first line, length) of every function longer than MAX_LINES, counted
-    from its `def` (decorators excluded) to its last line."""
+    from its `def` (decorators excluded) to its last line, less its docstring's lines."""
     found = []
     for path in sorted((ROOT / "grasptool").rglob("*.py")):
         rel = path.relative_to(ROOT).as_posix()
         for node in ast.walk(ast.parse(path.read_text(), rel)):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 length = node.end_lineno - node.lineno + 1
+                body = node.body[0] if node.body else None
+                if isinstance(body, ast.Expr) and isinstance(getattr(body, "value", None), ast.Constant) \
+                        and isinstance(body.value.value, str):
+                    length -= body.end_lineno - body.lineno + 1
                 if length > MAX_LINES:
                     found.append((rel, node.name, node.lineno, length))
     return found
