@@ -9,9 +9,9 @@ import trimesh
 
 from grasptool.corpus import public
 from grasptool.errors import InputError
-from grasptool.io.meshes import load_mesh, load_sidecar
+from grasptool.io.meshes import load_mesh, load_sidecar, read_obj_groups
 from grasptool.sim.evaluate import corpus_sidecars
-from grasptool.sim.objects import own_convex_parts, read_obj_groups, union_of_parts
+from grasptool.sim.objects import own_convex_parts, union_of_parts
 
 
 def test_split_rule_is_by_number_and_held_out_objects_are_refused(tmp_path):

@@ -111,7 +111,7 @@ def convex_parts(obj_path: Path, scale: np.ndarray) -> ImportedMesh:
     """The OBJ's groups as convex hulls (what pybullet collides with), with the URDF's scale."""
     import trimesh
 
-    from grasptool.sim.objects import read_obj_groups
+    from grasptool.io.meshes import read_obj_groups
 
     uniform = bool(np.allclose(scale, scale[0]))
     stretch = np.ones(3) if uniform else np.asarray(scale, float)
@@ -145,7 +145,13 @@ def import_object(number: int, out: Path, cfg, root: Path | None = None) -> dict
     from grasptool.corpus.build import _at_resolution, _seed
     from grasptool.io.atomic import write_text
     from grasptool.io.meshes import load_mesh
-    from grasptool.perception.scan import SceneObject, load_camera, place_on_table, render, write_scan
+    from grasptool.perception.scan import (
+        SceneObject,
+        load_camera,
+        place_on_table,
+        render,
+        write_scan,
+    )
 
     split = split_of(number)  # refuses 500-999 before any path of theirs is built
     src = urdf_mesh(urdf_path(number, root))

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.errors import InputError
-from grasptool.io.meshes import load_mesh
+from grasptool.io.meshes import load_mesh, read_obj_groups
 from grasptool.sim.protocol import Decomposition, ObjectPhysics
 
 
@@ -161,34 +161,6 @@ def read_parts_obj(path: Path) -> list[np.ndarray]:
         groups.append(current)
     v = np.asarray(verts, float)
     return [v[sorted(g)] for g in groups]
-
-
-def read_obj_groups(path: Path) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(vertices, triangles) of every `o`/`g` group of an OBJ, each with its own vertex numbering.
-    Polygons are fanned into triangles; texture and normal indices are ignored."""
-    verts: list[list[float]] = []
-    groups: list[list[list[int]]] = [[]]
-    for line in Path(path).read_text(encoding="utf-8", errors="replace").splitlines():
-        tag, _, rest = line.strip().partition(" ")
-        if tag == "v":
-            verts.append([float(x) for x in rest.split()[:3]])
-        elif tag == "f":
-            idx = [int(t.split("/")[0]) for t in rest.split()]
-            idx = [i - 1 if i > 0 else len(verts) + i for i in idx]
-            groups[-1] += [[idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1)]
-        elif tag in ("o", "g") and groups[-1]:
-            groups.append([])
-    v = np.asarray(verts, float)
-    out = []
-    for faces in groups:
-        if not faces:
-            continue
-        f = np.asarray(faces, np.int64)
-        used, inverse = np.unique(f, return_inverse=True)
-        out.append((v[used], inverse.reshape(f.shape)))
-    if not out:
-        raise InputError(f"{path}: the OBJ has no faces")
-    return out
 
 
 def collision_mesh(mesh_path: str | Path, physics: ObjectPhysics, scale: float = 1.0) -> CollisionMesh:
