@@ -15,7 +15,7 @@ import numpy as np
 
 from grasptool.grasping.boundary import build_contour, gravity_centre, limits_for, load_config, plan
 from grasptool.grasping.boundary.pairs import evaluate_pairs, evaluate_pairs_naive
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.io.clouds import read_cloud
 
 from timing import timed  # bench/timing.py (scripts run from bench/)

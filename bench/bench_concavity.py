@@ -25,7 +25,7 @@ from grasptool.cloud import Cloud
 from grasptool.corpus.objects import make
 from grasptool.grasping.concavity import field as cf
 from grasptool.grasping.concavity import load_config, plan
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 THESIS_S = 12.0  # "the whole grasping computation ... is within 12 seconds" (10 s concavity + 2 s analysis)
 THESIS_CONCAVITY_S, THESIS_ANALYSIS_S = 10.0, 2.0

@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from grasptool.grasping.cshape.reference import plan_reference
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     gripper = load_gripper("lacquey_fetch")
     names = list(THESIS)[:3] if args.quick else list(THESIS)

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.grasping.pca import load_config, object_axes, plan, scan_params, virtual_viewpoints
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.features import concave_hull_2d, pca_frame
 

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import trimesh
 
-from grasptool.grasping.types import Grasp, load_gripper
+from grasptool.grasp_types import Grasp, load_gripper
 from grasptool.io.atomic import write_json
 from grasptool.sim.execute import GraspSimulator, SimObject, execute_grasps
 from grasptool.sim.protocol import load_object_physics, load_protocol

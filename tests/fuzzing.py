@@ -163,7 +163,7 @@ def config_loaders() -> dict[str, callable]:
         return load_model(StudyConfig, path)
 
     loaders = {f"algorithms/{p.stem}": algorithm(p.stem) for p in (CONFIGS / "algorithms").glob("*.yaml")}
-    loaders.update({"grippers": kind("grasptool.grasping.types", "load_gripper"),
+    loaders.update({"grippers": kind("grasptool.grasp_types", "load_gripper"),
                     "cameras": kind("grasptool.perception.scan", "load_camera"),
                     "scenes": kind("grasptool.planning.scene", "load_scene"),
                     "robots": kind("grasptool.robots.robot", "load_robot"),

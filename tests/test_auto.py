@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from grasptool.grasping import auto
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
 

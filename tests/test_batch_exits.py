@@ -53,7 +53,7 @@ def mm_cloud() -> Cloud:
 
 def test_boundary_refuses_a_pair_table_that_cannot_fit(mm_cloud, monkeypatch):
     from grasptool.grasping.boundary import load_config, plan
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     monkeypatch.setenv("GRASPTOOL_MAX_MEMORY", "2G")
     with pytest.raises(InputError, match=r"boundary: \d+ finger candidates \([\d,]+ pairs\) would need about "
@@ -63,7 +63,7 @@ def test_boundary_refuses_a_pair_table_that_cannot_fit(mm_cloud, monkeypatch):
 
 def test_concavity_refuses_a_hull_that_cannot_fit(mm_cloud, monkeypatch):
     from grasptool.grasping.concavity import load_config, plan
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     monkeypatch.setenv("GRASPTOOL_MAX_MEMORY", "2G")
     with pytest.raises(InputError, match=r"concavity: an outer hull of extent .* would need about [\d.]+ GB "

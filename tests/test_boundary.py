@@ -16,7 +16,7 @@ from grasptool.cloud import Cloud
 from grasptool.grasping.boundary import BoundaryConfig, build_contour, gravity_centre, limits_for, load_config, plan
 from grasptool.grasping.boundary.contour import points_in_polygon, resample_ring, step_points
 from grasptool.grasping.boundary.pairs import PairLimits, evaluate_pairs, evaluate_pairs_naive
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 from test_boundary_scenes import (camera_eye, cylinder_lying, cylinder_standing, l_plate, plate, scan,
                                   scan_from_above)

@@ -10,7 +10,7 @@ import pytest
 
 from grasptool.grasping.boundary import load_config, plan
 from grasptool.grasping.quality import MeshChecker, antipodal
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
 

@@ -6,7 +6,7 @@ from scipy.spatial.transform import Rotation
 
 from grasptool.cloud import Cloud
 from grasptool.grasping import boundary
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
 

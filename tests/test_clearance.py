@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from grasptool.grasping.clearance import obstacle_hits, swept_boxes, with_more_candidates
-from grasptool.grasping.types import Grasp, load_gripper
+from grasptool.grasp_types import Grasp, load_gripper
 from grasptool.io.clouds import read_cloud
 
 from conftest import ROOT

@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 from grasptool.cli import main
 from grasptool.cloud import Cloud
 from grasptool.commands.compare import parse_angle, rotation_angles
-from grasptool.grasping.types import Grasp, GraspResult, load_gripper
+from grasptool.grasp_types import Grasp, GraspResult, load_gripper
 from grasptool.io.grasps import write_grasps
 
 GRIPPER = load_gripper("pr2")

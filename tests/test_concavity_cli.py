@@ -12,7 +12,7 @@ from grasptool.corpus.objects import make
 from grasptool.grasping.concavity import load_config, plan
 from grasptool.grasping.concavity.views import ViewsConfig, fuse_views
 from grasptool.grasping.quality import MeshChecker
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.io.grasps import validation_errors
 
 STAGES = {"mesh", "hull", "tetrahedralisation", "fast_marching", "analysis", "total"}

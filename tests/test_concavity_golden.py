@@ -12,7 +12,7 @@ from grasptool.cloud import Cloud
 from grasptool.corpus.objects import make
 from grasptool.grasping.concavity import load_config, plan
 from grasptool.grasping.quality import MeshChecker
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 N_POINTS = 9000
 MU = 0.6  # friction for the independent antipodal check

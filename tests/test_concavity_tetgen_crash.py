@@ -27,7 +27,7 @@ PLAN_SCRIPT = """
 import json, sys
 import numpy as np
 from grasptool.cloud import Cloud
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.sim.evaluate import algorithm_config, algorithm_module, trial_scene
 
 d = np.load(sys.argv[1])

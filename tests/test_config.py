@@ -6,7 +6,7 @@ import pytest
 
 from grasptool.config import CONFIG_ROOT, load_model, resolve_named
 from grasptool.errors import ConfigError
-from grasptool.grasping.types import Gripper, load_gripper
+from grasptool.grasp_types import Gripper, load_gripper
 from grasptool.perception.segment import SegmentConfig
 
 

@@ -15,7 +15,7 @@ import pytest
 from grasptool.grasping.cshape import plan
 from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.quality import MUS, MeshChecker, check_grasps
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
 

@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 from grasptool.grasping import cshape as C
 from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.cshape.geometry import CShape, centre_height, circle_points, fit_lines, inside_cshape, outline
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 FETCH = load_gripper("lacquey_fetch")
 CS = CShape.from_gripper(FETCH)

@@ -13,7 +13,7 @@ from grasptool.corpus.objects import make
 from grasptool.grasping.cshape import plan
 from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.quality import MeshChecker
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from test_cshape_scenes import shot
 
 FETCH = load_gripper("lacquey_fetch")

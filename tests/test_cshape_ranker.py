@@ -11,7 +11,7 @@ from grasptool.errors import ConfigError
 from grasptool.grasping.cshape import plan
 from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.cshape.ranker import FEATURES, feature_matrix, load_model, reorder
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.sim import ranker_training as rt
 from test_cshape_scenes import shot
 

@@ -9,7 +9,7 @@ from grasptool.corpus.objects import make
 from grasptool.grasping import cshape as C
 from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.cshape.reference import evaluate_normal_loop, plan_reference
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from test_cshape_scenes import shot
 
 FETCH = load_gripper("lacquey_fetch")

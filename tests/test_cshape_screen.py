@@ -14,7 +14,7 @@ from grasptool.grasping import cshape as C
 from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.cshape.geometry import CShape, in_approach_path, inside_cshape
 from grasptool.grasping.cshape.screen import frames, screen_normals
-from grasptool.grasping.types import Grasp, load_gripper, lowest_on_approach
+from grasptool.grasp_types import Grasp, load_gripper, lowest_on_approach
 from test_cshape_scenes import shot
 
 FETCH = load_gripper("lacquey_fetch")

@@ -7,7 +7,7 @@ import json
 import pytest
 import trimesh
 
-from grasptool.grasping.types import Grasp, GraspResult, load_gripper
+from grasptool.grasp_types import Grasp, GraspResult, load_gripper
 from grasptool.io.grasps import write_grasps
 
 

@@ -9,7 +9,7 @@ import pytest
 
 pytest.importorskip("grasptool.planning._ompl")
 
-from grasptool.grasping.types import Grasp, GraspResult, load_gripper  # noqa: E402
+from grasptool.grasp_types import Grasp, GraspResult, load_gripper  # noqa: E402
 from grasptool.io.grasps import write_grasps  # noqa: E402
 from grasptool.planning.checker import make_checker  # noqa: E402
 from grasptool.planning.grasp_approach import STRAIGHT_APPROACH, ApproachCheck, grasp_goals, straight_approach  # noqa: E402

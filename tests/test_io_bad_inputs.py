@@ -113,7 +113,7 @@ def test_output_that_cannot_be_created_exits_2(cli, corpus, tmp_path):
 
 
 def test_unknown_gripper_is_a_config_error_listing_the_known_ones(corpus):
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     with pytest.raises(ConfigError, match=r"unknown gripper 'no_such_gripper' \(known: .*pr2"):
         load_gripper(corpus["unknown_gripper"].path)
@@ -199,7 +199,7 @@ def test_ten_million_points_read_within_memory(tmp_path):
 
 
 def test_nan_points_dropped_on_load_are_counted_in_the_grasp_json(tmp_path):
-    from grasptool.grasping.types import GraspResult, load_gripper
+    from grasptool.grasp_types import GraspResult, load_gripper
     from grasptool.io.grasps import read_grasps, write_grasps
 
     pts = np.random.default_rng(0).uniform(-0.05, 0.05, (100, 3)) + [0, 0, 0.5]

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from grasptool.cloud import Cloud
 from grasptool.errors import InputError
-from grasptool.grasping.types import Grasp, GraspResult, load_gripper
+from grasptool.grasp_types import Grasp, GraspResult, load_gripper
 from grasptool.io.clouds import write_cloud
 from grasptool.io.grasps import SCHEMA_ID, read_grasps, schema, validation_errors, write_grasps
 

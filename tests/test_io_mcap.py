@@ -234,7 +234,7 @@ def test_corrupt_mcap_is_a_clear_error(tmp_path, pts):
 # --- McapLog ---------------------------------------------------------------------------------
 
 def _log_everything(path, pts):
-    from grasptool.grasping.types import Box, Grasp, load_gripper
+    from grasptool.grasp_types import Box, Grasp, load_gripper
     from grasptool.io import mcaplog as ml
 
     grasp = Grasp.from_axes([0, 0, 0.1], [1, 0, 0], [0, 0, -1], 0.05, 1.0)

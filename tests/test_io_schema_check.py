@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from conftest import ROOT
 from grasptool.cloud import Cloud
-from grasptool.grasping.types import Grasp, GraspResult, load_gripper
+from grasptool.grasp_types import Grasp, GraspResult, load_gripper
 from grasptool.io import grasps as grasp_io
 from grasptool.io import scene_grasps
 from grasptool.scene import SceneContext

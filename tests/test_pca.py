@@ -13,7 +13,7 @@ from grasptool.grasping.pca import (PcaConfig, load_config, merge_clouds, object
                                     virtual_viewpoints)
 from grasptool.grasping.pca import scan as pca_scan
 from grasptool.grasping.pca.move import camera_move
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 
 def visible_points(mesh: trimesh.Trimesh, viewpoint, n: int = 30000, seed: int = 0) -> np.ndarray:

@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 
 from grasptool.cloud import Cloud
 from grasptool.grasping.pca import load_config, plan
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 CFG = load_config()
 GRIPPER = load_gripper("pr2")

@@ -12,7 +12,7 @@ import trimesh
 from grasptool.cloud import Cloud
 from grasptool.grasping.pca import load_config, merge_clouds, plan
 from grasptool.grasping.quality import MUS, MeshChecker
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 
 def _on_table(mesh):
@@ -133,7 +133,7 @@ def test_swinging_fingers_go_in_past_the_grasp_and_still_clear_the_table():
     open tips below the table: pca finds them with parallel jaws of the same size (no lead) and
     drops them all for the swinging fingers (3 cm objects' side grasps met the table on the
     approach when only the pose was checked)."""
-    from grasptool.grasping.types import Grasp
+    from grasptool.grasp_types import Grasp
 
     mesh, table = _on_table(trimesh.creation.box([0.14, 0.035, 0.02]))
     fetch = load_gripper("lacquey_fetch")

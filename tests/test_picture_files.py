@@ -1,4 +1,4 @@
-"""The picture of a grasp JSON is one library function (grasptool.reports.picture_files) that
+"""The picture of a grasp JSON is one library function (grasptool.pictures.files) that
 `grasptool show` and `make reproduce-pictures` both call; and no library layer imports the CLI."""
 
 from __future__ import annotations
@@ -6,7 +6,8 @@ from __future__ import annotations
 import ast
 
 from conftest import ROOT
-from grasptool.reports import picture_files, pictures
+from grasptool.pictures import files as picture_files
+from grasptool.reports import pictures
 
 PACKAGE = ROOT / "grasptool"
 

@@ -151,7 +151,7 @@ def test_ik_samples_sets_the_goal_region(run, tmp_path):
 
 
 def test_goal_from_grasp_file(run, tmp_path):
-    from grasptool.grasping.types import Grasp, GraspResult, load_gripper
+    from grasptool.grasp_types import Grasp, GraspResult, load_gripper
     from grasptool.io.grasps import write_grasps
 
     robot, scene = load_robot("ur5"), load_scene("smoke")

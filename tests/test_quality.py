@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 from grasptool.grasping.quality import MUS, MeshChecker, antipodal, force_balance, line_slope
-from grasptool.grasping.types import Grasp, load_gripper
+from grasptool.grasp_types import Grasp, load_gripper
 
 FETCH = load_gripper("lacquey_fetch")
 

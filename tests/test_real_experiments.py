@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasptool.grasping.types import Grasp, load_gripper
+from grasptool.grasp_types import Grasp, load_gripper
 from grasptool.reports import real_experiments as rx
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 
 from grasptool import grasping
 from grasptool.errors import InputError
-from grasptool.grasping.types import Grasp, load_gripper
+from grasptool.grasp_types import Grasp, load_gripper
 from grasptool.io.clouds import read_cloud, write_cloud
 from grasptool.io.frames import BODY_FROM_OPTICAL, camera_to_world, check_units, pose_matrix, read_extrinsics
 from grasptool.io.inputs import InputSpec

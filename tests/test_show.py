@@ -11,10 +11,10 @@ from matplotlib.image import imread
 
 from grasptool.commands.show import load_doc
 from grasptool.errors import InputError
-from grasptool.grasping.types import Grasp, Gripper
+from grasptool.grasp_types import Grasp, Gripper
 from grasptool.io.clouds import read_cloud
-from grasptool.reports.draw import CLOSING_COLOUR, draw_grasps
-from grasptool.reports.mcap_features import DEFAULT_TOPICS, read_layers
+from grasptool.pictures.draw import CLOSING_COLOUR, draw_grasps
+from grasptool.pictures.mcap_features import DEFAULT_TOPICS, read_layers
 
 CLOUDS = ROOT / "clouds"
 # one bundled cloud per algorithm, of the kind it is made for
@@ -156,7 +156,7 @@ def test_bad_json_is_exit_2(tmp_path):
 
 
 def test_thinning_keeps_connected_runs_whole():
-    from grasptool.reports.mcap_features import _thin
+    from grasptool.pictures.mcap_features import _thin
 
     t = np.linspace(0, np.pi, 31)
     runs = [np.stack([np.column_stack([np.cos(t[:-1]), np.sin(t[:-1]), np.full(30, z)]),

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from grasptool.grasping.types import Grasp, load_gripper
+from grasptool.grasp_types import Grasp, load_gripper
 from grasptool.sim.execute import REASONS, GraspSimulator, SimObject, execute_grasps
 from grasptool.sim.gripper_urdf import gripper_model
 from grasptool.sim.objects import collision_mesh, read_parts_obj

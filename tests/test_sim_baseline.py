@@ -7,7 +7,7 @@ import trimesh
 
 from grasptool.cloud import Cloud
 from grasptool.grasping import baseline
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 
 def _box_cloud():

@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 from grasptool.corpus.objects import make
 from grasptool.grasping.cshape import gravity_arm, plan
 from grasptool.grasping.cshape.config import CShapeConfig
-from grasptool.grasping.types import Grasp, load_gripper
+from grasptool.grasp_types import Grasp, load_gripper
 from grasptool.sim.evaluate import (PoseJob, algorithm_config, algorithm_module, fits_gripper, render_pose,
                                     trial_scene)
 from grasptool.sim.execute import SimObject, execute_grasps

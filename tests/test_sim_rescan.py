@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 from grasptool.sim.evaluate import PoseJob, algorithm_config, algorithm_module, render_pose, rescanner, run_pose, trial_scene
 
 SIDE = Path("clouds/milk_carton_table.gt.json")

@@ -60,7 +60,7 @@ def test_oatmeal_box_is_out_of_the_grippers_range(produced):
 
 def test_picture_of_a_final_grasp(tmp_path):
     from grasptool.grasping.pca import load_config
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     gripper = load_gripper("lacquey_fetch")
     cloud, res, _ = table_3_3.plan_object(CORPUS / "shampoo_bottle_twocam.pcd", gripper, load_config())

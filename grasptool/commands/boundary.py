@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from grasptool import grasp_types
 from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job,
@@ -15,10 +16,9 @@ from grasptool.commands.common import (all_candidates_option, batch_options, fin
                                        top_k_option, warn_if_whole_scene)
 from grasptool.config import resolve_named
 
-
 def _boundary_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts) -> int:
     require_json_output(job.output)
-    gripper = grasping.load_gripper(gripper_ref)
+    gripper = grasp_types.load_gripper(gripper_ref)
     cfg = grasping.boundary.load_config(config_path, overrides)
     cloud, scene = read_opts.load(job.input)
     warn_if_whole_scene(job.input, cloud, scene)
@@ -37,7 +37,7 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
         if "obb" in f:
             o = f["obb"]
             ax, ext = np.asarray(o["rotation"]), np.asarray(o["extents"])
-            obb = grasping.Box(np.asarray(o["center"]), ax, ext / 2)
+            obb = grasp_types.Box(np.asarray(o["center"]), ax, ext / 2)
             ents = [ml.entity("obb", ml.box(obb, (0.6, 0.6, 0.6, 0.25)), frame=frame)]
             c0 = np.asarray(f["main_plane"]["origin"])
             corners = [c0 + ax[:, 0] * sx * ext[0] / 2 + ax[:, 1] * sy * ext[1] / 2
@@ -81,7 +81,7 @@ def boundary(inputs, output, jobs, log, read_opts, gripper_ref, config_path, all
     overrides = {"all_candidates": True if all_candidates else None,
                  "include_rejected": True if include_rejected else None, "step_radius": step_radius,
                  "max_grasps": max_grasps}
-    grasping.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    grasp_types.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
     grasping.boundary.load_config(config_path, overrides)
     gripper_path = str(resolve_named("grippers", gripper_ref))
     planned = plan_outputs(expand_inputs(inputs), output, ".json", log)

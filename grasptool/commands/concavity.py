@@ -9,6 +9,7 @@ import click
 import lazy_loader as lazy
 import numpy as np
 
+from grasptool import grasp_types
 from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import CLOUD_SUFFIXES, Job, expand_inputs, plan_outputs, run_batch
 from grasptool.cloud import Cloud
@@ -48,7 +49,7 @@ def _read_input(path: Path, read_opts, mesh_path: str | None, sample_points: int
 def _concavity_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts,
                    mesh_path: str | None, sample_points: int, fuse: bool = False) -> int:
     require_json_output(job.output)
-    gripper = grasping.load_gripper(gripper_ref)
+    gripper = grasp_types.load_gripper(gripper_ref)
     cfg = grasping.concavity.load_config(config_path, overrides)
     cloud, mesh, scene = _read_input(job.input, read_opts, mesh_path, sample_points, cfg, fuse)
     warn_if_whole_scene(job.input, cloud, scene)
@@ -89,7 +90,7 @@ def write_log(path: Path, cloud, result, gripper, max_grippers: int = 5) -> None
             rid = rf["id"]
             col = palette[rid % len(palette)]
             o = rf["obb"]
-            prims = [ml.box(grasping.Box(o.center, o.rotation, o.extents / 2), (col[0], col[1], col[2], 0.2))]
+            prims = [ml.box(grasp_types.Box(o.center, o.rotation, o.extents / 2), (col[0], col[1], col[2], 0.2))]
             if "hull_c" in rf:
                 prims.append(ml.line_strip(rf["hull_c"], ml.GREEN, closed=True))
                 prims.append(ml.line_strip(rf["hull_e"], ml.GREY, closed=True))
@@ -125,7 +126,7 @@ def concavity(inputs, output, jobs, log, read_opts, gripper_ref, config_path, me
     their boundary, chords of the hand's width, collision and force-balance checks.
     Writes one grasp JSON per input; exit 3 when no grasp is found (e.g. a box: no concavity)."""
     overrides = {"max_grasps": max_grasps}
-    grasping.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    grasp_types.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
     grasping.concavity.load_config(config_path, overrides)
     if mesh_path is not None and not Path(mesh_path).exists():
         raise InputError(f"{mesh_path}: mesh file not found")

@@ -8,13 +8,13 @@ from pathlib import Path
 import click
 import numpy as np
 
+from grasptool import grasp_types
 from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import (ConfigDefault, all_candidates_option, batch_options, finish_grasp_job,
                                        gripper_config_options, input_options, log_grasps, require_json_output,
                                        top_k_option, warn_if_whole_scene)
 from grasptool.config import resolve_named
-
 
 # colour of each rejection reason in the log: one for each name in grasptool.grasping.cshape.REASONS
 # (tests/test_reason_colors.py fails when the two differ)
@@ -33,7 +33,7 @@ def load_config(path: str | None, overrides: dict):
 
 def _cshape_job(job: Job, gripper_ref: str, config_path: str | None, overrides: dict, read_opts) -> int:
     require_json_output(job.output)
-    gripper = grasping.load_gripper(gripper_ref)
+    gripper = grasp_types.load_gripper(gripper_ref)
     cfg = load_config(config_path, overrides)
     cloud, scene = read_opts.load(job.input, seed=cfg.seed)
     warn_if_whole_scene(job.input, cloud, scene)
@@ -128,7 +128,7 @@ def cshape(inputs, output, jobs, log, read_opts, gripper_ref, config_path, mode,
     overrides = {"mode": mode, "rank": rank, "top_k": top_k, "seed": seed,
                  "all_candidates": True if all_candidates else None,
                  "include_rejected": True if include_rejected else None}
-    grasping.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
+    grasp_types.load_gripper(gripper_ref)  # bad gripper or config: one error before any input is read
     load_config(config_path, overrides)
     gripper_path = str(resolve_named("grippers", gripper_ref))
     planned = plan_outputs(expand_inputs(inputs), output, ".json", log)

@@ -15,6 +15,7 @@ import click
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from grasptool import grasp_types
 from grasptool import grasping, sim  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import _die_with_parent
 from grasptool.commands.common import top_k_option
@@ -22,7 +23,6 @@ from grasptool.errors import InputError
 from grasptool.executor import LOCAL, RecordLog, executor_options, fingerprint, ray_stream
 from grasptool.io.atomic import write_json, write_text
 from grasptool.sim.overrides import parse_sections
-
 
 def _run(job):  # top level: picklable for the process pool
     return sim.evaluate.run_pose(job)
@@ -74,7 +74,7 @@ def evaluate(algorithms, corpus, output, gripper, poses, first_pose, top_k, seed
     Missing algorithms are "not available" rows. Each pose's records are appended to
     records.jsonl as it finishes (the state --resume goes on from)."""
     names = _algorithm_names(algorithms, no_baseline)
-    grasping.load_gripper(gripper)  # fail early on a bad gripper
+    grasp_types.load_gripper(gripper)  # fail early on a bad gripper
     sidecars, objects = _corpus(Path(corpus), object_names)
     protocol_sets, physics_sets, algorithm_sets = _parse_sets(set_items, names)
     overrides = {}

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from grasptool import grasping, io, robots, sim  # lazy packages: pybullet and the planner load when first used
+from grasptool import grasp_types
+from grasptool import io, robots, sim  # lazy packages: pybullet and the planner load when first used
 from grasptool.commands.common import top_k_option
 from grasptool.config import validate
 from grasptool.errors import InputError, NoResultError
@@ -52,9 +53,9 @@ def execute(grasps_json, object_path, gripper_name, robot, mode, top_k, protocol
         robot_model = robots.robot.load_robot(robot)
     doc, grasps = io.grasps.read_grasps(grasps_json)
     if gripper_name:
-        gripper = grasping.load_gripper(gripper_name)
+        gripper = grasp_types.load_gripper(gripper_name)
     elif doc.get("gripper"):
-        gripper = validate(grasping.Gripper, doc["gripper"], f"{grasps_json}: gripper")
+        gripper = validate(grasp_types.Gripper, doc["gripper"], f"{grasps_json}: gripper")
     else:
         raise InputError(f"{grasps_json}: no gripper stored; give --gripper")
     protocol = sim.protocol.load_protocol(protocol_path, {"hold_time": hold_time, "seed": seed})

@@ -15,6 +15,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from grasptool import grasp_types
 from grasptool import grasping, io, perception  # lazy packages: their modules load when first used
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import batch_options, gripper_config_options, input_options, require_json_output
@@ -28,7 +29,7 @@ def _grasp_job(job: Job, algorithm: str, gripper_ref: str, config_path: str | No
                method: str | None, read_opts, min_height: float = 0.01) -> int:
     require_json_output(job.output)
     t0 = time.perf_counter()
-    gripper = grasping.load_gripper(gripper_ref)
+    gripper = grasp_types.load_gripper(gripper_ref)
     seg_cfg = load_model(perception.segment.SegmentConfig, segment_path or default_config_path("algorithms", "segment"),
                          {"select": "all", "method": method})
     cfg = grasping.load_config(algorithm, config_path)
@@ -95,7 +96,7 @@ def grasp(inputs, output, jobs, log, read_opts, gripper_ref, config_path, algori
     command line, the file or the data, then segmentation (distance filter, down-sampling, table
     removal, clusters) and the algorithm on each object with its table. Writes one JSON per scene
     (schema grasptool.scene-grasps/1) with an `objects` list; exit 3 when no object got a grasp."""
-    grasping.load_gripper(gripper_ref)  # a bad gripper or config: one error before any input is read
+    grasp_types.load_gripper(gripper_ref)  # a bad gripper or config: one error before any input is read
     grasping.load_config(algorithm, config_path)
     gripper_path = str(resolve_named("grippers", gripper_ref))
     planned = plan_outputs(expand_inputs(inputs), output, ".grasps.json", log)

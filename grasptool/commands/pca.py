@@ -10,6 +10,7 @@ import click
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from grasptool import grasp_types
 from grasptool import grasping, io, perception  # lazy packages: their modules load when first used
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch, warn
 from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job, input_options,
@@ -17,7 +18,6 @@ from grasptool.commands.common import (all_candidates_option, batch_options, fin
 from grasptool.config import default_config_path, load_model
 from grasptool.errors import InputError
 from grasptool.perception.sidecar import sidecar_rescan, sidecar_table, sidecar_viewpoints
-
 
 def parse_two_camera(value: str | None):
     """--two-camera: 'sidecar' (each input's own <stem>.gt.json), a sidecar path, or
@@ -167,7 +167,7 @@ def pca(inputs, output, jobs, log, read_opts, gripper, config_path, all_candidat
     scan lines, force balance on XOY and XOZ (thesis chapter 3). Writes one grasp JSON per input;
     exit code 3 when no grasp is found (the JSON then says why and, for a single view, how to
     move the camera)."""
-    grip = grasping.load_gripper(gripper)
+    grip = grasp_types.load_gripper(gripper)
     cfg = grasping.pca.load_config(config_path, {"scan_step": scan_step, "zdif_max": zdif_max, "max_grasps": top_k})
     cams = parse_two_camera(two_camera)
     paths = expand_inputs(inputs)

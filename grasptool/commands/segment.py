@@ -9,7 +9,8 @@ from pathlib import Path
 import click
 import numpy as np
 
-from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
+from grasptool import grasp_types
+from grasptool import io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import ConfigDefault, batch_options, input_options, parse_vector
 from grasptool.config import default_config_path, load_model
@@ -133,7 +134,7 @@ def plane_entity(plane, inliers: np.ndarray, frame: str):
     lo, hi = local.min(axis=0), local.max(axis=0)
     centre = inliers.mean(axis=0) + rot @ np.r_[(lo[:2] + hi[:2]) / 2, 0.0]
     half = np.r_[(hi[:2] - lo[:2]) / 2, 0.001]
-    slab = io.mcaplog.box(grasping.Box(centre, rot, half, "table"), rgba=(0.6, 0.5, 0.4, 0.4))
+    slab = io.mcaplog.box(grasp_types.Box(centre, rot, half, "table"), rgba=(0.6, 0.5, 0.4, 0.4))
     return io.mcaplog.entity("table", slab, frame=frame)
 
 

@@ -1,6 +1,6 @@
 """`grasptool show`: a PNG of grasps drawn on their cloud (with the algorithm's intermediate
 features from its MCAP log), or a strip of robot poses along a planned motion. The drawing is
-grasptool.reports.picture_files (which `make reproduce-pictures` calls too)."""
+grasptool.pictures.files (which `make reproduce-pictures` calls too)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from grasptool.commands.common import top_k_option
-from grasptool.reports import picture_files
+from grasptool.pictures import files as picture_files
 
 load_doc = load_grasp_doc = picture_files.load_doc  # earlier names
 

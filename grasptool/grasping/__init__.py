@@ -18,8 +18,8 @@ from dataclasses import dataclass, replace
 import lazy_loader as lazy
 import numpy as np
 
-# The algorithm modules and the core types load on first use (names in __init__.pyi), so the
-# registry costs none of their imports: `grasping.types.load_gripper`, `grasping.cshape.plan`.
+# The algorithm modules load on first use (names in __init__.pyi), so the registry costs none of
+# their imports: `grasping.cshape.plan`. The grasp types live below io, in grasptool/grasp_types.py.
 __getattr__, _lazy_dir, _lazy_all = lazy.attach_stub(__name__, __file__)
 
 
@@ -86,7 +86,7 @@ def to_working_frame(cloud, scene):
 
 def map_grasps(result, pose: np.ndarray):
     """A copy of `result` with every grasp moved by the 4x4 `pose`."""
-    from grasptool.grasping.types import Grasp
+    from grasptool.grasp_types import Grasp
 
     r, t = pose[:3, :3], pose[:3, 3]
     moved = []

@@ -11,6 +11,4 @@ from . import (
     pinch_statics,
     quality,
     scene_plan,
-    types,
 )
-from .types import Box, Grasp, GraspResult, Gripper, load_gripper

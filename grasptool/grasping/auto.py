@@ -31,7 +31,7 @@ from pydantic import Field, model_validator
 from grasptool.cloud import Cloud
 from grasptool.config import CONFIG_ROOT, StrictModel, read_model_json
 from grasptool.errors import ConfigError
-from grasptool.grasping.types import GraspResult, Gripper
+from grasptool.grasp_types import GraspResult, Gripper
 
 ALGORITHM = "auto"
 
@@ -252,7 +252,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: AutoConfig | None = None, *, table
     Examples
     --------
     >>> from grasptool.grasping import auto
-    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.grasp_types import load_gripper
     >>> from grasptool.io.clouds import read_cloud
     >>> result = auto.plan(read_cloud("clouds/golden_box_notable.pcd"), load_gripper("lacquey_fetch"))
     >>> result.algorithm, result.grasps[0].metrics["auto_member"] in auto.load_config().members

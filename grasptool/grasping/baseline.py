@@ -17,7 +17,7 @@ from pydantic import Field
 
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel, default_config_path, load_model
-from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.grasp_types import Grasp, GraspResult, Gripper
 
 NAME = "random"
 
@@ -70,7 +70,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: RandomConfig | None = None, *, sce
     Examples
     --------
     >>> from grasptool.grasping import baseline
-    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.grasp_types import load_gripper
     >>> from grasptool.io.clouds import read_cloud
     >>> result = baseline.plan(read_cloud("clouds/mug_notable.pcd"), load_gripper("lacquey_fetch"))
     >>> result.algorithm, len(result.grasps) > 0

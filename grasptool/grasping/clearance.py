@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from grasptool.grasping.types import Box, Grasp, Gripper
+from grasptool.grasp_types import Box, Grasp, Gripper
 
 # the config keys under which the algorithms take the number of grasps they return
 COUNT_KEYS = ("top_k", "max_grasps", "n_grasps")

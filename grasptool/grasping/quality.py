@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasptool.grasping.types import Grasp, Gripper
+from grasptool.grasp_types import Grasp, Gripper
 
 MUS = (0.2, 0.4, 0.6, 0.8)
 

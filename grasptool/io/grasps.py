@@ -19,7 +19,7 @@ import numpy as np
 
 from grasptool import __version__
 from grasptool.errors import InputError
-from grasptool.grasping.types import Grasp
+from grasptool.grasp_types import Grasp
 from grasptool.io.atomic import write_text
 
 SCHEMA_ID = "grasptool.grasps/1"

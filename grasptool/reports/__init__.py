@@ -1,4 +1,5 @@
-"""Reports: pictures, thesis tables side by side with ours, plots.
+"""Reports: thesis tables side by side with ours, the corpus's pictures, plots (the drawing itself
+is grasptool.pictures).
 
 The submodules load on first use (lazy_loader, names in __init__.pyi): `from grasptool import reports`
 costs nothing, `reports.<module>.<name>` imports that one module when it is first reached.

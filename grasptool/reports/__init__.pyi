@@ -1,9 +1,6 @@
 from . import (
     ch4_examples,
-    draw,
-    draw_motion,
     eval_sensitivity,
-    mcap_features,
     pictures,
     real_experiments,
     report,

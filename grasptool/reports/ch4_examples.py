@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.grasping.boundary import load_config, plan
-from grasptool.grasping.types import load_gripper
+from grasptool.grasp_types import load_gripper
 
 MU = 0.4
 GRIPPERS = ("lacquey_fetch", "pr2")
@@ -149,7 +149,7 @@ def run(corpus: Path, out: Path, repeat: int = 5, pictures: bool = True, only: l
 
 
 def _picture(path: Path, res, gripper, cloud, title: str) -> None:
-    from grasptool.reports.draw import draw_grasps
+    from grasptool.pictures.draw import draw_grasps
 
     f = res.features
     feats = {"hull": {"type": "polygon", "data": f["hull"]},

@@ -134,7 +134,7 @@ def markdown(by_alg: dict[str, list[dict]], seg_method: str, gripper: str) -> st
 
 def main(argv=None) -> None:
     from grasptool.config import default_config_path, load_model
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
     from grasptool.io.atomic import write_json, write_text
     from grasptool.perception.segment import SegmentConfig
 

@@ -2,7 +2,7 @@
 
 Each algorithm runs through its real command on the bundled clouds of the kind it is made for
 (one batch process per algorithm, grasp JSON + MCAP log per cloud), then the drawing of
-`grasptool show --log` (grasptool.reports.picture_files) draws the grasps with the algorithm's
+`grasptool show --log` (grasptool.pictures.files) draws the grasps with the algorithm's
 intermediate features. --quick takes a handful of objects
 per algorithm. Writes results/pictures/<algorithm>/<object>.png, the JSON/MCAP behind each under
 results/pictures/<algorithm>/data/, and results/pictures/pictures.json (what was drawn, or why not).
@@ -20,7 +20,7 @@ from pathlib import Path
 from grasptool.corpus.objects import OBJECTS
 from grasptool.errors import GraspToolError
 from grasptool.io.atomic import write_json
-from grasptool.reports import picture_files
+from grasptool.pictures import files as picture_files
 
 # algorithm -> (corpus groups, cloud variant, objects in --quick mode)
 PLAN: dict[str, tuple[tuple[str, ...], str, tuple[str, ...]]] = {

@@ -193,7 +193,7 @@ def grasp_checks(grasp, gripper, points: np.ndarray, plane: np.ndarray, approach
     between its finger pads, none inside a finger or the palm, and the width is within the
     opening. clears_table: the open gripper stays above the plane all along its last
     `approach` metres (Grasp.lowest_on_approach), with the clearance in mm."""
-    from grasptool.grasping.types import Box
+    from grasptool.grasp_types import Box
 
     boxes = grasp.gripper_boxes(gripper)
     fd = gripper.finger_depth
@@ -255,7 +255,7 @@ def run_cshape(scene: ObjectCloud, gripper, trials: int):
 
 def picture(path: Path, planned, gripper, title: str) -> None:
     """The best grasp on the object's points in the scene's working frame (z up, on the table)."""
-    from grasptool.reports.draw import draw_grasps
+    from grasptool.pictures.draw import draw_grasps
 
     from PIL import Image
 
@@ -268,7 +268,7 @@ def picture(path: Path, planned, gripper, title: str) -> None:
 
 
 def run(root: Path, gripper_name: str, trials: int, repeat: int, objects=None, pictures: Path | None = None) -> list[dict]:
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     gripper = load_gripper(gripper_name)
     cache: dict = {}

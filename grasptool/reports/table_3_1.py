@@ -71,7 +71,7 @@ def fmt(v, spec: str = ".4g") -> str:
 def run(corpus: Path, gripper_name: str, use_segment: bool, repeat: int) -> list[dict]:
     from grasptool.perception.sidecar import sidecar_rescan
     from grasptool.grasping.pca import load_config, plan
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     cfg = load_config()
     gripper = load_gripper(gripper_name)

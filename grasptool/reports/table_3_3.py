@@ -85,7 +85,7 @@ def picture(path: Path, cloud, res, gripper, title: str) -> None:
     """The final grasp on the big cloud with the chosen viewpoint's features (Figure 3.28's
     fourth column)."""
     from grasptool.grasping.pca import drawable_features
-    from grasptool.reports.draw import draw_grasps
+    from grasptool.pictures.draw import draw_grasps
 
     features = drawable_features(res)
     features.pop("virtual_viewpoints", None)  # half a metre away: the object would be a speck
@@ -98,7 +98,7 @@ def run(corpus: Path, gripper_name: str, pictures: Path | None = None) -> list[d
     """One row per Table 3.3 object; objects with no grasp get a second row with the wide
     what-if gripper (`WIDE_OPENING`) that shows whether the gripper's range is the cause."""
     from grasptool.grasping.pca import load_config
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     cfg = load_config()
     gripper = load_gripper(gripper_name)

@@ -49,7 +49,7 @@ def thesis_size_cloud(path: Path, n: int, seed: int = 0):
 def run(corpus: Path, gripper_name: str, repeat: int) -> list[dict]:
     from grasptool.perception.sidecar import sidecar_viewpoints
     from grasptool.grasping.pca import load_config, plan
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     cfg = load_config()
     gripper = load_gripper(gripper_name)

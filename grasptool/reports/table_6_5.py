@@ -88,7 +88,7 @@ def measure(cloud, plane, gripper, trials: int = 10, modes=("first", "best"), pl
 
 def run(gripper_name: str, trials: int) -> list[dict]:
     from grasptool.grasping.quality import MeshChecker, check_grasps
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
 
     gripper = load_gripper(gripper_name)
     rows = []

@@ -282,7 +282,7 @@ def fits_gripper(mesh, pose: np.ndarray, table_z: float, gripper, clearance: flo
 
 def run_pose(job: PoseJob) -> list[dict]:
     """Every algorithm on one object pose; one record per algorithm."""
-    from grasptool.grasping.types import load_gripper
+    from grasptool.grasp_types import load_gripper
     from grasptool.sim.execute import execute_grasps
     from grasptool.sim.protocol import ObjectPhysics, Protocol, load_object_physics, load_protocol
 

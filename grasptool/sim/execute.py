@@ -30,7 +30,7 @@ from typing import Callable
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from grasptool.grasping.types import Grasp, Gripper
+from grasptool.grasp_types import Grasp, Gripper
 from grasptool.sim.gripper_urdf import GripperModel, gripper_model
 from grasptool.sim.objects import CollisionMesh, add_object, add_table, collision_mesh, mesh_pose, quiet_stdout
 from grasptool.sim.protocol import ObjectPhysics, Protocol

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasptool.grasping.types import Gripper
+from grasptool.grasp_types import Gripper
 
 FINGER_MASS = 0.1  # kg per finger link; lighter links make bullet's solver converge slowly on the grip force
 # kg m^2 added to every phalanx: the drive's inertia reflected through gear and tendon. Without

@@ -91,7 +91,7 @@ class Recorder:
 
 
 def _cube(center, size):
-    from grasptool.grasping.types import Box
+    from grasptool.grasp_types import Box
     from grasptool.io import mcaplog as ml
 
     return ml.box(Box(np.asarray(center, float), np.eye(3), np.asarray(size, float) / 2), rgba=(0.8, 0.5, 0.2, 1.0))

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections import Counter
 
 from grasptool import __version__
-from grasptool.grasping.types import Gripper
+from grasptool.grasp_types import Gripper
 from grasptool.sim.execute import REASONS, ExecutionSummary, SimObject
 from grasptool.sim.objects import sha256_file
 from grasptool.sim.protocol import ObjectPhysics, Protocol

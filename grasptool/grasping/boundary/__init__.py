@@ -41,7 +41,7 @@ from grasptool.grasping.boundary.pairs import (
     PairTable,
     evaluate_pairs,
 )
-from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.grasp_types import Grasp, GraspResult, Gripper
 
 ALGORITHM = "boundary"
 
@@ -390,7 +390,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: BoundaryConfig | None = None, *, s
     Examples
     --------
     >>> from grasptool.grasping import boundary
-    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.grasp_types import load_gripper
     >>> from grasptool.io.clouds import read_cloud
     >>> result = boundary.plan(read_cloud("clouds/l_plate_notable.pcd"), load_gripper("lacquey_fetch"))
     >>> result.algorithm, len(result.grasps) > 0

@@ -36,7 +36,7 @@ from grasptool.grasping.concavity import field as cfield
 from grasptool.grasping.concavity import grasps as cg
 from grasptool.grasping.concavity import regions as cr
 from grasptool.grasping.concavity.views import ViewsConfig
-from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.grasp_types import Grasp, GraspResult, Gripper
 from grasptool.geometry.boxes import OrientedBox, pca_box
 from grasptool.geometry.clusters import euclidean_clusters
 from grasptool.geometry.voxels import voxel_first
@@ -202,7 +202,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: ConcavityConfig | None = None, *, 
     >>> import numpy as np, trimesh
     >>> from grasptool.cloud import Cloud
     >>> from grasptool.grasping import concavity
-    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.grasp_types import load_gripper
     >>> torus = trimesh.load("clouds/meshes/torus.obj")
     >>> points, _ = trimesh.sample.sample_surface(torus, 20000, seed=0)
     >>> result = concavity.plan(Cloud(np.asarray(points)), load_gripper("lacquey_fetch"))

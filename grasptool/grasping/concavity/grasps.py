@@ -19,7 +19,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from grasptool.grasping.quality import line_slope
-from grasptool.grasping.types import Gripper
+from grasptool.grasp_types import Gripper
 
 
 @dataclass

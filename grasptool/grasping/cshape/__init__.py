@@ -45,7 +45,7 @@ from grasptool.grasping.cshape.table import SupportPlane, find_table
 from grasptool.grasping.cshape.unseen import manmade_unseen, view_basis
 from grasptool.grasping.cshape.ranker import load_model, reorder
 from grasptool.grasping.pinch_statics import pinch_levers
-from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.grasp_types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import local_pca
 from grasptool.geometry.voxels import voxel_downsample
 
@@ -376,7 +376,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: CShapeConfig | None = None, *, sce
     Examples
     --------
     >>> from grasptool.grasping import cshape
-    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.grasp_types import load_gripper
     >>> from grasptool.io.clouds import read_cloud
     >>> fetch = load_gripper("lacquey_fetch")
     >>> result = cshape.plan(read_cloud("clouds/mug_notable.pcd"), fetch)

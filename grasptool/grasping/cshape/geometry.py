@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasptool.grasping.types import Gripper
+from grasptool.grasp_types import Gripper
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from grasptool.grasping import cshape as C
 from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.cshape.geometry import in_approach_path, inside_cshape
 from grasptool.grasping.cshape.screen import frames
-from grasptool.grasping.types import GraspResult, Gripper
+from grasptool.grasp_types import GraspResult, Gripper
 from grasptool.perception.features import estimate_normals
 
 

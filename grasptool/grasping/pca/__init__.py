@@ -31,7 +31,7 @@ from grasptool.errors import GraspToolError, InputError
 from grasptool.geometry.timing import StageTimer
 from grasptool.grasping.pca import scan as pca_scan
 from grasptool.grasping.pca.move import camera_move
-from grasptool.grasping.types import Grasp, GraspResult, Gripper
+from grasptool.grasp_types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import pca_frame
 
 ALGORITHM = "pca"
@@ -428,7 +428,7 @@ def plan(cloud: Cloud, gripper: Gripper, cfg: PcaConfig | None = None, *,
     Examples
     --------
     >>> from grasptool.grasping import pca
-    >>> from grasptool.grasping.types import load_gripper
+    >>> from grasptool.grasp_types import load_gripper
     >>> from grasptool.io.clouds import read_cloud
     >>> result = pca.plan(read_cloud("clouds/golden_box_notable.pcd"), load_gripper("lacquey_fetch"))
     >>> result.algorithm, len(result.grasps) > 0

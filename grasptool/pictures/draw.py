@@ -23,8 +23,8 @@ from matplotlib.colors import Normalize  # noqa: E402
 from mpl_toolkits.mplot3d import proj3d  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
 
-from grasptool.grasping.types import Box, Grasp, Gripper  # noqa: E402
-from grasptool.reports.mcap_features import Layer  # noqa: E402
+from grasptool.grasp_types import Box, Grasp, Gripper  # noqa: E402
+from grasptool.pictures.mcap_features import Layer  # noqa: E402
 
 VIEWS = {"iso": (25.0, -60.0), "top": (90.0, -90.0), "front": (0.0, -90.0)}
 # the 6 faces of a box as corner indices of Box.corners() (sign order x, y, z)

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
-from grasptool.reports.draw import FACES, VIEWS, _equal_aspect  # noqa: E402
+from grasptool.pictures.draw import FACES, VIEWS, _equal_aspect  # noqa: E402
 
 ROBOT_COLOUR = (0.95, 0.55, 0.1, 0.9)
 SIDES = 16  # polygon sides of a drawn cylinder

@@ -3,7 +3,7 @@ and `make reproduce-pictures` (grasptool.reports.pictures), so both call the sam
 
 Grasps are drawn on their cloud with the gripper's real outline and, given the algorithm's MCAP
 log, its intermediate features; a trajectory becomes a strip of robot poses among the scene's
-obstacles (grasptool.reports.draw, grasptool.reports.draw_motion).
+obstacles (grasptool.pictures.draw, grasptool.pictures.draw_motion).
 """
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from grasptool import io, planning, reports, robots
+from grasptool import io, pictures, planning, robots
 from grasptool.config import validate
 from grasptool.errors import InputError
-from grasptool.grasping.types import Grasp, Gripper
+from grasptool.grasp_types import Grasp, Gripper
 
 SCHEMAS = ("grasptool.grasps/", "grasptool.scene-grasps/", "grasptool.trajectory/")
 
@@ -59,8 +59,8 @@ def log_topic_lines(doc: dict, log_path) -> list[str]:
     """The topics of an algorithm's MCAP log, one line each, '*' before the ones drawn by default."""
     if not log_path:
         raise InputError("--feature-topics list needs --log RUN.mcap")
-    available = reports.mcap_features.log_topics(log_path)
-    defaults = {t.partition("#")[0] for t in reports.mcap_features.default_topics(str(doc.get("algorithm", "")),
+    available = pictures.mcap_features.log_topics(log_path)
+    defaults = {t.partition("#")[0] for t in pictures.mcap_features.default_topics(str(doc.get("algorithm", "")),
                                                                                    available)}
     lines = [f"{'*' if topic in defaults else ' '} {topic}  ({schema})" for topic, schema in sorted(available.items())]
     return lines + ["* = drawn by default"]
@@ -85,7 +85,7 @@ def _feature_layers(doc: dict, log_path, topics: list[str]):
     its default topics adapt to what the run logged."""
     if not log_path:
         return None, (doc.get("extra") or {}).get("features")
-    mf = reports.mcap_features
+    mf = pictures.mcap_features
     chosen = topics or mf.default_topics(str(doc.get("algorithm", "")), mf.log_topics(log_path))
     frame = (doc.get("input") or {}).get("frame") or "world"
     return mf.read_layers(log_path, chosen, frame=frame, strict=bool(topics)), None
@@ -105,7 +105,7 @@ def draw_grasp_doc(doc: dict, json_path, output, *, cloud_path=None, top_k: int 
     if not grasps:
         title += f" ({doc.get('reason')})"
     with io.atomic.atomic_path(output) as tmp:
-        reports.draw.draw_grasps(tmp, grasps, gripper, None if cloud is None else cloud.points,
+        pictures.draw.draw_grasps(tmp, grasps, gripper, None if cloud is None else cloud.points,
                                  None if cloud is None else cloud.colors, features, view=view, title=title,
                                  size_px=size_px, layers=layers)
 
@@ -124,7 +124,7 @@ def draw_trajectory_doc(doc: dict, json_path, output, *, scene_name=None, n_pose
     if wp and any(len(q) != robot.dof for q in wp):
         raise InputError(f"{json_path}: waypoints need {robot.dof} joint values for {robot.name}")
     with io.atomic.atomic_path(output) as tmp:
-        reports.draw_motion.draw_trajectory(tmp, doc, robot, scene, n_poses=n_poses, view=view,
+        pictures.draw_motion.draw_trajectory(tmp, doc, robot, scene, n_poses=n_poses, view=view,
                                             panel_px=max(200, 2 * size_px // max(n_poses, 1)))
 
 

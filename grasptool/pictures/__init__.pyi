@@ -1,0 +1,6 @@
+from . import (
+    draw,
+    draw_motion,
+    files,
+    mcap_features,
+)
