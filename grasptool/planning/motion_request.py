@@ -28,7 +28,7 @@ class GraspGoal:
 
 
 @dataclass
-class Planned:
+class PlannedMotion:
     """The trajectory document of a request, with the plan and the goal poses it aimed at (for the log)."""
 
     doc: dict
@@ -52,7 +52,7 @@ def _failed(planner, status, reason, start, problem, dof, goals=None) -> PlanRes
 
 def plan_request(robot, scene, *, start=None, start_pose=None, goal=None, goal_pose=None,
                  grasp: GraspGoal | None = None, planner: str, params: dict, time_limit: float, seed: int,
-                 lvsf: float, simplify: bool, ik_samples: int, scene_file: str) -> Planned:
+                 lvsf: float, simplify: bool, ik_samples: int, scene_file: str) -> PlannedMotion:
     """Plan one motion of `robot` in `scene` and build its trajectory document.
 
     Parameters
@@ -66,7 +66,7 @@ def plan_request(robot, scene, *, start=None, start_pose=None, goal=None, goal_p
 
     Returns
     -------
-    Planned
+    PlannedMotion
         Unsolved plans (no IK solution, planner crash, blocked approach) come back with
         `result.solved` False and the reason; only bad input raises.
     """
@@ -109,4 +109,4 @@ def plan_request(robot, scene, *, start=None, start_pose=None, goal=None, goal_p
         else:
             result.solved = False
             result.reason = "the straight approach from the pre-grasp pose to the grasp is blocked or unreachable"
-    return Planned(trajectory_document(robot, scene, result, base, extra=extra), result, base, goal_poses)
+    return PlannedMotion(trajectory_document(robot, scene, result, base, extra=extra), result, base, goal_poses)
