@@ -27,6 +27,7 @@ import numpy as np
 from grasptool.cloud import Cloud
 from grasptool.geometry import rotations
 from grasptool.geometry.planes import fit_plane_ransac
+from grasptool.errors import InputError
 
 SCHEMA_ID = "grasptool.scene/1"
 SOURCES = ("given", "extrinsics", "tf", "file", "segment", "estimated", "default", "none")
@@ -171,8 +172,6 @@ class SceneContext:
 
     @staticmethod
     def from_json(doc: dict) -> "SceneContext":
-        from grasptool.errors import InputError
-
         if not isinstance(doc, dict) or doc.get("schema") != SCHEMA_ID:
             raise InputError(f"not a scene context (schema {doc.get('schema') if isinstance(doc, dict) else None!r}, "
                              f"expected {SCHEMA_ID!r})")

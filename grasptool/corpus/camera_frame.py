@@ -19,6 +19,7 @@ import numpy as np
 
 from grasptool.cloud import Cloud
 from grasptool.scene import matrix_to_quat, quat_to_matrix, rigid, transform_cloud
+from grasptool.io.clouds import read_cloud, write_cloud
 
 
 def camera_pose(world: Cloud) -> np.ndarray:
@@ -41,8 +42,6 @@ def extrinsics_yaml(pose: np.ndarray, source: str) -> str:
 
 
 def write_camera_frame_corpus(corpus: Path, out: Path) -> list[Path]:
-    from grasptool.io.clouds import read_cloud, write_cloud
-
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for src in sorted(corpus.glob("*_table.pcd")):

@@ -41,6 +41,11 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.errors import GraspToolError, InputError
+from grasptool.config import load_model
+from grasptool.corpus.build import CorpusConfig, DEFAULT_CONFIG, _at_resolution, _seed
+from grasptool.io.atomic import write_text
+from grasptool.io.meshes import load_mesh, read_obj_groups
+from grasptool.perception.scan import SceneObject, load_camera, place_on_table, render, write_scan
 
 HELD_OUT_FIRST = 500  # random_urdfs 500-999 are for judging only: never imported, read or listed
 SOURCE = "pybullet_data random_urdfs (bullet3, zlib licence)"
@@ -111,7 +116,6 @@ def convex_parts(obj_path: Path, scale: np.ndarray) -> ImportedMesh:
     """The OBJ's groups as convex hulls (what pybullet collides with), with the URDF's scale."""
     import trimesh
 
-    from grasptool.io.meshes import read_obj_groups
 
     uniform = bool(np.allclose(scale, scale[0]))
     stretch = np.ones(3) if uniform else np.asarray(scale, float)
@@ -142,17 +146,6 @@ def parts_obj_text(parts) -> str:
 
 def import_object(number: int, out: Path, cfg, root: Path | None = None) -> dict:
     """Write one object's mesh, single-view cloud and sidecar into `out/<split>/`; its row."""
-    from grasptool.corpus.build import _at_resolution, _seed
-    from grasptool.io.atomic import write_text
-    from grasptool.io.meshes import load_mesh
-    from grasptool.perception.scan import (
-        SceneObject,
-        load_camera,
-        place_on_table,
-        render,
-        write_scan,
-    )
-
     split = split_of(number)  # refuses 500-999 before any path of theirs is built
     src = urdf_mesh(urdf_path(number, root))
     imported = convex_parts(src.path, src.scale)
@@ -222,10 +215,6 @@ def readme(rows: list[dict]) -> str:
 
 
 def main(argv=None) -> int:
-    from grasptool.config import load_model
-    from grasptool.corpus.build import DEFAULT_CONFIG, CorpusConfig
-    from grasptool.io.atomic import write_text
-
     ap = argparse.ArgumentParser(prog="python -m grasptool.corpus.public", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="clouds/public/random_urdfs", help="output folder")
     ap.add_argument("--first", type=int, default=0, help="first object number (default 0)")

@@ -29,7 +29,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from grasptool.cloud import Cloud
-from grasptool.config import CONFIG_ROOT, StrictModel, read_model_json
+from grasptool.config import CONFIG_ROOT, StrictModel, default_config_path, load_model, read_model_json
 from grasptool.errors import ConfigError
 from grasptool.grasp_types import GraspResult, Gripper
 
@@ -133,8 +133,6 @@ def grasp_score(name: str, grasp) -> float:
 
 def load_config(path: str | Path | None = None, overrides: dict | None = None) -> AutoConfig:
     """configs/algorithms/auto.yaml when it exists (or `path`), with dotted-key overrides."""
-    from grasptool.config import default_config_path, load_model
-
     default = default_config_path("algorithms", "auto")
     return load_model(AutoConfig, path or (default if Path(default).exists() else None), overrides)
 

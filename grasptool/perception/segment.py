@@ -28,6 +28,7 @@ from grasptool.geometry.planes import Plane, PlaneFit, fit_plane_ransac
 from grasptool.perception.lccp import LCCPConfig, lccp_labels
 from grasptool.perception.region_growing import RegionGrowingConfig, region_growing_labels
 from grasptool.geometry.voxels import voxel_downsample, voxel_keys  # noqa: F401 - also named here
+from grasptool.perception.features import estimate_normals
 
 METHODS = ("euclidean", "region_growing", "lccp")
 # The thesis's clustering (section 3.2.2): its reproductions pin it. The default is LCCP, chosen
@@ -151,8 +152,6 @@ def groups_from_labels(labels: np.ndarray, cfg: Clustering) -> list[np.ndarray]:
 
 def cluster_groups(cloud: Cloud, cfg: SegmentConfig) -> list[np.ndarray]:
     """Split the points above the table into object groups with the configured method."""
-    from grasptool.perception.features import estimate_normals
-
     pts = cloud.points
     if cfg.method == "euclidean" or len(pts) < 3:
         return euclidean_clusters(pts, cfg.cluster)

@@ -7,13 +7,14 @@ from __future__ import annotations
 import numpy as np
 
 from grasptool.errors import InputError
+from grasptool.cloud import Cloud
+from grasptool.io.meshes import load_sidecar, sidecar_path
+from grasptool.perception.scan import look_at, render, scene_center, scene_from_sidecar
 
 
 def sidecar_viewpoints(path) -> np.ndarray:
     """(hand, head) camera positions of a two-camera scan's sidecar (cameras named head/hand;
     otherwise in the sidecar's order)."""
-    from grasptool.io.meshes import load_sidecar
-
     gt = load_sidecar(path)
     cams = gt.cameras
     if len(cams) < 2:
@@ -29,11 +30,8 @@ def sidecar_rescan(cloud_path):
     sidecar with the object's mesh: the sidecar's scene (mesh, table, the first camera's
     sensor model) is rendered again from the new viewpoint, looking at the object's centre,
     and the object's points (rendered labels) are returned. None without a sidecar."""
-    from grasptool.io.meshes import sidecar_path
-
     if not sidecar_path(cloud_path).exists():
         return None
-    from grasptool.perception.scan import look_at, render, scene_center, scene_from_sidecar
 
     scene = scene_from_sidecar(cloud_path)
     if not scene.objects or not scene.cameras:
@@ -42,8 +40,6 @@ def sidecar_rescan(cloud_path):
     target = scene_center(scene.objects)
 
     def rescan(viewpoint):
-        from grasptool.cloud import Cloud
-
         scan = render(scene.objects, camera, look_at(viewpoint, target), table=scene.table, noise=scene.noise,
                       seed=scene.seed + 1, name="moved")
         keep = scan.labels == 1
@@ -57,8 +53,6 @@ def sidecar_rescan(cloud_path):
 
 def sidecar_table(cloud_path):
     """The table plane [a, b, c, d] of the input's sidecar, or None."""
-    from grasptool.io.meshes import load_sidecar, sidecar_path
-
     if not sidecar_path(cloud_path).exists():
         return None
     return load_sidecar(cloud_path).table_plane

@@ -9,6 +9,9 @@ every panel so each pose reads in context.
 from __future__ import annotations
 
 import matplotlib
+from grasptool.planning.planners import time_parametrize
+from grasptool.planning.pybullet_check import densify
+from grasptool.robots.robot import pose_to_matrix
 
 matplotlib.use("Agg")
 
@@ -88,9 +91,6 @@ def robot_faces(robot, q, base: np.ndarray) -> list[np.ndarray]:
 def pick_poses(doc: dict, robot, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """n joint vectors at even times along the (densified, time-parametrised) path, their times,
     and the whole densified path."""
-    from grasptool.planning.planners import time_parametrize
-    from grasptool.planning.pybullet_check import densify
-
     wp = np.asarray(doc.get("waypoints") or [], float).reshape(-1, robot.dof)
     if not len(wp):
         start = doc.get("start")
@@ -105,8 +105,6 @@ def pick_poses(doc: dict, robot, n: int) -> tuple[np.ndarray, np.ndarray, np.nda
 def draw_trajectory(path, doc: dict, robot, scene, n_poses: int = 5, view: str = "iso", panel_px: int = 360,
                     title: str = "") -> dict:
     """Write the strip PNG; returns {"times": drawn times, "size": (w, h)}."""
-    from grasptool.robots.robot import pose_to_matrix
-
     base = pose_to_matrix(doc.get("base") or [0, 0, 0, 0, 0, 0, 1])
     qs, times, dense = pick_poses(doc, robot, n_poses)
     tool_path = np.array([robot.tool_pose(q, base)[:3, 3] for q in dense])

@@ -18,8 +18,11 @@ from pydantic import Field
 
 from grasptool.config import CONFIG_ROOT, StrictModel, load_model, read_yaml
 from grasptool.errors import ConfigError, InputError
-from grasptool.executor import LOCAL, ExecutorSpec
-from grasptool.planning.planners import PLANNERS
+from grasptool.executor import ExecutorSpec, LOCAL, ray_stream
+from grasptool.planning.planners import PLANNERS, plan_motion, resolve_states
+from grasptool.planning.checker import make_checker
+from grasptool.planning.scene import load_scene
+from grasptool.robots.robot import load_robot, pose_to_matrix
 
 STATUS_ENUM = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal type", "Timeout",
                "Approximate solution", "Exact solution", "Crash", "Abort"]
@@ -108,11 +111,6 @@ def study_keys(study: Study, runs: int | None = None) -> list[RunKey]:
 # --- problems: start and goal joints solved once per (benchmark, robot) ---------------------
 
 def resolve_problems(study: Study) -> dict[str, dict]:
-    from grasptool.planning.checker import make_checker
-    from grasptool.planning.planners import resolve_states
-    from grasptool.planning.scene import load_scene
-    from grasptool.robots.robot import load_robot, pose_to_matrix
-
     out = {}
     for b in study.benchmarks:
         scene = load_scene(b.scene)
@@ -133,10 +131,6 @@ def resolve_problems(study: Study) -> dict[str, dict]:
 
 def run_one(task: dict) -> dict:
     """Plan once; returns the run's record (planner statistics)."""
-    from grasptool.planning.planners import plan_motion
-    from grasptool.planning.scene import load_scene
-    from grasptool.robots.robot import load_robot
-
     robot = load_robot(task["robot"])
     scene = load_scene(task["scene"])
     t0 = time.perf_counter()
@@ -355,8 +349,6 @@ def _run_ray(todo: list[RunKey], task_of, worker, grace: float, executor: Execut
     """Every run as a Ray task that forks the run's child on its node (run_isolated): a child
     that dies, a worker or a node that is lost cost a bounded number of retries, then the run is
     recorded as crashed with the reason."""
-    from grasptool.executor import ray_stream
-
     items = [(worker, task_of(k), k.time_limit + grace) for k in todo]
     for index, got in ray_stream(executor, run_isolated, items, names=[k.id for k in todo],
                                  retry_exceptions=[RunCrashed]):

@@ -9,6 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.io.atomic import atomic_path
+from grasptool.planning.checker import make_checker
+from grasptool.planning.planners import resolve_states
+from grasptool.planning.scene import load_scene
+from grasptool.robots.robot import load_robot, pose_to_matrix
 
 _CUBE = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
 _EDGES = [(a, b) for a in range(8) for b in range(a + 1, 8) if np.sum(_CUBE[a] != _CUBE[b]) == 1]
@@ -37,9 +41,6 @@ def draw_scene(scene, path, robots=None, seed: int = 0) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from grasptool.planning.checker import make_checker
-    from grasptool.planning.planners import resolve_states
-    from grasptool.robots.robot import load_robot, pose_to_matrix
 
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(111, projection="3d")
@@ -88,8 +89,6 @@ def draw_scene(scene, path, robots=None, seed: int = 0) -> None:
 
 
 def main(argv=None):
-    from grasptool.planning.scene import load_scene
-
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("scenes", nargs="+")
     ap.add_argument("-o", "--out", default="docs/planning")

@@ -17,6 +17,7 @@ from grasptool.errors import InputError
 from grasptool.planning.checker import extension, make_checker
 from grasptool.planning.scene import Constraint, Scene, StateSpec
 from grasptool.robots.robot import Robot, pose_to_matrix
+from grasptool.isolation import ChildCrashed, run_in_child
 
 # The study's planners, in the order of the thesis's tables (Table 6.3).
 PLANNERS = (
@@ -180,8 +181,6 @@ def run_isolated(fn, *args, **kwargs):
     """fn(*args, **kwargs) in a forked child, so a crash inside OMPL (OMPL 1.5.2's BFMT segfaults
     on some problems) becomes a PlannerCrashed error instead of killing the caller. Errors the
     child raises are raised again here."""
-    from grasptool.isolation import ChildCrashed, run_in_child
-
     try:
         return run_in_child(fn, *args, **kwargs)
     except ChildCrashed as exc:

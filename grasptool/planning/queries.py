@@ -24,15 +24,17 @@ import numpy as np
 from pydantic import ValidationError
 
 from grasptool.errors import InputError, NoResultError
+from grasptool.io.atomic import ensure_parent
+from grasptool.planning.api import Planner
+from grasptool.planning.planners import PlanResult, check_planner
+from grasptool.planning.scene import StateSpec
+from grasptool.planning.trajectory import trajectory_document, validation_errors
 
 QUERY_KEYS = {"id", "start", "goal", "planner", "params", "time_limit", "seed"}
 
 
 def read_queries(path: str | Path) -> list[dict]:
     """The query objects of a JSONL file (blank lines skipped); InputError naming the bad line."""
-    from grasptool.planning.planners import check_planner
-    from grasptool.planning.scene import StateSpec
-
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{p}: not found, expected a JSONL file of queries")
@@ -70,11 +72,6 @@ def read_queries(path: str | Path) -> list[dict]:
 
 def plan_queries(robot_ref, scene_ref, queries_path, output, *, planner: str, params: dict, time_limit: float,
                  seed: int, lvsf: float, simplify: bool) -> int:
-    from grasptool.io.atomic import ensure_parent
-    from grasptool.planning.api import Planner
-    from grasptool.planning.planners import PlanResult
-    from grasptool.planning.trajectory import trajectory_document, validation_errors
-
     if Path(output).suffix.lower() != ".jsonl":
         raise InputError(f"{output}: with --queries the output is a .jsonl file (one record per query)")
     queries = read_queries(queries_path)

@@ -22,6 +22,14 @@ import numpy as np
 
 from grasptool.grasping.boundary import load_config, plan
 from grasptool.grasp_types import load_gripper
+from grasptool.config import load_model
+from grasptool.corpus.build import CorpusConfig, DEFAULT_CONFIG, _at_resolution
+from grasptool.grasping.quality import MeshChecker, antipodal
+from grasptool.io.atomic import write_json, write_text
+from grasptool.io.clouds import read_cloud
+from grasptool.io.meshes import load_sidecar
+from grasptool.perception.scan import SceneObject, load_camera, place_on_table, render
+from grasptool.pictures.draw import draw_grasps
 
 MU = 0.4
 GRIPPERS = ("lacquey_fetch", "pr2")
@@ -84,10 +92,6 @@ def _stand_in(name: str):
 
 def _scan_stand_in(name: str, seed: int = 0):
     """Scan a stand-in with the corpus's single-view camera (object alone, sensor noise on)."""
-    from grasptool.corpus.build import DEFAULT_CONFIG, CorpusConfig, _at_resolution
-    from grasptool.config import load_model
-    from grasptool.perception.scan import SceneObject, load_camera, place_on_table, render
-
     cfg = load_model(CorpusConfig, DEFAULT_CONFIG)
     view = _at_resolution(cfg.single, cfg.resolution)
     mesh = _stand_in(name)
@@ -98,9 +102,6 @@ def _scan_stand_in(name: str, seed: int = 0):
 
 def load_example(name: str, corpus: Path):
     """(cloud, ground-truth mesh in the cloud frame, table plane or None, source label)."""
-    from grasptool.io.clouds import read_cloud
-    from grasptool.io.meshes import load_sidecar
-
     path = corpus / f"{name}_notable.pcd"
     if path.exists():
         gt = load_sidecar(path)
@@ -111,8 +112,6 @@ def load_example(name: str, corpus: Path):
 
 
 def _checks(grasp, gripper, mesh, plane) -> tuple[bool | None, bool | None]:
-    from grasptool.grasping.quality import MeshChecker, antipodal
-
     free = MeshChecker(mesh, table_plane=plane).collision(grasp, gripper).free
     anti = antipodal(grasp, mesh, mus=(MU,))
     return free, bool(anti.ok[MU])
@@ -149,8 +148,6 @@ def run(corpus: Path, out: Path, repeat: int = 5, pictures: bool = True, only: l
 
 
 def _picture(path: Path, res, gripper, cloud, title: str) -> None:
-    from grasptool.pictures.draw import draw_grasps
-
     f = res.features
     feats = {"hull": {"type": "polygon", "data": f["hull"]},
              "step points": {"type": "points", "data": f["step_points"]},
@@ -223,7 +220,6 @@ def main(argv=None) -> int:
     ap.add_argument("--no-pictures", action="store_true")
     ap.add_argument("--only", nargs="*", default=None, help="object names (default: every example)")
     args = ap.parse_args(argv)
-    from grasptool.io.atomic import write_json, write_text
 
     rows = run(args.corpus, args.out, args.repeat, pictures=not args.no_pictures, only=args.only)
     write_text(args.out / "tables" / "ch4_examples.md", markdown(rows))

@@ -33,6 +33,8 @@ from grasptool.config import StrictModel, load_model
 from grasptool.errors import ConfigError, GraspToolError, InputError
 from grasptool.io.atomic import write_json, write_text
 from grasptool.sim.evaluate import FITS, rate_cell
+from grasptool.sim.overrides import parse_sets
+from grasptool.sim.protocol import load_object_physics, load_protocol
 
 DEFAULT_CONFIG = "configs/eval/sensitivity.yaml"
 
@@ -61,9 +63,6 @@ def load_study(path: str | Path) -> StudyConfig:
     """The study config, checked before anything runs: unique variant names, the reference among
     them, and every --set item a key the protocol or physics loader accepts (a typo in the last
     variant should not surface after an hour of the others)."""
-    from grasptool.sim.overrides import parse_sets
-    from grasptool.sim.protocol import load_object_physics, load_protocol
-
     cfg = load_model(StudyConfig, path)
     names = [v.name for v in cfg.variants]
     if len(set(names)) != len(names):
@@ -100,8 +99,6 @@ def evaluate_args(cfg: StudyConfig, variant: Variant, quick: bool) -> list[str]:
 def reusable(folder: Path, args: list[str], sets: list[str]) -> bool:
     """Whether folder holds a finished run of exactly these evaluate arguments, and its
     results.json records the overrides they ask for."""
-    from grasptool.sim.overrides import parse_sets
-
     try:
         meta = json.loads((folder / "variant.json").read_text())
         doc = json.loads((folder / "results.json").read_text())

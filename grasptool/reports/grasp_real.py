@@ -29,6 +29,16 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from grasptool.reports.segment_real import CATEGORIES, OBJECT_LABEL, THRESHOLD, chosen_scenes, read_labels
+from grasptool import grasping
+from grasptool.config import default_config_path, load_model
+from grasptool.grasp_types import load_gripper
+from grasptool.grasping.clearance import obstacle_hits
+from grasptool.grasping.scene_plan import plan_scene
+from grasptool.io.atomic import write_json, write_text
+from grasptool.io.clouds import read_cloud
+from grasptool.perception.segment import SegmentConfig
+from grasptool.reports.real_experiments import grasp_checks
+from grasptool.scene import resolve_scene
 
 ALGORITHMS = ("cshape", "auto", "boundary", "pca", "random")
 APPROACH = 0.10  # m of straight approach checked, as the algorithms check the table
@@ -44,9 +54,6 @@ def scene_obstacles(points: np.ndarray, obj: np.ndarray, height: np.ndarray) -> 
 
 def judge_object(k: int, found, cloud, labels: np.ndarray, gripper) -> dict:
     """The record of object k of a plan_scene result: its label purity and its best grasp's checks."""
-    from grasptool.grasping.clearance import obstacle_hits
-    from grasptool.reports.real_experiments import grasp_checks
-
     obj, planned = found.objects[k], found.planned[k]
     _, nearest = cKDTree(cloud.points).query(obj.points, k=1)
     lab = labels[nearest]
@@ -71,11 +78,6 @@ def judge_object(k: int, found, cloud, labels: np.ndarray, gripper) -> dict:
 
 
 def run_scene(path: Path, category: str, algorithm: str, gripper, seg_cfg) -> dict:
-    from grasptool import grasping
-    from grasptool.grasping.scene_plan import plan_scene
-    from grasptool.io.clouds import read_cloud
-    from grasptool.scene import resolve_scene
-
     cloud, labels = read_cloud(path), read_labels(path)
     t = time.perf_counter()
     scene = resolve_scene(cloud, seed=seg_cfg.seed)
@@ -133,11 +135,6 @@ def markdown(by_alg: dict[str, list[dict]], seg_method: str, gripper: str) -> st
 
 
 def main(argv=None) -> None:
-    from grasptool.config import default_config_path, load_model
-    from grasptool.grasp_types import load_gripper
-    from grasptool.io.atomic import write_json, write_text
-    from grasptool.perception.segment import SegmentConfig
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default="clouds/real/mosd_learn")
     ap.add_argument("--algorithms", default=",".join(ALGORITHMS))

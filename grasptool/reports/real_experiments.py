@@ -28,6 +28,14 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.io.atomic import write_json, write_text
+from grasptool import grasping
+from grasptool.config import default_config_path, load_model
+from grasptool.grasp_types import Box, load_gripper
+from grasptool.io.clouds import read_cloud
+from grasptool.perception.in_scene import segment_in_scene
+from grasptool.perception.segment import SegmentConfig, THESIS_METHOD
+from grasptool.pictures.draw import draw_grasps
+from grasptool.scene import SceneContext, resolve_scene
 
 THESIS_FILE = "shared/thesis/000_bad835ac779d772c.txt"
 # Thesis Table 3.2 (lines 695-699): real-robot pca, XOY (rad) and XOZ (mm).
@@ -123,9 +131,6 @@ def segmented_scene(cloud):
     """(segmentation, scene context) of a whole real scene, as `grasptool grasp` makes them: the
     context from the file or the data (grasptool.scene.resolve_scene), `segment` run in its
     working frame, and the table it finds carried into the context."""
-    from grasptool.perception.in_scene import segment_in_scene
-    from grasptool.scene import resolve_scene
-
     cfg = segment_config()
     scene = resolve_scene(cloud, seed=cfg.seed)
     seg = segment_in_scene(cloud, scene, cfg)
@@ -137,9 +142,6 @@ def segmented_scene(cloud):
 def segment_config():
     """`segment`'s defaults with the thesis's Euclidean clustering and without the
     down-sampling: the objects keep the sensor's points, as the thesis's point counts do."""
-    from grasptool.config import default_config_path, load_model
-    from grasptool.perception.segment import THESIS_METHOD, SegmentConfig
-
     cfg = load_model(SegmentConfig, default_config_path("algorithms", "segment"), {"method": THESIS_METHOD})
     return cfg.model_copy(update={"select": "all", "voxel_size": 0.0})
 
@@ -156,9 +158,6 @@ def hidden_point_view(points: np.ndarray, camera: np.ndarray) -> np.ndarray:
 
 def load_object(obj: RealObject, root: Path, cache: dict) -> ObjectCloud:
     """The object's points and support plane, by its `pick`."""
-    from grasptool.io.clouds import read_cloud
-    from grasptool.scene import SceneContext
-
     path = root / obj.cloud
     kind, arg = obj.pick
     if kind == "view":
@@ -193,8 +192,6 @@ def grasp_checks(grasp, gripper, points: np.ndarray, plane: np.ndarray, approach
     between its finger pads, none inside a finger or the palm, and the width is within the
     opening. clears_table: the open gripper stays above the plane all along its last
     `approach` metres (Grasp.lowest_on_approach), with the clearance in mm."""
-    from grasptool.grasp_types import Box
-
     boxes = grasp.gripper_boxes(gripper)
     fd = gripper.finger_depth
     between = Box(grasp.position + grasp.rotation @ np.array([0.0, 0.0, -fd / 2]), grasp.rotation,
@@ -215,8 +212,6 @@ def _timed(fn):
 
 def run_pca(scene: ObjectCloud, gripper, repeat: int):
     """pca through the algorithm registry (in the scene's working frame): ({numbers}, Planned)."""
-    from grasptool import grasping
-
     cfg = grasping.load_config("pca")
     runs = [_timed(lambda: grasping.plan("pca", scene.cloud, gripper, scene.context, cfg)) for _ in range(repeat)]
     planned = runs[0][0]
@@ -231,8 +226,6 @@ def run_pca(scene: ObjectCloud, gripper, repeat: int):
 
 def run_cshape(scene: ObjectCloud, gripper, trials: int):
     """cshape through the registry: `first` with `trials` seeds, `best` (at most 3 repeats)."""
-    from grasptool import grasping
-
     base = grasping.load_config("cshape")
 
     def call(**update):
@@ -255,8 +248,6 @@ def run_cshape(scene: ObjectCloud, gripper, trials: int):
 
 def picture(path: Path, planned, gripper, title: str) -> None:
     """The best grasp on the object's points in the scene's working frame (z up, on the table)."""
-    from grasptool.pictures.draw import draw_grasps
-
     from PIL import Image
 
     cloud = planned.working_cloud
@@ -268,8 +259,6 @@ def picture(path: Path, planned, gripper, title: str) -> None:
 
 
 def run(root: Path, gripper_name: str, trials: int, repeat: int, objects=None, pictures: Path | None = None) -> list[dict]:
-    from grasptool.grasp_types import load_gripper
-
     gripper = load_gripper(gripper_name)
     cache: dict = {}
     rows = []

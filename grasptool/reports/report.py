@@ -23,6 +23,7 @@ from pathlib import Path
 import markdown
 
 from grasptool.io.atomic import write_text
+from grasptool.reports.real_experiments import THESIS_6_6
 
 DATA_SUFFIXES = (".json", ".mcap", ".csv", ".log", ".db")
 PACKAGES = ("numpy", "scipy", "open3d", "trimesh", "pybullet", "mcap", "shapely", "matplotlib")
@@ -170,7 +171,6 @@ def _h_real(doc):
         return (f"median XOY {_median(v[0] for v in THESIS_3_2.values()):.3g} rad on its {len(THESIS_3_2)} objects",
                 f"median XOY {_median(r.get('xoy_rad') for r in found) or float('nan'):.3g} rad, "
                 f"grasps on {len(found)} of {len(rows)} real objects")
-    from grasptool.reports.real_experiments import THESIS_6_6
 
     return (f"median {_median(v[1] for v in THESIS_6_6.values()):.2f} s on its {len(THESIS_6_6)} objects",
             f"median {_ms(_median(r.get('time_first_s') for r in rows))} (first), "

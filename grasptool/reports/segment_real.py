@@ -20,13 +20,15 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from grasptool.config import load_model
+from grasptool.config import default_config_path, load_model
 from grasptool.errors import InputError, NoResultError
 from grasptool.io import pcd as pcd_io
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.in_scene import segment_in_scene
 from grasptool.perception.segment import METHODS, SegmentConfig
 from grasptool.scene import resolve_scene
+from grasptool.io.atomic import write_text
+from grasptool.reports.segment_scores import score_scene as score_single, table_scenes
 
 # mOSD README: learn 0-16 boxes, 17-24 stacked boxes, 25-32 occluded objects, 33-44 cylindric
 CATEGORIES = (("boxes", range(0, 17)), ("stacked boxes", range(17, 25)),
@@ -177,8 +179,6 @@ def single_object_check(corpus: Path, base: SegmentConfig, methods: list[str]) -
     (largest cluster: object kept < 95 % or table left > 2 %, as in results/tables/segment.md).
     The thesis's objects are often not convex (mug, drill, vase): a method that cuts at concave
     creases may split them."""
-    from grasptool.reports.segment_scores import score_scene as score_single, table_scenes
-
     out = {}
     for m in methods:
         cfg = base.model_copy(update={"method": m, "select": "largest"})
@@ -267,9 +267,6 @@ def sweep_markdown(key: str, rows: list[tuple[object, dict, list[str] | None]], 
 
 def run_sweep(spec: str, cfg_path, scenes, corpus: str, out: str) -> None:
     """The default method under each value of one config key (`--sweep`)."""
-    from grasptool.io.atomic import write_text
-    from grasptool.reports.segment_scores import table_scenes
-
     key, values = parse_sweep(spec)
     n_single = len(table_scenes(Path(corpus))) if corpus else 0
     rows, method = [], None
@@ -285,9 +282,6 @@ def run_sweep(spec: str, cfg_path, scenes, corpus: str, out: str) -> None:
 
 
 def main(argv=None) -> None:
-    from grasptool.config import default_config_path
-    from grasptool.io.atomic import write_text
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default="clouds/real/mosd_learn")
     ap.add_argument("--config", default=None, help="segment config (default configs/algorithms/segment.yaml)")

@@ -13,6 +13,7 @@ from grasptool.errors import NoResultError
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
 from grasptool.perception.segment import THESIS_METHOD, SegmentConfig, label_scores, segment
+from grasptool.io.atomic import write_text
 
 
 @dataclass
@@ -61,8 +62,6 @@ def markdown(scores: list[SceneScore]) -> str:
 
 
 def main(argv=None) -> None:
-    from grasptool.io.atomic import write_text
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--corpus", default="clouds")
     ap.add_argument("--out", default="results/tables/segment.md")

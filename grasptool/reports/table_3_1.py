@@ -21,6 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.io.atomic import write_json, write_text
+from grasptool.grasp_types import load_gripper
+from grasptool.grasping.pca import load_config, plan
+from grasptool.io.clouds import read_cloud
+from grasptool.io.meshes import load_sidecar
+from grasptool.perception.sidecar import sidecar_rescan
 
 THESIS_FILE = "shared/thesis/000_bad835ac779d772c.txt"
 # Thesis Table 3.1 (thesis text lines 672-674): XOY in radians, XOZ in millimetres.
@@ -36,9 +41,6 @@ CORPUS_NAME = {"cup": "mug"}
 
 def object_cloud(path: Path, use_segment: bool = False):
     """(object cloud, table plane or None, sidecar) of a corpus cloud."""
-    from grasptool.io.clouds import read_cloud
-    from grasptool.io.meshes import load_sidecar
-
     cloud = read_cloud(path)
     gt = load_sidecar(path)
     if use_segment:
@@ -69,10 +71,6 @@ def fmt(v, spec: str = ".4g") -> str:
 
 
 def run(corpus: Path, gripper_name: str, use_segment: bool, repeat: int) -> list[dict]:
-    from grasptool.perception.sidecar import sidecar_rescan
-    from grasptool.grasping.pca import load_config, plan
-    from grasptool.grasp_types import load_gripper
-
     cfg = load_config()
     gripper = load_gripper(gripper_name)
     rows = []

@@ -24,6 +24,13 @@ import numpy as np
 
 from grasptool.io.atomic import write_json, write_text
 from grasptool.reports.table_3_1 import THESIS_FILE, fmt
+from grasptool.grasp_types import load_gripper
+from grasptool.grasping.pca import drawable_features, load_config, plan
+from grasptool.grasping.quality import MeshChecker, check_grasps
+from grasptool.io.clouds import read_cloud
+from grasptool.io.meshes import load_sidecar
+from grasptool.perception.sidecar import sidecar_viewpoints
+from grasptool.pictures.draw import draw_grasps
 
 # Thesis Table 3.3 (thesis text lines 813-817). Its columns are "Force balance 1..5" without
 # object names; Figure 3.28, which they belong to, shows the five objects of Table 3.4, so they
@@ -44,11 +51,6 @@ WIDE_OPENING = 0.150
 
 def plan_object(path: Path, gripper, cfg):
     """(object cloud, two-camera GraspResult, sidecar) of one corpus `_twocam` cloud."""
-    from grasptool.grasping.pca import plan
-    from grasptool.io.clouds import read_cloud
-    from grasptool.io.meshes import load_sidecar
-    from grasptool.perception.sidecar import sidecar_viewpoints
-
     gt = load_sidecar(path)
     cloud = read_cloud(path).select(gt.labels > 0)
     res = plan(cloud, gripper, cfg, viewpoints=sidecar_viewpoints(path), table_plane=gt.table_plane)
@@ -58,8 +60,6 @@ def plan_object(path: Path, gripper, cfg):
 def result_row(res, gt, gripper, cfg) -> dict:
     """The final grasp's numbers, the per-viewpoint vectors (G's XOY angles and ΔZ) and the
     mesh checks of one two-camera result."""
-    from grasptool.grasping.quality import MeshChecker, check_grasps
-
     n = int(res.extra["n_viewpoints"])
     row = {"status": res.status, "reason": res.reason, "n_viewpoints": n,
            "span_deg": abs(float(np.degrees(res.extra["span_rad"]))),  # its sign is the turning sense
@@ -84,9 +84,6 @@ def result_row(res, gt, gripper, cfg) -> dict:
 def picture(path: Path, cloud, res, gripper, title: str) -> None:
     """The final grasp on the big cloud with the chosen viewpoint's features (Figure 3.28's
     fourth column)."""
-    from grasptool.grasping.pca import drawable_features
-    from grasptool.pictures.draw import draw_grasps
-
     features = drawable_features(res)
     features.pop("virtual_viewpoints", None)  # half a metre away: the object would be a speck
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -97,9 +94,6 @@ def picture(path: Path, cloud, res, gripper, title: str) -> None:
 def run(corpus: Path, gripper_name: str, pictures: Path | None = None) -> list[dict]:
     """One row per Table 3.3 object; objects with no grasp get a second row with the wide
     what-if gripper (`WIDE_OPENING`) that shows whether the gripper's range is the cause."""
-    from grasptool.grasping.pca import load_config
-    from grasptool.grasp_types import load_gripper
-
     cfg = load_config()
     gripper = load_gripper(gripper_name)
     wide = gripper.model_copy(update={"name": f"{gripper.name} opened to {1e3 * WIDE_OPENING:.0f} mm",
@@ -217,8 +211,6 @@ def notes(rows: list[dict], cfg) -> list[str]:
 
 
 def main(argv=None) -> int:
-    from grasptool.grasping.pca import load_config
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--corpus", default="clouds")
     ap.add_argument("--out", default="results/tables")

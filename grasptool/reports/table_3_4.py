@@ -19,6 +19,10 @@ import numpy as np
 
 from grasptool.io.atomic import write_json, write_text
 from grasptool.reports.table_3_1 import THESIS_FILE, fmt, median_time, object_cloud
+from grasptool.grasp_types import load_gripper
+from grasptool.grasping.pca import load_config, plan
+from grasptool.perception.scan import Rig, View, render_two_camera, scene_from_sidecar
+from grasptool.perception.sidecar import sidecar_viewpoints
 
 # Thesis Table 3.4 (thesis text lines 825-826): points of the big cloud and computing time (s).
 THESIS = {
@@ -34,8 +38,6 @@ def thesis_size_cloud(path: Path, n: int, seed: int = 0):
     """The object of a corpus two-camera cloud rendered again by VGA head and hand cameras
     closer than the corpus's, subsampled (seeded) to `n` points (the thesis's count) where
     more are seen. Returns (cloud, (hand, head) viewpoints)."""
-    from grasptool.perception.scan import Rig, View, render_two_camera, scene_from_sidecar
-
     scene = scene_from_sidecar(path)
     rig = Rig(head=View(name="head", camera="kinect", distance=0.62, azimuth_deg=180.0, elevation_deg=45.0),
               hand=View(name="hand", camera="xtion", distance=0.55, azimuth_deg=270.0, elevation_deg=20.0))
@@ -47,10 +49,6 @@ def thesis_size_cloud(path: Path, n: int, seed: int = 0):
 
 
 def run(corpus: Path, gripper_name: str, repeat: int) -> list[dict]:
-    from grasptool.perception.sidecar import sidecar_viewpoints
-    from grasptool.grasping.pca import load_config, plan
-    from grasptool.grasp_types import load_gripper
-
     cfg = load_config()
     gripper = load_gripper(gripper_name)
     rows = []
@@ -127,8 +125,6 @@ def markdown(rows: list[dict], gripper: str, step_deg: float) -> str:
 
 
 def main(argv=None) -> None:
-    from grasptool.grasping.pca import load_config
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--corpus", default="clouds")
     ap.add_argument("--out", default="results/tables")

@@ -22,6 +22,14 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.io.atomic import write_json, write_text
+from grasptool.config import load_model
+from grasptool.corpus.build import CorpusConfig, DEFAULT_CONFIG, _seed
+from grasptool.corpus.objects import make
+from grasptool.grasp_types import load_gripper
+from grasptool.grasping.cshape import plan
+from grasptool.grasping.cshape.config import CShapeConfig
+from grasptool.grasping.quality import MeshChecker, check_grasps
+from grasptool.perception.scan import SceneObject, load_camera, place_on_table, render
 
 THESIS_FILE = "shared/thesis/000_bad835ac779d772c.txt"
 # Thesis Table 6.5 (thesis text lines 1595, 1599-1600): name in the thesis, points, time (s).
@@ -41,11 +49,6 @@ THESIS = {
 def render_objects(names=None, camera: str = "kinect"):
     """{name: (object cloud, table plane [a,b,c,d], posed mesh)} rendered like the corpus's
     `<name>_table.pcd` but with `camera` (full-resolution Kinect by default)."""
-    from grasptool.config import load_model
-    from grasptool.corpus.build import DEFAULT_CONFIG, CorpusConfig, _seed
-    from grasptool.corpus.objects import make
-    from grasptool.perception.scan import SceneObject, load_camera, place_on_table, render
-
     cfg = load_model(CorpusConfig, DEFAULT_CONFIG)
     view = cfg.single.model_copy(update={"camera": camera})
     cam = load_camera(view.camera)
@@ -68,9 +71,6 @@ def timed(fn):
 def measure(cloud, plane, gripper, trials: int = 10, modes=("first", "best"), planner=None) -> dict:
     """Wall and CPU seconds of `planner` (default cshape.plan) per mode: `trials` seeds in
     mode first (the thesis's 10 trials), the same number of repeats in mode best."""
-    from grasptool.grasping.cshape import plan
-    from grasptool.grasping.cshape.config import CShapeConfig
-
     planner = planner or plan
     table = {"mode": "plane", "plane": tuple(float(v) for v in plane)}
     out = {}
@@ -87,9 +87,6 @@ def measure(cloud, plane, gripper, trials: int = 10, modes=("first", "best"), pl
 
 
 def run(gripper_name: str, trials: int) -> list[dict]:
-    from grasptool.grasping.quality import MeshChecker, check_grasps
-    from grasptool.grasp_types import load_gripper
-
     gripper = load_gripper(gripper_name)
     rows = []
     for name, (cloud, plane, mesh) in render_objects().items():

@@ -16,6 +16,9 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from grasptool.errors import NoResultError
+from grasptool.planning.planners import plan_motion, time_parametrize
+from grasptool.planning.scene import Obstacle, Problem, Scene, StateSpec
+from grasptool.robots.robot import matrix_to_pose
 
 
 @dataclass
@@ -39,10 +42,6 @@ def arm_base_pose(obj_position, table_height: float, offset) -> np.ndarray:
 def plan_to(robot, base: np.ndarray, target: np.ndarray, obstacles: list, *, planner: str, time_limit: float,
             seed: int) -> ArmPlan:
     """A collision-free joint path from the robot's home to the tool pose `target` (4x4)."""
-    from grasptool.planning.planners import plan_motion, time_parametrize
-    from grasptool.planning.scene import Obstacle, Problem, Scene, StateSpec
-    from grasptool.robots.robot import matrix_to_pose
-
     scene = Scene(name="execute", obstacles=[Obstacle(**o) for o in obstacles], problems={
         robot.name: Problem(base=matrix_to_pose(base), start=StateSpec(joints=robot.home.tolist()),
                             goal=StateSpec(pose=matrix_to_pose(target)))})

@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.grasping.auto import CALIBRATION_SCHEMA, MEMBER_SCORE, MemberCalibration
+from grasptool.io.atomic import write_json, write_text
+from grasptool.sim.evaluate import rate_cell, wilson_interval
 
 # auto member -> the evaluate row whose grasps are that member's (evaluate hands auto's pca the
 # renderer for its camera move, as the pca-move row)
@@ -115,8 +117,6 @@ def leave_one_object_out(table: dict, members=tuple(ROWS)) -> dict[str, list[int
 
 
 def loo_markdown(loo: dict, members=tuple(ROWS)) -> str:
-    from grasptool.sim.evaluate import rate_cell, wilson_interval
-
     names = ("calibrated", *members, "any")
     total = {n: [0, 0] for n in names}
     for t in loo.values():
@@ -134,7 +134,6 @@ def loo_markdown(loo: dict, members=tuple(ROWS)) -> str:
 def main(argv=None) -> int:
     import click
 
-    from grasptool.io.atomic import write_json, write_text
 
     @click.command()
     @click.argument("results", nargs=-1, required=True, type=click.Path(exists=True, dir_okay=False))

@@ -17,6 +17,8 @@ import sys
 from pathlib import Path
 
 from grasptool.errors import GraspToolError, InputError
+from grasptool.io.atomic import write_json, write_text
+from grasptool.sim.evaluate import FITS, aggregate, bar_plot, csv_table, markdown_table, rate_cell
 
 SAME_RUN_KEYS = ("corpus", "gripper", "poses", "first_pose", "top_k", "seed", "protocol", "physics")
 
@@ -25,8 +27,6 @@ def merge(folders: list[Path]) -> dict:
     """One evaluation document from runs of different algorithms on the same poses. A record of an
     (object, pose, algorithm) found twice keeps the first; runs that differ in corpus, poses,
     seed, top-k, protocol or physics are refused."""
-    from grasptool.sim.evaluate import aggregate
-
     docs = []
     for f in folders:
         p = Path(f) / "results.json"
@@ -65,9 +65,6 @@ def merge(folders: list[Path]) -> dict:
 
 def write_part(out: Path, doc: dict) -> None:
     """results.json and the tables and plot `evaluate` writes, for a merged document."""
-    from grasptool.io.atomic import write_json, write_text
-    from grasptool.sim.evaluate import bar_plot, csv_table, markdown_table
-
     write_json(out / "results.json", doc, one_line=("records",))
     write_text(out / "success.md", markdown_table(doc["table"], doc["top_k"]))
     write_text(out / "success.csv", csv_table(doc["table"], doc["top_k"]))
@@ -76,8 +73,6 @@ def write_part(out: Path, doc: dict) -> None:
 
 def summary(parts: dict[str, dict]) -> tuple[str, dict]:
     """Markdown and JSON: per algorithm, top-1 over ALL poses and over the fit poses of each part."""
-    from grasptool.sim.evaluate import FITS, rate_cell
-
     algorithms: list[str] = []
     for doc in parts.values():
         algorithms += [a for a in doc["algorithms"] if a not in algorithms]
@@ -110,8 +105,6 @@ def summary(parts: dict[str, dict]) -> tuple[str, dict]:
 
 
 def main(argv=None) -> int:
-    from grasptool.io.atomic import write_json, write_text
-
     ap = argparse.ArgumentParser(prog="python -m grasptool.sim.eval_public", description=__doc__.splitlines()[0])
     ap.add_argument("--train", nargs="+", required=True, metavar="DIR", help="evaluate folders of the train part")
     ap.add_argument("--test", nargs="*", default=[], metavar="DIR", help="evaluate folders of the test part")

@@ -23,6 +23,18 @@ from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from grasptool.errors import InputError, NoResultError
+from grasptool.grasp_types import load_gripper
+from grasptool.grasping.clearance import grasp_count_key
+from grasptool.io.atomic import atomic_path
+from grasptool.io.meshes import load_mesh, load_sidecar
+from grasptool.perception.scan import CameraPose, SceneObject, Table, load_camera, look_at, place_on_table, render
+from grasptool.perception.segment import TableRemoval, ransac_plane
+from grasptool.scene import SceneContext
+from grasptool.sim.execute import GraspSimulator, SimObject, execute_grasps
+from grasptool.sim.protocol import ObjectPhysics, Protocol, load_object_physics, load_protocol
+from grasptool.sim.recording import Recorder
+from grasptool.sim.rest import rest_pose
 
 ALGORITHMS = ("cshape", "cshape-best", "cshape-gravity", "cshape-learned", "pca", "pca-move", "boundary", "boundary-top", "concavity",
               "auto",
@@ -83,8 +95,6 @@ def algorithm_module(name: str):
 
 
 def corpus_sidecars(corpus: Path) -> list[Path]:
-    from grasptool.errors import InputError
-
     if not corpus.is_dir():
         raise InputError(f"{corpus}: corpus directory not found")
     # A folder's own sidecars are its corpus; only a folder without any is searched below, so
@@ -120,11 +130,6 @@ def place_object(job: PoseJob, physics=None):
     """The sidecar, the object (SceneObject) where it rests at this job's seeded pose, the table,
     the yaw and the shifted xy: what a trial of this pose stands on. `physics` (default
     configs/sim/object.yaml) drives the drop to rest."""
-    from grasptool.io.meshes import load_mesh, load_sidecar
-    from grasptool.perception.scan import SceneObject, Table, place_on_table
-    from grasptool.sim.protocol import load_object_physics
-    from grasptool.sim.rest import rest_pose
-
     gt = load_sidecar(job.sidecar)
     scale = float(gt.objects[0].get("mesh_scale", 1.0))
     mesh = load_mesh(gt.mesh_path(0), scale)
@@ -142,8 +147,6 @@ def place_object(job: PoseJob, physics=None):
 
 def sim_object(obj, table) -> "SimObject":
     """The execute-side description of a placed SceneObject on `table`."""
-    from grasptool.sim.execute import SimObject
-
     return SimObject(mesh=Path(obj.mesh_path), position=obj.pose[:3, 3].copy(),
                      quaternion=Rotation.from_matrix(obj.pose[:3, :3]).as_quat(), scale=obj.mesh_scale,
                      table_height=table.top_z, name=obj.name)
@@ -163,8 +166,6 @@ class RenderedPose:
 
 def render_pose(job: PoseJob) -> RenderedPose:
     """The object's cloud at this job's random pose, and where the object stands."""
-    from grasptool.perception.scan import CameraPose, load_camera, render
-
     gt, obj, table, yaw, xy = place_object(job)
     T = obj.pose
     cam = gt.cameras[0]
@@ -184,10 +185,6 @@ def rescanner(job: PoseJob, r: RenderedPose):
     """`rescan(viewpoint) -> Cloud` for pca's camera move: the object where it rests, seen by the
     sidecar's camera model from `viewpoint`, looking at the object's points' centroid (the pivot
     of the move), with the same sensor noise; the object's points (ground-truth labels)."""
-    from grasptool.errors import NoResultError
-    from grasptool.io.meshes import load_sidecar
-    from grasptool.perception.scan import load_camera, look_at, render
-
     gt = load_sidecar(job.sidecar)
     cam = load_camera(gt.cameras[0]["model"])
     target = r.cloud.points.mean(axis=0)
@@ -209,8 +206,6 @@ def rescanner(job: PoseJob, r: RenderedPose):
 def scan_table_plane(scan_cloud, seed: int) -> list[float] | None:
     """[a, b, c, d] of the table as segmentation finds it in the whole scan (normal towards
     the camera side, i.e. up), or None when there is no plane."""
-    from grasptool.perception.segment import TableRemoval, ransac_plane
-
     plane = ransac_plane(scan_cloud.points, TableRemoval(), scan_cloud.viewpoint, np.random.default_rng(seed))
     if plane is None:
         return None
@@ -221,8 +216,6 @@ def algorithm_config(name: str, mod, sets: dict | None = None, top_k: int | None
     """The algorithm's default config, with its variant's keys (`VARIANTS`), then the keys `sets`
     gives its registry name (`--set cshape.KEY=VALUE`), then at least `top_k` grasps asked for
     (whatever the algorithm calls that number: top_k, max_grasps)."""
-    from grasptool.grasping.clearance import grasp_count_key
-
     if not hasattr(mod, "load_config"):
         return None
     base, overrides = VARIANTS.get(name, (name, {}))
@@ -238,8 +231,6 @@ def trial_scene(cloud, table_plane: list[float] | None):
     learns where the table is: the corpus's world frame, whose z is up (so it already is a
     working frame, and the algorithms run in it), the scan's camera, and the table as
     segmentation's RANSAC finds it in the whole scan. None when the scan has no plane."""
-    from grasptool.scene import SceneContext
-
     if table_plane is None:
         return None
     return SceneContext(frame="world", viewpoint=np.asarray(cloud.viewpoint, float),
@@ -282,10 +273,6 @@ def fits_gripper(mesh, pose: np.ndarray, table_z: float, gripper, clearance: flo
 
 def run_pose(job: PoseJob) -> list[dict]:
     """Every algorithm on one object pose; one record per algorithm."""
-    from grasptool.grasp_types import load_gripper
-    from grasptool.sim.execute import execute_grasps
-    from grasptool.sim.protocol import ObjectPhysics, Protocol, load_object_physics, load_protocol
-
     gripper = load_gripper(job.gripper)
     protocol = (Protocol.model_validate(job.protocol) if job.protocol is not None
                 else load_protocol())
@@ -348,8 +335,6 @@ def log_failed_trials(folder: Path, stem: str, grasps, trials: list[dict], sim_o
     more). Should a re-run ever end otherwise, the record says so ("log_outcome")."""
     import re
 
-    from grasptool.sim.execute import GraspSimulator
-    from grasptool.sim.recording import Recorder
 
     failed = [k for k, t in enumerate(trials) if not t["success"]]
     if not failed:
@@ -494,7 +479,6 @@ def bar_plot(path: Path, rows: list[dict], objects, algorithms) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from grasptool.io.atomic import atomic_path
 
     algs = [a for a in algorithms if any(r["algorithm"] == a and r.get("status") == "ok" for r in rows)]
     labels = list(objects) + ["ALL", FITS]

@@ -21,6 +21,7 @@ import numpy as np
 from grasptool.errors import InputError
 from grasptool.io.meshes import load_mesh, read_obj_groups
 from grasptool.sim.protocol import Decomposition, ObjectPhysics
+from grasptool.cache import cache_dir
 
 
 @dataclass(frozen=True)
@@ -51,8 +52,6 @@ def cache_dir_for(mesh_path: Path) -> Path:
     """The folder of the cached decompositions: the user's cache (grasptool.cache), never beside
     the mesh, which may sit in a read-only or installed folder. Files are keyed by the mesh's
     sha256, so one folder serves every mesh."""
-    from grasptool.cache import cache_dir
-
     return cache_dir("meshes")
 
 

@@ -23,6 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.grasping.cshape.ranker import FEATURES, RankerModel, feature_matrix
+from grasptool.grasping.cshape import balanced_head_order
+from grasptool.io.atomic import write_json, write_text
+from grasptool.sim.evaluate import rate_cell, wilson_interval
 
 SOURCE = "cshape-gravity"  # the evaluation variant whose executed shortlists are the examples
 REGULARISATION = 1.0  # scikit-learn's C (inverse L2 strength): its default, not tuned
@@ -47,8 +50,6 @@ def trials_table(results: dict) -> list[dict]:
 
 
 def write_table(rows: list[dict], path: Path) -> None:
-    from grasptool.io.atomic import write_text
-
     if not rows:
         raise ValueError("no training rows")
     fields = list(rows[0])
@@ -95,8 +96,6 @@ def _poses(rows: list[dict]) -> dict:
 def picks(group: list[dict], model: RankerModel | None, shortlist: int) -> dict:
     """Whether each order's first grasp of one pose held: gravity (the first), gravity-sigma
     (the five most central by σ, the cshape-best order), learned, and the best of the shortlist."""
-    from grasptool.grasping.cshape import balanced_head_order
-
     head = group[:shortlist]
     # the planner's own gravity-sigma order (shortlist 5) on table rows: on poses 0-19 it picks as
     # the cshape-best rows of results/eval* did, pose by pose (299 of 299)
@@ -144,8 +143,6 @@ def loo_markdown(table: dict[str, dict[str, list[int]]], groups: dict[str, list[
 
 
 def _total_row(label: str, tallies) -> str:
-    from grasptool.sim.evaluate import rate_cell, wilson_interval
-
     total = {n: [0, 0] for n in LOO_ORDERS}
     for t in tallies:
         for n in LOO_ORDERS:
@@ -195,7 +192,6 @@ def training_rows(paths) -> tuple[list[dict], dict, dict[str, list[str]]]:
 def main(argv=None) -> int:
     import click
 
-    from grasptool.io.atomic import write_json, write_text
 
     @click.command()
     @click.argument("results", nargs=-1, required=True, type=click.Path(exists=True, dir_okay=False))

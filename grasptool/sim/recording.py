@@ -11,6 +11,8 @@ import numpy as np
 from grasptool.errors import InputError
 from grasptool.io.atomic import atomic_path
 from grasptool.sim.objects import mesh_pose
+from grasptool.grasp_types import Box
+from grasptool.io import mcaplog as ml
 
 
 class Recorder:
@@ -64,7 +66,6 @@ class Recorder:
             return
         import trimesh
 
-        from grasptool.io import mcaplog as ml
 
         mesh = trimesh.load(sim.mesh.visual_file, force="mesh")
         ents = [ml.entity("object", ml.mesh(mesh.vertices, mesh.faces, rgba=(0.2, 0.5, 0.8, 1.0)),
@@ -91,7 +92,4 @@ class Recorder:
 
 
 def _cube(center, size):
-    from grasptool.grasp_types import Box
-    from grasptool.io import mcaplog as ml
-
     return ml.box(Box(np.asarray(center, float), np.eye(3), np.asarray(size, float) / 2), rgba=(0.8, 0.5, 0.2, 1.0))

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasptool.perception.features import points_in_polygon
+from grasptool.memory import check_allocation
 
 CRITERIA = ("facing", "force", "torque", "range", "variance", "operability")
 
@@ -82,7 +83,6 @@ def evaluate_pairs(start, end, mid, inward, variance, boundary, gravity, lim: Pa
     """All pairs i < j of the m finger candidates, vectorised; operability only for the pairs
     that pass the cheaper criteria (the thesis's order), in blocks of `block` pair-points."""
     m = len(mid)
-    from grasptool.memory import check_allocation
 
     # ~40 float64 columns per pair live at once below: refuse before allocating, not OOM-killed
     check_allocation("boundary", m * (m - 1) / 2, 600,

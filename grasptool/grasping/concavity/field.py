@@ -29,6 +29,8 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import ConvexHull, Delaunay, cKDTree
 
 from grasptool.errors import InputError
+from grasptool.isolation import ChildCrashed, run_in_child
+from grasptool.memory import check_allocation
 
 
 @dataclass
@@ -293,8 +295,6 @@ def run_forked(fn, *args):
     hull alone meshes, and the hull with the interior samples fails although either half of a
     failing subset of them succeeds. The fork copies the inputs for free and the child sends
     back the same arrays, so nothing changes where TetGen works."""
-    from grasptool.isolation import ChildCrashed, run_in_child
-
     try:
         return run_in_child(fn, *args)
     except _TetgenFailed:
@@ -461,8 +461,6 @@ def eikonal_distance(nodes: np.ndarray, tets: np.ndarray, fixed: np.ndarray, fix
 def _check_memory(vertices: np.ndarray, max_edge: float, spacing: float) -> None:
     """Refuse (exit 2) a hull subdivision or a free-space grid that cannot fit in memory: both
     grow with the object's size over a length in metres (a millimetre cloud: a million times)."""
-    from grasptool.memory import check_allocation
-
     extent = np.ptp(vertices, axis=0)
     # the hull's area is at most the bounding box's; a subdivided triangle covers >= max_edge^2 / 10,
     # and each becomes a few tetrahedra, nodes and graph edges downstream (~1 kB in all)

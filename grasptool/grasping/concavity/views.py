@@ -14,6 +14,9 @@ from pydantic import Field
 from grasptool.cloud import Cloud
 from grasptool.config import StrictModel
 from grasptool.errors import InputError
+from grasptool.geometry.voxels import voxel_first
+from grasptool.perception.features import estimate_normals
+from grasptool.perception.scan import SceneObject, load_camera, orbit_pose, render, scene_center
 
 
 class ViewsConfig(StrictModel):
@@ -29,8 +32,6 @@ class ViewsConfig(StrictModel):
 
 def ring_poses(center: np.ndarray, views: ViewsConfig):
     """(name, CameraPose) for every azimuth x elevation, plus the top view."""
-    from grasptool.perception.scan import orbit_pose
-
     poses = [(f"az{az:g}_el{el:g}", orbit_pose(center, views.distance, az, el))
              for el in views.elevations_deg for az in views.azimuths_deg]
     if views.top:
@@ -40,10 +41,6 @@ def ring_poses(center: np.ndarray, views: ViewsConfig):
 
 def fuse_views(mesh, views: ViewsConfig | None = None, seed: int = 0) -> Cloud:
     """Full cloud of `mesh` (trimesh, in the world frame) from the ring of `views`."""
-    from grasptool.perception.features import estimate_normals
-    from grasptool.perception.scan import SceneObject, load_camera, render, scene_center
-    from grasptool.geometry.voxels import voxel_first
-
     views = views or ViewsConfig()
     obj = SceneObject(name="object", mesh=mesh)
     center = scene_center([obj])
