@@ -36,6 +36,12 @@ grasp_depth: 0.015
 max_grasps: 10
 # Fewer points than this: no principal axis, no grasp.
 min_points: 20
+# Ours, off by default (docs/pca.md, "Upward views"): with a table known, when no grasp in the
+# camera's object frame survives the table check, scan the same points in virtual object frames
+# turned about the principal axis from the camera towards overhead (3.5's virtual viewpoints,
+# Eq 3.8, on one view), upward_step_deg apart; the smallest turn that keeps a grasp wins.
+upward_views: false
+upward_step_deg: 10.0
 # Seed of the RANSAC main-plane fit of the camera move.
 seed: 0
 

@@ -65,6 +65,9 @@ class PcaConfig(StrictModel):
     grasp_depth: float = Field(0.015, ge=0, le=0.1, description="fingertips this far past the widest section seen (m)")
     max_grasps: int = Field(10, ge=1, le=1000, description="grasps written (all with --all-candidates)")
     min_points: int = Field(20, ge=3, description="fewer points: no principal axis")
+    upward_views: bool = Field(False, description="ours: with a table, when the camera's frame leaves no grasp, "
+                                                  "virtual frames turned about the axis towards overhead")
+    upward_step_deg: float = Field(10.0, gt=0, le=90, description="turn between neighbouring upward views (degrees)")
     seed: int = 0
     two_camera: TwoCameraConfig = TwoCameraConfig()
     exception: ExceptionConfig = ExceptionConfig()
@@ -214,17 +217,24 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
         return GraspResult(ALGORITHM, [], {"total": timer.done()["total"]},
                            reason="no outline: the projected points are colinear")
     reject_below_table(scan, axes, c, gripper, table_plane, margin=cfg.clearance)
+    upward = None
+    if cfg.upward_views and table_plane is not None and not len(scan.accepted):
+        upward = upward_view(pts, frame, cloud.viewpoint, table_plane, params, gripper, cfg)
+        if upward is not None:
+            scan, axes, upward = upward
     timer.lap("scan")
     order = pca_scan.rank_candidates(scan, cfg.angle_tie)
     if not all_candidates:
         order = order[: cfg.max_grasps]
     grasps = _grasps_from_scan(scan, order, axes, c, _move, cfg.clearance)
+    for g in grasps if upward else ():
+        g.metrics["upward_turn_deg"] = upward["turn_deg"]
     timer.lap("select")
     features = _scan_features(scan, axes, c)
     extra: dict = {"mode": "single_view", "viewpoint": cloud.viewpoint.tolist(),
                    "n_zones": int(scan.zone.max() + 1) if len(scan.zone) else 0,
                    "n_accepted": len(scan.accepted),
-                   "rejected": _reject_counts(scan)}
+                   "rejected": _reject_counts(scan)} | ({"upward_view": upward} if upward else {})
     reason = None
     if not grasps:
         reason = _no_grasp_reason(scan)
@@ -261,6 +271,65 @@ def plan_single(cloud: Cloud, gripper: Gripper, cfg: PcaConfig, *, all_candidate
     return GraspResult(ALGORITHM, grasps, timer.done(), reason, features, extra)
 
 
+def upward_view(points: np.ndarray, frame, viewpoint: np.ndarray, table_plane, params: pca_scan.ScanParams,
+                gripper: Gripper, cfg: PcaConfig):
+    """The first upward virtual view with a grasp (ours, `cfg.upward_views`).
+
+    The camera's object frame (Eq 3.3) closes the fingers across the viewing ray; a table
+    camera looking down at about 40° tilts that closing line as much, and the lower open finger
+    of a side grasp of an object lying on the table goes below it. The thesis turns viewpoints
+    about the principal axis to build virtual object frames (3.5, Eq 3.8) between two cameras;
+    here they turn from the camera towards overhead (the table's normal through the centroid,
+    at the camera's distance) in steps of `cfg.upward_step_deg`, the same points are scanned in
+    each frame (steps 4-7, all frames in one call) and the table check applied. The first
+    frame after the camera's own that keeps a grasp wins: the smallest turn.
+
+    Parameters
+    ----------
+    points : (N, 3) ndarray
+        The single-view cloud (m).
+    frame : PCAFrame
+        Its centroid and principal axes (`geometry.boxes.pca_frame`).
+    viewpoint : (3,) ndarray
+        The camera position.
+    table_plane : sequence of 4 floats
+        [a, b, c, d] of the table, normal up.
+    params : ScanParams
+        The scan's settings (`scan_params`).
+    gripper : Gripper
+        For the table check.
+    cfg : PcaConfig
+        `upward_step_deg`, `clearance`.
+
+    Returns
+    -------
+    tuple or None
+        (scan, axes, info) of the chosen view, info a JSON-ready dict (index, turn in degrees,
+        viewpoint); None when no upward view keeps a grasp.
+    """
+    c, y = frame.centroid, frame.axes[:, 0] / np.linalg.norm(frame.axes[:, 0])
+    up = np.asarray(table_plane[:3], float)
+    up = up / np.linalg.norm(up)
+    step = np.deg2rad(cfg.upward_step_deg)
+    views, span = virtual_viewpoints(c, y, viewpoint, c + up * np.linalg.norm(viewpoint - c), step, 721)
+    views = views[1:]  # the first is the camera, already scanned
+    all_axes = [object_axes(y, c, vp, fallback=frame.axes[:, 1]) for vp in views]
+    if not all_axes:
+        return None
+    centred = points - c
+    X = centred @ np.stack([a[:, 0] for a in all_axes], axis=1)
+    Z = centred @ np.stack([a[:, 2] for a in all_axes], axis=1)
+    for k, (scan, axes) in enumerate(zip(pca_scan.scan_views(centred @ y, X, Z, params), all_axes)):
+        if scan is None:
+            continue
+        reject_below_table(scan, axes, c, gripper, table_plane, margin=cfg.clearance)
+        if len(scan.accepted):
+            turn = np.sign(span) * min((k + 1) * step, abs(span))
+            return scan, axes, {"index": k + 1, "turn_deg": float(np.degrees(turn)),
+                                "span_deg": float(np.degrees(span)), "viewpoint": views[k].tolist()}
+    return None
+
+
 def _reject_counts(scan) -> dict:
     codes, counts = np.unique(scan.status, return_counts=True)
     return {pca_scan.REASONS[int(k)]: int(n) for k, n in zip(codes, counts) if k != pca_scan.ACCEPTED}
@@ -273,7 +342,12 @@ def _no_grasp_reason(scan) -> str:
         return "no graspable zone: the object is wider than the grasp range on every scan line (step 5)"
     counts = _reject_counts(scan)
     worst = max(counts, key=counts.get)
-    return f"no grasp passed the checks (most candidates: {worst})"
+    # The most common reason is mostly the object's ends (a finger-wide band there runs off the
+    # object); the check that refused the candidates which passed every earlier one is the
+    # one that decided.
+    last = max((int(k) for k in np.unique(scan.status) if k != pca_scan.ACCEPTED), key=pca_scan.CHECK_ORDER.index)
+    name = pca_scan.REASONS[last]
+    return f"no grasp passed the checks (most candidates: {worst}; last check reached: {name}, {counts[name]} candidates)"
 
 
 def virtual_viewpoints(centroid: np.ndarray, y_axis: np.ndarray, start: np.ndarray, end: np.ndarray,

@@ -28,6 +28,9 @@ SIDE_CURVED = 6  # a grasp side is not a line within the band (fit residual too 
 BELOW_TABLE = 7  # the open gripper would reach below the table plane
 XOY_ANGLE = 4  # angle between the fitted sides above max_xoy_angle (step 6)
 XOZ_DIFF = 5  # |Z1 - Z2| >= zdif_max (step 7)
+# The order in which a candidate meets the checks; the table check (pca.reject_below_table)
+# comes after the scan, on the candidates every scan check accepted.
+CHECK_ORDER = (OUT_OF_RANGE, BAND_UNFIT, NO_SIDES, SIDE_CURVED, XOY_ANGLE, XOZ_DIFF, BELOW_TABLE)
 REASONS = {
     ACCEPTED: "accepted",
     OUT_OF_RANGE: "out_of_grasp_range",
