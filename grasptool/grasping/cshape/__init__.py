@@ -21,8 +21,9 @@ The package: this module (`plan`, `prepare`, the search loop, the gripper-box ch
 ranking), `config.py` (CShapeConfig, load_config), `table.py` (the support plane), `unseen.py`
 (the manmade unseen part), `geometry.py` (the C of Eq 6.1-6.4 and Eq 6.9), `screen.py` (steps
 4-6 per normal), `contacts.py` (steps 7-8), `candidates.py` (the typed table of every tested
-C-shape), `ranker.py` (the learned order) and `reference.py` (the literal per-candidate search,
-the benchmark's baseline).
+C-shape), `ranker.py` (the learned order), `reference.py` (the literal per-candidate search,
+the benchmark's baseline) and `_kernels.c` (the screen's and the enclosed points' loops compiled,
+built by setup.py; numpy's results bit for bit, the numpy forms run when it is not built).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ from grasptool.grasping.cshape.config import CShapeConfig, load_config  # noqa: 
 from grasptool.grasping.cshape.candidates import CandidateTable
 from grasptool.grasping.cshape.contacts import enclosed_points, measure_contacts
 from grasptool.grasping.cshape.geometry import CShape, outline
-from grasptool.grasping.cshape.screen import REASONS, R, below_table, frames, screen_normals
+from grasptool.grasping.cshape.screen import REASONS, R, below_table, compiled_screen, frames, screen_normals
 from grasptool.grasping.cshape.table import SupportPlane, find_table
 from grasptool.grasping.cshape.unseen import manmade_unseen, view_basis
 from grasptool.grasping.cshape.ranker import load_model, reorder
@@ -50,8 +51,9 @@ from grasptool.perception.features import local_pca
 from grasptool.geometry.voxels import voxel_downsample
 
 ALGORITHM = "cshape"
-# normals screened together (cshape.screen.screen_normals): 4 measured fastest (0.8-0.9x the CPU of
-# one at a time; 8 about even, 16 and more slower); the result does not depend on it
+# normals screened together by the numpy screen (cshape.screen.screen_normals_numpy): 4 measured
+# fastest (0.8-0.9x the CPU of one at a time; 8 about even, 16 and more slower); the result does not
+# depend on it. Mode first screens this many at a time with either screen.
 SCREEN_CHUNK = 4
 
 __all__ = ["plan", "check_config", "CShapeConfig", "CShape", "REASONS", "downsampled_normals", "voxel_representatives",
@@ -207,7 +209,8 @@ def screen_rows(setup: SearchSetup, table: CandidateTable, ms: np.ndarray) -> No
     test for all of them: their zc, collision counts, centres and reasons."""
     c, cfg = setup.c, setup.cfg
     K = len(setup.angles)
-    for chunk in np.array_split(ms, -(-len(ms) // SCREEN_CHUNK)):
+    size = max(len(ms), 1) if compiled_screen() else SCREEN_CHUNK  # the compiled screen: all in one call
+    for chunk in np.array_split(ms, -(-len(ms) // size)):
         s = screen_normals(c, setup.obstacles, setup.n_visible, setup.cos, setup.sin, table.points[chunk],
                            table.normals[chunk], table.frames.a[chunk], table.frames.b[chunk])
         rows = (chunk[:, None] * K + np.arange(K)).ravel()

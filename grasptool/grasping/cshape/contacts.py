@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasptool.grasping.cshape.geometry import CShape, fit_lines
-from grasptool.grasping.cshape.screen import R
+from grasptool.grasping.cshape.screen import R, _compiled
 
 _INF = np.inf
 
@@ -70,7 +70,29 @@ class Contacts:
 
 def enclosed_points(c: CShape, points: np.ndarray, p, n, a, b, angles: np.ndarray, zc: np.ndarray) -> Enclosed:
     """The points of `points` inside the inner cylinder of each C about the normal `n` at `p`
-    (C axis at `angles` from `a` towards `b`, centre `zc` above p), compacted per row."""
+    (C axis at `angles` from `a` towards `b`, centre `zc` above p), compacted per row.
+
+    The compiled loop (`_kernels.c`) when it is built, else `enclosed_points_numpy`: the same
+    arrays, bit for bit (tests/test_cshape_kernels.py)."""
+    if _compiled is None or len(points) < 2 or len(angles) == 0:  # one point: numpy projects it another way
+        return enclosed_points_numpy(c, points, p, n, a, b, angles, zc)
+    h = c.tip_depth
+    f64 = lambda arr: np.ascontiguousarray(arr, dtype=float)  # noqa: E731
+    ca, sa, zc = f64(np.cos(angles)), f64(np.sin(angles)), f64(zc)
+    pts, frame = f64(points), [f64(v) for v in (p, n, a, b)]
+    params = (zc.min() - h, zc.max() + c.r1, (c.w / 2) ** 2 + c.r1**2, c.w / 2, c.r1, h)
+    rows = len(angles)
+    counts = np.zeros(rows, np.int64)
+    empty = np.zeros((rows, 0))
+    _compiled.enclosed(pts, *frame, ca, sa, zc, params, counts, empty, empty, empty, np.zeros((rows, 0), bool))
+    width = max(int(counts.max(initial=0)), 1)
+    X, Y, Zr, mask = np.zeros((rows, width)), np.zeros((rows, width)), np.zeros((rows, width)), np.zeros((rows, width), bool)
+    _compiled.enclosed(pts, *frame, ca, sa, zc, params, counts, X, Y, Zr, mask)
+    return Enclosed(X, Y, Zr, mask)
+
+
+def enclosed_points_numpy(c: CShape, points: np.ndarray, p, n, a, b, angles: np.ndarray, zc: np.ndarray) -> Enclosed:
+    """`enclosed_points` in numpy."""
     h = c.tip_depth
     q = points - p
     z = q @ n

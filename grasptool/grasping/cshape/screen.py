@@ -2,8 +2,9 @@
 the collision screen (Eq 6.1 and the approach corridor) and the table test.
 
 Most C-shapes end here (a collision), so this is the hot loop of `cshape.plan`; the frames are
-built for every normal in one vectorised pass, the screen runs per normal, vectorised over its
-angles x the obstacle points near it.
+built for every normal in one vectorised pass. The screen itself runs compiled (`_kernels.c`,
+one normal at a time) when that is built, else in numpy (`screen_normals_numpy`, vectorised
+over a few normals x angles x the obstacle points near them); both give the same bits.
 """
 
 from __future__ import annotations
@@ -13,6 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasptool.grasping.cshape.geometry import CShape
+
+try:  # the compiled loops (_kernels.c, built by setup.py); without them the numpy forms run
+    from grasptool.grasping.cshape import _kernels as _compiled
+except ImportError:  # pragma: no cover - depends on the build
+    _compiled = None
 
 # inside_cshape's default tolerance: the point that defines the centre stays out of the ring
 RING_TOL = 1e-9
@@ -64,9 +70,44 @@ def frames(normals: np.ndarray, axes: np.ndarray, angles: np.ndarray) -> Frames:
     return Frames(a, b, ca * A + sa * B, -sa * A + ca * B)
 
 
+def compiled_screen() -> bool:
+    """Whether the compiled loops (`_kernels.c`) are built: `screen_normals` and
+    `contacts.enclosed_points` then run them."""
+    return _compiled is not None
+
+
 def screen_normals(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.ndarray, sin: np.ndarray,
                    p: np.ndarray, n: np.ndarray, a: np.ndarray, b: np.ndarray) -> Screen:
     """Steps 5-6 for the C-shapes about the M normals `n` (M, 3) at `p` (C axes at the angles with
+    `cos`, `sin` (K,) from `a` towards `b`): centre heights zc (M, K), collision counts of the
+    visible and manmade points (obstacles[:n_visible] are the visible ones), and the first
+    reason (overhang, collision, collision_unseen) or 0.
+
+    The compiled screen (`_kernels.c`) when it is built, else `screen_normals_numpy`: the same
+    values, bit for bit (tests/test_cshape_kernels.py), in a fraction of the time."""
+    if _compiled is None or len(obstacles) < 2:  # one point: numpy's projection takes another path
+        return screen_normals_numpy(c, obstacles, n_visible, cos, sin, p, n, a, b)
+    M, K = len(p), len(cos)
+    zc = np.empty((M, K))
+    coll_visible, coll_unseen = np.empty((M, K), np.int64), np.empty((M, K), np.int64)
+    params = (c.w / 2, c.r1, c.r2, -c.r1 - c.tip_depth, (c.w / 2) ** 2 + c.r2**2, c.r1**2, c.r2**2,
+              (c.r1 + RING_TOL) ** 2)
+    f64 = lambda arr: np.ascontiguousarray(arr, dtype=float)  # noqa: E731
+    _compiled.screen(f64(obstacles), int(n_visible), f64(cos), f64(sin), f64(p), f64(n), f64(a), f64(b), params,
+                     zc, coll_visible, coll_unseen)
+    return Screen(zc, coll_visible, coll_unseen, _reasons(c, zc, coll_visible, coll_unseen))
+
+
+def _reasons(c: CShape, zc: np.ndarray, coll_visible: np.ndarray, coll_unseen: np.ndarray) -> np.ndarray:
+    """The first failed test of steps 5-6 per C-shape: overhang, collision, collision_unseen, or 0."""
+    reason = np.where(zc > c.r1, R["overhang"], 0)
+    reason = np.where((reason == 0) & (coll_visible > 0), R["collision"], reason)
+    return np.where((reason == 0) & (coll_unseen > 0), R["collision_unseen"], reason)
+
+
+def screen_normals_numpy(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.ndarray, sin: np.ndarray,
+                         p: np.ndarray, n: np.ndarray, a: np.ndarray, b: np.ndarray) -> Screen:
+    """`screen_normals` in numpy. Steps 5-6 for the C-shapes about the M normals `n` (M, 3) at `p` (C axes at the angles with
     `cos`, `sin` (K,) from `a` towards `b`): centre heights zc (M, K), collision counts of the
     visible and manmade points (obstacles[:n_visible] are the visible ones), and the first
     reason (overhang, collision, collision_unseen) or 0.
@@ -124,10 +165,7 @@ def screen_normals(c: CShape, obstacles: np.ndarray, n_visible: int, cos: np.nda
     coll_visible = by_normal(np.bincount(cb[hit & is_vis], minlength=K * M))
     coll_unseen = by_normal(np.bincount(cb[hit & ~is_vis], minlength=K * M))
     zc = by_normal(zc)
-    reason = np.where(zc > c.r1, R["overhang"], 0)
-    reason = np.where((reason == 0) & (coll_visible > 0), R["collision"], reason)
-    reason = np.where((reason == 0) & (coll_unseen > 0), R["collision_unseen"], reason)
-    return Screen(zc, coll_visible, coll_unseen, reason)
+    return Screen(zc, coll_visible, coll_unseen, _reasons(c, zc, coll_visible, coll_unseen))
 
 
 def below_table(c: CShape, outline: np.ndarray, table, clearance: float, p: np.ndarray, n: np.ndarray,
