@@ -11,6 +11,15 @@ points held at the end. `--set KEY=VALUE` changes the object physics (dotted for
 e.g. decomposition.max_convex_hull=64) to compare decompositions on the same trials:
 
     python bench/bench_sim.py --corpus vase teddy_bear wine_glass --set decomposition.max_convex_hull=64
+
+`--subset N` re-runs N trials of a fixed, seeded list (bench/sim_subset_trials.json: 200 trials
+of results/eval, all objects, every phase a trial ends in) twice side by side, by the code of `--baseline-rev` and by the working tree with the `--set` /
+`--pset` (protocol) overrides, and writes per trial the verdict, the record and the CPU time of
+both, and the verdicts that changed (bench/sim_subset.py), into `--out`/`--name`.json:
+
+    python bench/bench_sim.py --subset 200                     # the code before the speed-up
+    python bench/bench_sim.py --subset 200 --baseline-rev . --pset hold_check_every=0.25 \
+        --name sim_subset_hold_check                           # an opt-in option against the default
 """
 
 from __future__ import annotations
@@ -30,6 +39,7 @@ from grasptool.sim.execute import GraspSimulator, SimObject, execute_grasps
 from grasptool.sim.protocol import load_object_physics, load_protocol
 
 TARGET_S = 2.0
+BASELINE_REV = "2026b42"  # the simulation before the speed-up of issue 21 (--subset's baseline side)
 CASES = [  # (mesh, gripper, grasp)
     ("box", "robotiq_2f85", Grasp.from_axes([0, 0, 0.07], [1, 0, 0], [0, 0, -1], 0.05, 1.0)),
     ("cylinder", "franka_hand", Grasp.from_axes([0, 0, 0.075], [0, 1, 0], [1, 0, 0], 0.07, 1.0)),
@@ -160,7 +170,24 @@ def main() -> None:
     ap.add_argument("--clouds", default="clouds", help="the corpus sidecars (with --corpus)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="object physics override")
     ap.add_argument("--every", type=int, default=1, help="every n-th trial only (with --corpus)")
+    ap.add_argument("--subset", type=int, metavar="N", help="re-run N trials of the fixed list by two versions")
+    ap.add_argument("--trials", default=str(Path(__file__).resolve().parent / "sim_subset_trials.json"),
+                    help="the fixed trial list of --subset")
+    ap.add_argument("--draw-from", metavar="RESULTS", help="draw --subset N trials anew from this evaluation")
+    ap.add_argument("--subset-seed", type=int, default=0, help="the seed of --draw-from")
+    ap.add_argument("--baseline-rev", default=BASELINE_REV,
+                    help="git revision of the baseline side of --subset ('.': the working tree)")
+    ap.add_argument("--pset", action="append", default=[], metavar="KEY=VALUE",
+                    help="protocol override of the candidate side (with --subset; --set: its object physics)")
+    ap.add_argument("--name", default="sim_subset", help="the JSON's name in --out (with --subset)")
     args = ap.parse_args()
+    if args.subset:
+        import sim_subset
+
+        doc = sim_subset.run_subset(args)
+        write_json(Path(args.out) / f"{args.name}.json", doc, one_line=("trials",))
+        sim_subset.report(doc)
+        return
     if args.corpus:
         run_corpus(args)
         return

@@ -183,6 +183,34 @@ def sim_rows(out: Path) -> list[list[str]]:
     return rows
 
 
+def sim_subset_rows(out: Path) -> list[list[str]]:
+    """The seeded trial subset (bench_sim.py --subset): the trial's code against the code before
+    the speed-up, both run side by side; then each opt-in option against the default."""
+    rows = []
+    main = _read(out, "sim_subset")
+    if main is not None:
+        b, c = main["cpu"]["baseline"], main["cpu"]["candidate"]
+        work = (f"{main['subset']} fixed trials ({main.get('trials_from', 'an evaluation')}, seed {main['seed']}), "
+                f"{len(main['objects'])} objects")
+        rows.append(["evaluate, one trial (median CPU; p99)", work,
+                     f"{secs(c['median_cpu_s'])}; p99 {secs(c['p99_cpu_s'])}",
+                     f"the code of {main['baseline_rev']} (before the speed-up), same run: {secs(b['median_cpu_s'])}; "
+                     f"p99 {secs(b['p99_cpu_s'])}",
+                     f"{ratio(main['median_cpu_s_ratio'])} faster (median); "
+                     f"{len(main['verdicts_changed'])} of {main['subset']} verdicts changed, "
+                     f"{main['records_identical']} records identical", load(main)])
+    for p in sorted(out.glob("sim_subset_*.json")):
+        d = json.loads(p.read_text())
+        option = ", ".join(d["protocol_overrides"] + d["physics_overrides"])
+        c = d["cpu"]["candidate"]
+        rows.append([f"evaluate, opt-in `{option}` (median CPU)", f"the same {d['subset']} trials",
+                     f"{secs(c['median_cpu_s'])}; p99 {secs(c['p99_cpu_s'])}",
+                     f"the default, same run: {secs(d['cpu']['baseline']['median_cpu_s'])}",
+                     f"{ratio(d['median_cpu_s_ratio'])} faster (median); "
+                     f"{len(d['verdicts_changed'])} of {d['subset']} verdicts changed", load(d)])
+    return rows
+
+
 def startup_rows(out: Path) -> list[list[str]]:
     d = _read(out, "startup")
     if d is None:
@@ -259,7 +287,7 @@ def main(argv=None) -> int:
     sections = [
         ("Grasp planning", concavity_rows(out) + concavity_option_rows(out) + cshape_rows(out)),
         ("Pre-processing", segment_rows(out)),
-        ("Simulation", sim_rows(out) + trial_time_rows(Path(args.results))),
+        ("Simulation", sim_rows(out) + sim_subset_rows(out) + trial_time_rows(Path(args.results))),
         ("Motion planning", planning_rows(out)),
         ("Start-up", startup_rows(out)),
     ]

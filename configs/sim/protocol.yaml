@@ -9,6 +9,9 @@ time_step: 0.008333333333333333   # s per physics step (1/120 s). Measured on 7 
 solver_iterations: 30             # constraint-solver iterations per step (pybullet's default 50 costs 1.5x, same verdicts;
                                   # the grip force does not depend on it: it is an explicit joint torque)
 check_every: 0.05                 # s between grasp checks during lift, hold and shake
+# opt-in speed options, off by default: each changes some verdicts (docs/execute.md, "Speed")
+hold_check_every: null            # s between checks during the hold only (null: check_every)
+engine_parameters: {}             # more pybullet setPhysicsEngineParameter keys, e.g. {solverResidualThreshold: 1.0e-4}
 
 # --- motion ---
 settle_time: 0.3                  # s the object rests on the table before the approach starts

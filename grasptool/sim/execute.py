@@ -89,6 +89,20 @@ def require_display() -> None:
                          "or under a virtual one: xvfb-run -a grasptool execute ... --gui")
 
 
+def _unrotate(q, v: np.ndarray) -> np.ndarray:
+    """`v` rotated by the inverse of the unit quaternion `q` (xyzw): R(q)^T v, as scipy's
+    Rotation.from_quat(q).inv().apply(v) gives it (to rounding), without its per-call cost."""
+    x, y, z, w = q
+    n = x * x + y * y + z * z + w * w
+    s = 2.0 / n
+    xx, yy, zz = s * x * x, s * y * y, s * z * z
+    xy, xz, yz, wx, wy, wz = s * x * y, s * x * z, s * y * z, s * w * x, s * w * y, s * w * z
+    a, b, c = v
+    return np.array([(1 - yy - zz) * a + (xy + wz) * b + (xz - wy) * c,
+                     (xy - wz) * a + (1 - xx - zz) * b + (yz + wx) * c,
+                     (xz + wy) * a + (yz - wx) * b + (1 - xx - yy) * c])
+
+
 def _pose_inv(pos, orn):
     r = Rotation.from_quat(orn).inv()
     return -r.apply(pos), r
@@ -108,6 +122,21 @@ class _TrialState:
     lost_for: float = 0.0  # simulated seconds without gripper-object contact
 
 
+def _client(mode):
+    """A pybullet client whose functions are bound to it once (pybullet_utils' BulletClient
+    looks every call up and binds the client id again, a few microseconds per step and check)."""
+    import pybullet_utils.bullet_client as bc
+
+    class Client(bc.BulletClient):
+        def __getattr__(self, name):
+            attribute = super().__getattr__(name)
+            if name != "disconnect":  # disconnecting marks the client gone: never a cached call
+                self.__dict__[name] = attribute
+            return attribute
+
+    return Client(connection_mode=mode)
+
+
 class GraspSimulator:
     """Runs trials of one object with one gripper. `frame_callback(sim, t)` is called every
     `frame_period` simulated seconds (video / logs)."""
@@ -117,7 +146,6 @@ class GraspSimulator:
                  robot=None):
         """`robot` (a grasptool.robots.Robot) switches to arm mode: the robot carries the gripper."""
         import pybullet
-        import pybullet_utils.bullet_client as bc
 
         self.obj, self.gripper, self.protocol, self.physics = obj, gripper, protocol, physics
         self.robot = robot
@@ -136,7 +164,7 @@ class GraspSimulator:
             self._stdout_saved = os.dup(1)
             os.dup2(2, 1)
         with quiet_stdout():  # the engine prints its start-up line (and, in GUI mode, its GL driver) on the C stdout
-            self.p = bc.BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+            self.p = _client(pybullet.GUI if gui else pybullet.DIRECT)
         self.gui = gui
         self.frame_callback = frame_callback
         self.frame_period = frame_period
@@ -179,7 +207,7 @@ class GraspSimulator:
         p.resetSimulation()
         p.setGravity(0, 0, -9.81)
         p.setPhysicsEngineParameter(fixedTimeStep=pr.time_step, numSolverIterations=pr.solver_iterations,
-                                    deterministicOverlappingPairs=1)
+                                    deterministicOverlappingPairs=1, **pr.engine_keywords())
         self.t, self.steps, self._next_frame = 0.0, 0, 0.0
         self._torques: dict[int, float] = {}
         self.table = add_table(p, ph, self.obj.position[:2], self.table_height, visual=self.visuals)
@@ -219,18 +247,19 @@ class GraspSimulator:
 
     # ---- stepping ----------------------------------------------------------------------------
     def _step(self, n: int = 1) -> None:
+        p, dt = self.p, self.protocol.time_step
+        step, torque, grip = p.stepSimulation, p.setJointMotorControlArray, self.grip
         for _ in range(n):
             if self._torques:  # explicit torques last one step: re-apply them
-                self.p.setJointMotorControlArray(self.grip, list(self._torques), self.p.TORQUE_CONTROL,
-                                                 forces=list(self._torques.values()))
-            self.p.stepSimulation()
+                torque(grip, list(self._torques), p.TORQUE_CONTROL, forces=list(self._torques.values()))
+            step()
             self.steps += 1
-            self.t += self.protocol.time_step
+            self.t += dt
             if self.frame_callback is not None and self.t >= self._next_frame:
                 self._next_frame += self.frame_period
                 self.frame_callback(self, self.t)
             if self.gui:
-                time.sleep(self.protocol.time_step)
+                time.sleep(dt)
 
     def _move(self, target) -> None:
         """Set the gripper's target position (world); the orientation stays the grasp's."""
@@ -252,9 +281,9 @@ class GraspSimulator:
         return np.array(pos), np.array(orn)
 
     def _relative_object(self) -> np.ndarray:
-        gp, go = self.gripper_pose()
-        op, _ = self.object_pose()
-        return Rotation.from_quat(go).inv().apply(op - gp)
+        gp, go = self.p.getBasePositionAndOrientation(self.grip)
+        op, _ = self.p.getBasePositionAndOrientation(self.body)
+        return _unrotate(go, np.subtract(op, gp))
 
     def _contacts(self, links=None) -> list:
         pts = self.p.getContactPoints(self.grip, self.body)
@@ -369,12 +398,14 @@ class GraspSimulator:
                 return "dropped_on_lift"
         trial.phase = "hold"
         hold_n = self._steps_for(pr.hold_time)
+        if pr.hold_check_every is not None:  # opt-in: a coarser check in the hold (docs/execute.md)
+            check_n = max(self._steps_for(pr.hold_check_every), 1)
         done_n = 0
         while done_n < hold_n:
             k = min(check_n, hold_n - done_n)
             self._step(k)
             done_n += k
-            if self._dropped(trial):
+            if self._dropped(trial, pr.check_every if pr.hold_check_every is None else k * pr.time_step):
                 return "dropped_on_lift"
         return None
 
@@ -399,18 +430,20 @@ class GraspSimulator:
                 return "dropped_on_shake"
         return None
 
-    def _dropped(self, trial: _TrialState) -> bool:
+    def _dropped(self, trial: _TrialState, since: float | None = None) -> bool:
         """Lost: no contact with the gripper for `lost_contact_time`, back on the table once
         lifted, or moved more than `drop_slip` in the hand. An object that only swings
-        about a pinch is still held (its slip is reported). Updates the trial's slip."""
+        about a pinch is still held (its slip is reported). Updates the trial's slip. `since`:
+        the seconds since the last check (default check_every)."""
         pr = self.protocol
-        self._update_fingers()
+        pts = self._contacts()  # read once: nothing between here and the next step changes them
+        self._update_fingers(pts)
         rel = self._relative_object()
         trial.slip = float(np.linalg.norm(rel - trial.closed_rel))
-        if self._contacts():
+        if pts:
             trial.lost_for = 0.0
         else:
-            trial.lost_for += pr.check_every
+            trial.lost_for += pr.check_every if since is None else since
         on_table = trial.phase != "lift" and bool(self.p.getContactPoints(self.body, self.table))
         return trial.slip > pr.drop_slip or on_table or trial.lost_for >= pr.lost_contact_time - 1e-9
 
@@ -517,8 +550,8 @@ class GraspSimulator:
             self._step()
             if i % 2:
                 continue
-            self._update_fingers()
-            vels = [abs(self.p.getJointState(self.grip, j)[1]) for j in m.joints]
+            self._update_fingers(self._contacts())
+            vels = [abs(s[1]) for s in self.p.getJointStates(self.grip, m.joints)]
             stalled = stalled + 2 if max(vels) < 0.05 * self._finger_speed() else 0
             if i > stall_needed and stalled >= stall_needed:
                 break
@@ -528,7 +561,7 @@ class GraspSimulator:
         pr = self.protocol
         return pr.close_speed / self.gripper.finger_depth if self.model.kind != "parallel" else pr.close_speed
 
-    def _update_fingers(self) -> None:
+    def _update_fingers(self, pts: list) -> None:
         """Per finger: free -> force-limited velocity motor; touching -> explicit grip force.
 
         Free fingers move under velocity motors (speed-limited, as a real drive). Once both
@@ -542,13 +575,15 @@ class GraspSimulator:
         finger does in free motion) until its proximal phalanx touches the object; then it
         curls on with half the proximal torque, wrapping the object. A finger that meets the
         object with its tip only stays straight and pinches (curling then would push the
-        proximal phalanx back open and eject the object)."""
+        proximal phalanx back open and eject the object). `pts`: the gripper-object contact
+        points after the last step."""
         under = self.model.kind != "parallel"
         fingers = (self.model.left, self.model.right)
-        touching = [bool(self._contacts(set(f))) for f in fingers]
+        links = {c[3] for c in pts}
+        touching = [not links.isdisjoint(f) for f in fingers]
         for finger in fingers:
             prox = finger[0]
-            if under and prox not in self._curling and self._contacts({prox}):
+            if under and prox not in self._curling and prox in links:
                 self._curling.add(prox)
             # the grip force only once the object is between both fingers: a lone finger at
             # full force would fling a standing object before the other one arrives (a real

@@ -162,7 +162,26 @@ def read_parts_obj(path: Path) -> list[np.ndarray]:
     return [v[sorted(g)] for g in groups]
 
 
+_LOADED: dict[tuple, CollisionMesh] = {}  # this process's collision meshes, by file state and settings
+
+
 def collision_mesh(mesh_path: str | Path, physics: ObjectPhysics, scale: float = 1.0) -> CollisionMesh:
+    """The object's collision files and mass properties (decomposed and cached on first use).
+    Kept for the process, keyed by the mesh file's path, size and mtime, the scale, the physics
+    and the cache folder: `evaluate` builds a simulator per pose and algorithm. Made again when a cached file
+    went missing."""
+    if not Path(mesh_path).is_file():
+        return _collision_mesh(Path(mesh_path), physics, scale)  # says what is wrong with it
+    st = os.stat(mesh_path)
+    key = (str(Path(mesh_path).resolve()), st.st_size, st.st_mtime_ns, float(scale), physics.model_dump_json(),
+           str(cache_dir_for(Path(mesh_path))))
+    hit = _LOADED.get(key)
+    if hit is None or not (hit.collision_file.exists() and hit.visual_file.exists()):
+        hit = _LOADED[key] = _collision_mesh(Path(mesh_path), physics, scale)
+    return hit
+
+
+def _collision_mesh(mesh_path: Path, physics: ObjectPhysics, scale: float) -> CollisionMesh:
     mesh_path = Path(mesh_path)
     mesh = load_mesh(mesh_path, scale)
     digest = sha256_file(mesh_path)

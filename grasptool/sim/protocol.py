@@ -6,15 +6,28 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from grasptool.config import StrictModel, default_config_path, load_model
+
+
+# setPhysicsEngineParameter keys `engine_parameters` may set, with their types (pybullet takes
+# the integer ones as int). The protocol's own (time step, solver iterations) are set by their fields.
+ENGINE_PARAMETERS = {"solverResidualThreshold": float, "contactBreakingThreshold": float, "contactSlop": float,
+                     "erp": float, "contactERP": float, "frictionERP": float, "globalCFM": float,
+                     "warmStartingFactor": float, "articulatedWarmStartingFactor": float,
+                     "splitImpulsePenetrationThreshold": float, "allowedCcdPenetration": float,
+                     "restitutionVelocityThreshold": float, "enableConeFriction": int, "minimumSolverIslandSize": int,
+                     "enableSAT": int, "useSplitImpulse": int, "numNonContactInnerIterations": int}
 
 
 class Protocol(StrictModel):
     time_step: float = Field(1.0 / 120.0, gt=0, le=0.02)
     solver_iterations: int = Field(30, ge=1, le=500)
     check_every: float = Field(0.05, gt=0)
+    # opt-in speed options (issue 21; their verdict changes: docs/execute.md). None / {}: off
+    hold_check_every: float | None = Field(None, gt=0)  # s between checks in the hold; None: check_every
+    engine_parameters: dict[str, float] = Field(default_factory=dict)  # more setPhysicsEngineParameter keys
     settle_time: float = Field(0.3, ge=0)
     pregrasp_offset: float = Field(0.10, ge=0)
     approach_speed: float = Field(0.15, gt=0)
@@ -42,6 +55,19 @@ class Protocol(StrictModel):
     position_noise: float = Field(0.0, ge=0)
     rotation_noise: float = Field(0.0, ge=0)
     seed: int = 0
+
+    @field_validator("engine_parameters")
+    @classmethod
+    def _known_engine_parameters(cls, v: dict) -> dict:
+        unknown = sorted(set(v) - set(ENGINE_PARAMETERS))
+        if unknown:
+            raise ValueError(f"not a setPhysicsEngineParameter key the protocol passes on: {', '.join(unknown)} "
+                             f"(known: {', '.join(ENGINE_PARAMETERS)})")
+        return v
+
+    def engine_keywords(self) -> dict:
+        """`engine_parameters` as setPhysicsEngineParameter's keywords (integers where it wants them)."""
+        return {k: ENGINE_PARAMETERS[k](v) for k, v in self.engine_parameters.items()}
 
 
 class Decomposition(StrictModel):
