@@ -1,8 +1,11 @@
 """The compiled loops of the C-shape search (grasptool/grasping/cshape/_kernels.c) compute what
 their numpy forms compute, bit for bit: the screen (steps 5-6: centre heights, collision counts,
-reasons) and the enclosed points (what steps 7-8 measure), and so the whole ranked search."""
+reasons), the enclosed points and the measures of steps 7-8 (sides, depth, circle sums), and so
+the whole ranked search."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -60,9 +63,24 @@ def _setup(name):
     return setup, setup.points[sel], nrm, C.frames(nrm, axes, setup.angles)
 
 
+def _bits(a):
+    a = np.asarray(a)
+    return a.view(np.int64) if a.dtype == float else a
+
+
+def _same(a, b, where=""):
+    """Every field of two (nested) result dataclasses equal bit for bit."""
+    for f in dataclasses.fields(a):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if dataclasses.is_dataclass(x):
+            _same(x, y, f"{where}{f.name}.")
+        else:
+            assert np.asarray(x).shape == np.asarray(y).shape and np.array_equal(_bits(x), _bits(y)), where + f.name
+
+
 @needs_kernels
 @pytest.mark.parametrize("name", CLOUDS)
-def test_screen_and_enclosed_points_are_numpy_bit_for_bit_on_bundled_clouds(name):
+def test_screen_enclosed_points_and_measures_are_numpy_bit_for_bit_on_bundled_clouds(name, monkeypatch):
     setup, p, n, fr = _setup(name)
     s = _screens_agree(setup.obstacles, setup.n_visible, p, n, fr.a, fr.b, setup.cos, setup.sin)
     assert {0, screen.R["collision"]} <= set(np.unique(s.reason))  # both outcomes are compared
@@ -70,9 +88,11 @@ def test_screen_and_enclosed_points_are_numpy_bit_for_bit_on_bundled_clouds(name
     for m in range(len(p)):  # every screened C-shape, passing or not: more than steps 7-8 see
         args = (CS, setup.geometry, p[m], n[m], fr.a[m], fr.b[m], setup.angles, s.zc[m])
         fast, slow = contacts.enclosed_points(*args), contacts.enclosed_points_numpy(*args)
-        for field in ("X", "Y", "Zr", "mask"):
-            got, want = getattr(fast, field), getattr(slow, field)
-            assert got.shape == want.shape and np.array_equal(got, want), (m, field)
+        _same(fast, slow)
+        measured = contacts.measure_contacts(CS, setup.cfg, FETCH, fast)
+        with monkeypatch.context() as numpy_only:
+            numpy_only.setattr(contacts, "_compiled", None)
+            _same(measured, contacts.measure_contacts(CS, setup.cfg, FETCH, slow))
         compared += int(slow.mask.sum())
     assert compared > 1000
 

@@ -22,7 +22,7 @@ ranking), `config.py` (CShapeConfig, load_config), `table.py` (the support plane
 (the manmade unseen part), `geometry.py` (the C of Eq 6.1-6.4 and Eq 6.9), `screen.py` (steps
 4-6 per normal), `contacts.py` (steps 7-8), `candidates.py` (the typed table of every tested
 C-shape), `ranker.py` (the learned order), `reference.py` (the literal per-candidate search,
-the benchmark's baseline) and `_kernels.c` (the screen's and the enclosed points' loops compiled,
+the benchmark's baseline) and `_kernels.c` (the loops of the screen and of steps 7-8 compiled,
 built by setup.py; numpy's results bit for bit, the numpy forms run when it is not built).
 """
 

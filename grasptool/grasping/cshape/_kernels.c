@@ -1,13 +1,14 @@
-/* Compiled forms of the two loops of the C-shape search that numpy ran through large
- * temporaries (their allocation and memory traffic were most of the search's time):
- * cshape.screen.screen_normals (steps 5-6) and cshape.contacts.enclosed_points (the points
- * steps 7-8 measure). The same values, computed with the same floating-point operations in the
- * same order, one normal at a time.
+/* Compiled forms of the loops of the C-shape search that numpy ran through large temporaries
+ * (their allocation and memory traffic were most of the search's time): cshape.screen's
+ * screen_normals (steps 5-6), and in cshape.contacts enclosed_points (the points steps 7-8
+ * measure), side_lines, contact_depth and fit_circles' sums. The same values, computed with the
+ * same floating-point operations in the same order, one normal (or row) at a time.
  *
  * Built without FMA contraction (-ffp-contract=off, setup.py): every product and sum is rounded
  * as numpy rounds it. The one fused step is the projection of a point on a frame axis, which
- * numpy computes through BLAS (dgemv over the 3 columns); that kernel evaluates
- * fma(q2, x2, fma(q0, x0, q1 * x1)), written out here. tests/test_cshape_kernels.py checks
+ * numpy computes through BLAS (dgemv over the 3 columns, added into a zeroed y); that kernel
+ * evaluates 0 + fma(q2, x2, fma(q0, x0, q1 * x1)), written out here. Row sums follow numpy's
+ * pairwise summation over the padded row (pairwise() below). tests/test_cshape_kernels.py checks
  * that this module and the numpy forms agree bit for bit.
  *
  * screen(obstacles, n_visible, cos, sin, p, n, a, b, params, zc, coll_visible, coll_unseen)
@@ -22,9 +23,11 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-static inline double project(const double *q, const double *x) {
-    return fma(q[2], x[2], fma(q[0], x[0], q[1] * x[1]));
+static inline double project3(double q0, double q1, double q2, const double *x) {
+    return 0. + fma(q2, x[2], fma(q0, x[0], q1 * x[1]));  /* 0 + : dgemv adds into a zeroed y (-0 -> +0) */
 }
+
+static inline double project(const double *q, const double *x) { return project3(q[0], q[1], q[2], x); }
 
 typedef struct {
     double half, r1, r2, low, reach, r1sq, r2sq, ringsq;
@@ -48,9 +51,9 @@ CLONES static void screen_normal(const double *ox, const double *oy, const doubl
     Py_ssize_t L = 0;
     for (Py_ssize_t i = 0; i < N; i++) {
         double qx = ox[i] - p[0], qy = oy[i] - p[1], qz = oz[i] - p[2];
-        double z = fma(qz, n[2], fma(qx, n[0], qy * n[1]));
+        double z = project3(qx, qy, qz, n);
         if (!(z >= P->low)) continue;
-        double u = fma(qz, a[2], fma(qx, a[0], qy * a[1])), v = fma(qz, b[2], fma(qx, b[0], qy * b[1]));
+        double u = project3(qx, qy, qz, a), v = project3(qx, qy, qz, b);
         if (!(u * u + v * v <= P->reach)) continue;
         U[L] = u;
         V[L] = v;
@@ -228,9 +231,329 @@ static PyObject *enclosed(PyObject *self, PyObject *args) {
     return ret;
 }
 
+/* numpy's pairwise summation of a contiguous row, as arr.sum(axis=-1) runs it (8 accumulators
+ * below 128 elements, halves above), added to 0 as a reduction starts. */
+static double pairwise(const double *a, Py_ssize_t n) {
+    if (n < 8) {
+        double res = 0.;
+        for (Py_ssize_t i = 0; i < n; i++) res += a[i];
+        return res;
+    }
+    if (n <= 128) {
+        double r[8];
+        for (int j = 0; j < 8; j++) r[j] = a[j];
+        Py_ssize_t i;
+        for (i = 8; i < n - (n % 8); i += 8)
+            for (int j = 0; j < 8; j++) r[j] += a[i + j];
+        double res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+        for (; i < n; i++) res += a[i];
+        return res;
+    }
+    Py_ssize_t n2 = n / 2;
+    n2 -= n2 % 8;
+    return pairwise(a, n2) + pairwise(a + n2, n - n2);
+}
+
+static double row_sum(const double *a, Py_ssize_t n) { return 0. + pairwise(a, n); }
+
+/* geometry.fit_lines of one row (x, y, mask of W entries), buf W doubles of scratch: out
+ * k, b, dist, n. A masked-out entry is a zero of the sums (numpy's ±0 products change no sum). */
+static void fit_line(const double *x, const double *y, const char *m, Py_ssize_t W, double *buf, double *out) {
+    Py_ssize_t cnt = 0;
+    for (Py_ssize_t i = 0; i < W; i++) cnt += m[i] != 0;
+    double n = (double)cnt, safe = n > 1. ? n : 1.;
+    for (Py_ssize_t i = 0; i < W; i++) buf[i] = m[i] ? x[i] : 0.;
+    double mx = row_sum(buf, W) / safe;
+    for (Py_ssize_t i = 0; i < W; i++) buf[i] = m[i] ? y[i] : 0.;
+    double my = row_sum(buf, W) / safe;
+    for (Py_ssize_t i = 0; i < W; i++) {
+        double dx = x[i] - mx;
+        buf[i] = m[i] ? dx * dx : 0.;
+    }
+    double sxx = row_sum(buf, W);
+    for (Py_ssize_t i = 0; i < W; i++) {
+        double dx = x[i] - mx, dy = y[i] - my;
+        buf[i] = m[i] ? dx * dy : 0.;
+    }
+    double sxy = row_sum(buf, W);
+    double k = sxx > 1e-12 ? sxy / (sxx > 1e-12 ? sxx : 1e-12) : 0.0;
+    double b = my - k * mx, den = sqrt(1 + k * k);
+    for (Py_ssize_t i = 0; i < W; i++) buf[i] = m[i] ? fabs(y[i] - (k * x[i] + b)) / den : 0.;
+    out[0] = k;
+    out[1] = b;
+    out[2] = row_sum(buf, W) / safe;
+    out[3] = n;
+}
+
+/* sides(X, Y, mask, side_band, ymin, ymax, left, right, fits): contacts.side_lines' arrays.
+ *   X / Y (R, W) float64, mask (R, W) bool; written: ymin / ymax (R,), left / right (R, W) bool
+ *   (the points within side_band of each extreme), fits (R, 8): k, b, dist, n of the left
+ *   then of the right side's line (geometry.fit_lines). */
+static PyObject *sides(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer X, Y, M, YMIN, YMAX, LEFT, RIGHT, FITS;
+    double band;
+    if (!PyArg_ParseTuple(args, "y*y*y*dw*w*w*w*w*", &X, &Y, &M, &band, &YMIN, &YMAX, &LEFT, &RIGHT, &FITS))
+        return NULL;
+    Py_buffer *all[] = {&X, &Y, &M, &YMIN, &YMAX, &LEFT, &RIGHT, &FITS};
+    Py_ssize_t R = YMIN.len / 8, W = R > 0 ? M.len / R : 0;
+    PyObject *ret = NULL;
+    double *buf = NULL;
+    if (need(&YMIN, R * 8, "ymin") && need(&YMAX, R * 8, "ymax") && need(&M, R * W, "mask") &&
+        need(&X, R * W * 8, "X") && need(&Y, R * W * 8, "Y") && need(&LEFT, R * W, "left") &&
+        need(&RIGHT, R * W, "right") && need(&FITS, R * 64, "fits")) {
+        buf = (double *)malloc(sizeof(double) * (W > 0 ? W : 1));
+        if (!buf) {
+            PyErr_NoMemory();
+        } else {
+            const double *x = (const double *)X.buf, *y = (const double *)Y.buf;
+            const char *m = (const char *)M.buf;
+            double *ymin = (double *)YMIN.buf, *ymax = (double *)YMAX.buf, *fits = (double *)FITS.buf;
+            char *left = (char *)LEFT.buf, *right = (char *)RIGHT.buf;
+            Py_BEGIN_ALLOW_THREADS
+            for (Py_ssize_t r = 0; r < R; r++) {
+                const double *xr = x + r * W, *yr = y + r * W;
+                const char *mr = m + r * W;
+                double lo = INFINITY, hi = -INFINITY;
+                for (Py_ssize_t i = 0; i < W; i++)
+                    if (mr[i]) {
+                        lo = yr[i] < lo ? yr[i] : lo;
+                        hi = yr[i] > hi ? yr[i] : hi;
+                    }
+                double lo_band = lo + band, hi_band = hi - band;
+                for (Py_ssize_t i = 0; i < W; i++) {
+                    left[r * W + i] = mr[i] && (yr[i] <= lo_band);
+                    right[r * W + i] = mr[i] && (yr[i] >= hi_band);
+                }
+                ymin[r] = lo;
+                ymax[r] = hi;
+                fit_line(xr, yr, left + r * W, W, buf, fits + 8 * r);
+                fit_line(xr, yr, right + r * W, W, buf, fits + 8 * r + 4);
+            }
+            Py_END_ALLOW_THREADS
+            Py_INCREF(Py_None);
+            ret = Py_None;
+        }
+    }
+    free(buf);
+    for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++) PyBuffer_Release(all[i]);
+    return ret;
+}
+
+/* The mean of Zr over the entries where d <= max(contact_band, the k-th smallest d), k =
+ * min(2, W - 1) (np.partition's pick): one side's contact depth in contacts.contact_depth. */
+static double side_depth(const double *d, const double *zr, Py_ssize_t W, double contact_band, double *buf) {
+    Py_ssize_t k = W - 1 < 2 ? W - 1 : 2;
+    double t[3] = {INFINITY, INFINITY, INFINITY};  /* the k + 1 smallest, ascending */
+    Py_ssize_t seen = 0;
+    for (Py_ssize_t i = 0; i < W; i++) {
+        double v = d[i];
+        Py_ssize_t j = seen < k + 1 ? seen : k + 1;
+        if (j == k + 1 && !(v < t[k])) continue;
+        if (j == k + 1) j = k;
+        while (j > 0 && v < t[j - 1]) {
+            t[j] = t[j - 1];
+            j--;
+        }
+        t[j] = v;
+        if (seen < k + 1) seen++;
+    }
+    double third = t[k], thr = contact_band > third ? contact_band : third;
+    Py_ssize_t cnt = 0;
+    for (Py_ssize_t i = 0; i < W; i++) {
+        int in = d[i] <= thr;
+        buf[i] = in ? zr[i] : 0.;
+        cnt += in;
+    }
+    return row_sum(buf, W) / (double)(cnt > 1 ? cnt : 1);
+}
+
+/* depth(Y, Zr, mask, left, right, ymin, ymax, extent, (contact_band, side_band, min_grasp_depth),
+ *       z_grasp, y_mid, steep): contacts.contact_depth. Y / Zr (R, W) float64, mask / left / right
+ *   (R, W) bool, ymin / ymax / extent (R,) float64; written: z_grasp / y_mid (R,) float64, steep
+ *   (R,) bool. */
+static PyObject *depth(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer Y, Z, M, LEFT, RIGHT, YMIN, YMAX, EXT, ZG, YM, ST;
+    double contact_band, band, min_depth;
+    if (!PyArg_ParseTuple(args, "y*y*y*y*y*y*y*y*(ddd)w*w*w*", &Y, &Z, &M, &LEFT, &RIGHT, &YMIN, &YMAX, &EXT,
+                          &contact_band, &band, &min_depth, &ZG, &YM, &ST))
+        return NULL;
+    Py_buffer *all[] = {&Y, &Z, &M, &LEFT, &RIGHT, &YMIN, &YMAX, &EXT, &ZG, &YM, &ST};
+    Py_ssize_t R = YMIN.len / 8, W = R > 0 ? M.len / R : 0;
+    PyObject *ret = NULL;
+    double *buf = NULL;
+    if (need(&Y, R * W * 8, "Y") && need(&Z, R * W * 8, "Zr") && need(&M, R * W, "mask") &&
+        need(&LEFT, R * W, "left") && need(&RIGHT, R * W, "right") && need(&YMIN, R * 8, "ymin") &&
+        need(&YMAX, R * 8, "ymax") && need(&EXT, R * 8, "extent") && need(&ZG, R * 8, "z_grasp") &&
+        need(&YM, R * 8, "y_mid") && need(&ST, R, "steep")) {
+        buf = (double *)malloc(sizeof(double) * 2 * (W > 0 ? W : 1));
+        if (!buf) {
+            PyErr_NoMemory();
+        } else {
+            Py_BEGIN_ALLOW_THREADS
+            for (Py_ssize_t r = 0; r < R; r++) {
+                const double *y = (const double *)Y.buf + r * W, *zr = (const double *)Z.buf + r * W;
+                const char *m = (const char *)M.buf + r * W, *lf = (const char *)LEFT.buf + r * W;
+                const char *rt = (const char *)RIGHT.buf + r * W;
+                double lo = ((const double *)YMIN.buf)[r], hi = ((const double *)YMAX.buf)[r];
+                double ext = ((const double *)EXT.buf)[r];
+                double ym = (lo + hi) / 2, *d = buf + W;
+                for (Py_ssize_t i = 0; i < W; i++) d[i] = m[i] ? y[i] - lo : INFINITY;
+                double z0 = side_depth(d, zr, W, contact_band, buf);
+                for (Py_ssize_t i = 0; i < W; i++) d[i] = m[i] ? hi - y[i] : INFINITY;
+                double z1 = side_depth(d, zr, W, contact_band, buf);
+                double z_contacts = (z0 + z1) / 2;
+                double lmax = -INFINITY, lmin = INFINITY, rmax = -INFINITY, rmin = INFINITY;
+                double fmax_ = -INFINITY, emax = -INFINITY;
+                int any_front = 0;
+                for (Py_ssize_t i = 0; i < W; i++) {
+                    double v = zr[i];
+                    if (lf[i]) {
+                        lmax = v > lmax ? v : lmax;
+                        lmin = v < lmin ? v : lmin;
+                    }
+                    if (rt[i]) {
+                        rmax = v > rmax ? v : rmax;
+                        rmin = v < rmin ? v : rmin;
+                    }
+                    if (m[i]) {
+                        emax = v > emax ? v : emax;
+                        if (fabs(y[i] - ym) <= band) {
+                            any_front = 1;
+                            fmax_ = v > fmax_ ? v : fmax_;
+                        }
+                    }
+                }
+                double span0 = lmax - lmin, span1 = rmax - rmin;
+                int steep = (span0 > span1 ? span0 : span1) > band;
+                double front_max = any_front ? fmax_ : emax, floor_ = front_max - 2 * band;
+                Py_ssize_t cnt = 0;
+                for (Py_ssize_t i = 0; i < W; i++) {
+                    int in = m[i] && (fabs(y[i] - ym) <= band) && (zr[i] >= floor_);
+                    buf[i] = in ? zr[i] : 0.;
+                    cnt += in;
+                }
+                double z_front = cnt ? row_sum(buf, W) / (double)cnt : front_max;
+                double zg = z_contacts;
+                if (steep) {
+                    double alt = z_front - ext / 2;
+                    zg = alt < z_contacts ? alt : z_contacts;
+                }
+                double cap = z_front - min_depth;
+                ((double *)ZG.buf)[r] = cap < zg ? cap : zg;
+                ((double *)YM.buf)[r] = ym;
+                ((char *)ST.buf)[r] = (char)steep;
+            }
+            Py_END_ALLOW_THREADS
+            Py_INCREF(Py_None);
+            ret = Py_None;
+        }
+    }
+    free(buf);
+    for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++) PyBuffer_Release(all[i]);
+    return ret;
+}
+
+/* circle_sums(y, z, mask, sums): the sums contacts.fit_circles solves for, per row: the count,
+ *   Σy, Σz, Σy², Σz², Σyz, Σ(y²+z²)y, Σ(y²+z²)z, Σ(y²+z²) over the masked entries ((R, 9) float64).
+ * circle_resid(y, z, mask, cy, cz, radius, resid): the mean distance of the masked points to
+ *   each row's circle ((R,) float64 in, (R,) written). */
+static PyObject *circle_sums(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer Y, Z, M, OUT;
+    if (!PyArg_ParseTuple(args, "y*y*y*w*", &Y, &Z, &M, &OUT)) return NULL;
+    Py_buffer *all[] = {&Y, &Z, &M, &OUT};
+    Py_ssize_t R = OUT.len / 72, W = R > 0 ? M.len / R : 0;
+    PyObject *ret = NULL;
+    double *buf = NULL;
+    if (need(&OUT, R * 72, "sums") && need(&M, R * W, "mask") && need(&Y, R * W * 8, "y") && need(&Z, R * W * 8, "z")) {
+        buf = (double *)malloc(sizeof(double) * (W > 0 ? W : 1));
+        if (!buf) {
+            PyErr_NoMemory();
+        } else {
+            Py_BEGIN_ALLOW_THREADS
+            for (Py_ssize_t r = 0; r < R; r++) {
+                const double *y = (const double *)Y.buf + r * W, *z = (const double *)Z.buf + r * W;
+                const char *m = (const char *)M.buf + r * W;
+                double *o = (double *)OUT.buf + 9 * r;
+                Py_ssize_t cnt = 0;
+                for (Py_ssize_t i = 0; i < W; i++) cnt += m[i] != 0;
+                o[0] = (double)cnt;
+                for (int q = 1; q < 9; q++) {
+                    for (Py_ssize_t i = 0; i < W; i++) {
+                        double a = y[i], b = z[i], rr = a * a + b * b, v;
+                        switch (q) {
+                            case 1: v = a; break;
+                            case 2: v = b; break;
+                            case 3: v = a * a; break;
+                            case 4: v = b * b; break;
+                            case 5: v = a * b; break;
+                            case 6: v = rr * a; break;
+                            case 7: v = rr * b; break;
+                            default: v = rr; break;
+                        }
+                        buf[i] = m[i] ? v : 0.;
+                    }
+                    o[q] = row_sum(buf, W);
+                }
+            }
+            Py_END_ALLOW_THREADS
+            Py_INCREF(Py_None);
+            ret = Py_None;
+        }
+    }
+    free(buf);
+    for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++) PyBuffer_Release(all[i]);
+    return ret;
+}
+
+static PyObject *circle_resid(PyObject *self, PyObject *args) {
+    (void)self;
+    Py_buffer Y, Z, M, CY, CZ, RAD, OUT;
+    if (!PyArg_ParseTuple(args, "y*y*y*y*y*y*w*", &Y, &Z, &M, &CY, &CZ, &RAD, &OUT)) return NULL;
+    Py_buffer *all[] = {&Y, &Z, &M, &CY, &CZ, &RAD, &OUT};
+    Py_ssize_t R = OUT.len / 8, W = R > 0 ? M.len / R : 0;
+    PyObject *ret = NULL;
+    double *buf = NULL;
+    if (need(&OUT, R * 8, "resid") && need(&CY, R * 8, "cy") && need(&CZ, R * 8, "cz") && need(&RAD, R * 8, "radius") &&
+        need(&M, R * W, "mask") && need(&Y, R * W * 8, "y") && need(&Z, R * W * 8, "z")) {
+        buf = (double *)malloc(sizeof(double) * (W > 0 ? W : 1));
+        if (!buf) {
+            PyErr_NoMemory();
+        } else {
+            Py_BEGIN_ALLOW_THREADS
+            for (Py_ssize_t r = 0; r < R; r++) {
+                const double *y = (const double *)Y.buf + r * W, *z = (const double *)Z.buf + r * W;
+                const char *m = (const char *)M.buf + r * W;
+                double cy = ((const double *)CY.buf)[r], cz = ((const double *)CZ.buf)[r];
+                double rad = ((const double *)RAD.buf)[r];
+                Py_ssize_t cnt = 0;
+                for (Py_ssize_t i = 0; i < W; i++) {
+                    double dy = y[i] - cy, dz = z[i] - cz;
+                    buf[i] = m[i] ? fabs(sqrt(dy * dy + dz * dz) - rad) : 0.;
+                    cnt += m[i] != 0;
+                }
+                double ones = (double)cnt;
+                ((double *)OUT.buf)[r] = row_sum(buf, W) / (ones > 1. ? ones : 1.);
+            }
+            Py_END_ALLOW_THREADS
+            Py_INCREF(Py_None);
+            ret = Py_None;
+        }
+    }
+    free(buf);
+    for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++) PyBuffer_Release(all[i]);
+    return ret;
+}
+
 static PyMethodDef methods[] = {
     {"screen", screen, METH_VARARGS, "Steps 5-6 of the C-shape search for M normals (see the module source)."},
     {"enclosed", enclosed, METH_VARARGS, "The enclosed points of the C-shapes about one normal (see the module source)."},
+    {"circle_sums", circle_sums, METH_VARARGS, "The sums of contacts.fit_circles (see the module source)."},
+    {"circle_resid", circle_resid, METH_VARARGS, "The residuals of contacts.fit_circles (see the module source)."},
+    {"depth", depth, METH_VARARGS, "contacts.contact_depth (see the module source)."},
+    {"sides", sides, METH_VARARGS, "contacts.side_lines' masks, extremes and side lines (see the module source)."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -17,6 +17,14 @@ from grasptool.grasping.cshape.screen import R, _compiled
 _INF = np.inf
 
 
+def _f64(arr) -> np.ndarray:
+    return np.ascontiguousarray(arr, dtype=float)
+
+
+def _bools(arr) -> np.ndarray:
+    return np.ascontiguousarray(arr, dtype=bool)
+
+
 @dataclass(frozen=True)
 class Enclosed:
     """The object points inside each C's inner cylinder (|x| <= w/2, |y| < r1, -h <= z - zc <= r1),
@@ -127,16 +135,37 @@ def compact(mask, *arrays):
 
 def side_lines(e: Enclosed, side_band: float, min_side_points: int) -> Sides:
     """Steps 7-8: the points within `side_band` of each extreme along the closing line, a line
-    fitted to each in XOY, their mean distance to it and σ."""
+    fitted to each in XOY, their mean distance to it and σ. Compiled (`_kernels.sides`) when
+    built, else `side_lines_numpy`: the same bits."""
+    if _compiled is None:
+        return side_lines_numpy(e, side_band, min_side_points)
+    R, W = e.mask.shape
+    ymin, ymax, fits = np.empty(R), np.empty(R), np.empty((R, 8))
+    left, right = np.empty((R, W), bool), np.empty((R, W), bool)
+    _compiled.sides(_f64(e.X), _f64(e.Y), _bools(e.mask), float(side_band), ymin, ymax, left, right, fits)
+    lines = [(fits[:, j], fits[:, j + 2], fits[:, j + 3].astype(int), fits[:, j + 3] >= min_side_points) for j in (0, 4)]
+    return _sides(e, ymin, ymax, left, right, *lines)
+
+
+def side_lines_numpy(e: Enclosed, side_band: float, min_side_points: int) -> Sides:
+    """`side_lines` in numpy."""
     enc, Y = e.mask, e.Y
-    count = e.count
     ymin = np.where(enc, Y, _INF).min(axis=1)
     ymax = np.where(enc, Y, -_INF).max(axis=1)
-    extent = np.where(count > 0, ymax - ymin, 0.0)
     left = enc & (Y <= (ymin + side_band)[:, None])
     right = enc & (Y >= (ymax - side_band)[:, None])
-    k_l, _, v_l, n_l, ok_l = fit_lines(e.X, Y, left, min_side_points)
-    k_r, _, v_r, n_r, ok_r = fit_lines(e.X, Y, right, min_side_points)
+    lines = []
+    for side in (left, right):
+        k, _, dist, n, ok = fit_lines(e.X, Y, side, min_side_points)
+        lines.append((k, dist, n, ok))
+    return _sides(e, ymin, ymax, left, right, *lines)
+
+
+def _sides(e: Enclosed, ymin, ymax, left, right, line_l, line_r) -> Sides:
+    """Sides from the extremes, the side masks and each side's line (slope, mean distance,
+    point count, enough points)."""
+    (k_l, v_l, n_l, ok_l), (k_r, v_r, n_r, ok_r) = line_l, line_r
+    extent = np.where(e.count > 0, ymax - ymin, 0.0)
     variance = (v_l * n_l + v_r * n_r) / np.maximum(n_l + n_r, 1)
     sigma = np.abs(np.arctan(k_l)) + np.abs(np.arctan(k_r))
     return Sides(ymin, ymax, extent, left, right, k_l, k_r, n_l + n_r, ok_l & ok_r, variance,
@@ -144,6 +173,17 @@ def side_lines(e: Enclosed, side_band: float, min_side_points: int) -> Sides:
 
 
 def contact_depth(e: Enclosed, s: Sides, contact_band: float, side_band: float, min_grasp_depth: float):
+    """`contact_depth_numpy`, compiled (`_kernels.depth`) when built: the same bits."""
+    if _compiled is None:
+        return contact_depth_numpy(e, s, contact_band, side_band, min_grasp_depth)
+    R = len(s.ymin)
+    z_grasp, y_mid, steep = np.empty(R), np.empty(R), np.empty(R, bool)
+    _compiled.depth(_f64(e.Y), _f64(e.Zr), _bools(e.mask), _bools(s.left), _bools(s.right), _f64(s.ymin), _f64(s.ymax),
+                    _f64(s.extent), (float(contact_band), float(side_band), float(min_grasp_depth)), z_grasp, y_mid, steep)
+    return z_grasp, y_mid, steep
+
+
+def contact_depth_numpy(e: Enclosed, s: Sides, contact_band: float, side_band: float, min_grasp_depth: float):
     """Grasp depth above the C centre and whether a side runs back steeply.
 
     The contacts are the outermost points of each side (those within contact_band of the
@@ -175,16 +215,25 @@ def contact_depth(e: Enclosed, s: Sides, contact_band: float, side_band: float, 
     return np.minimum(z_grasp, z_front - min_grasp_depth), y_mid, steep
 
 
+def circle_sums(y, z, mask):
+    """Per row over the masked (y, z) points: count, Σy, Σz, Σy², Σz², Σyz and Σ(y²+z²)·(y, z, 1),
+    compiled (`_kernels.circle_sums`) when built, else in numpy: the same bits."""
+    if _compiled is not None:
+        sums = np.empty((len(mask), 9))
+        _compiled.circle_sums(_f64(y), _f64(z), _bools(mask), sums)
+        return tuple(sums.T)
+    m = mask.astype(float)
+    yy, zz = y * m, z * m
+    rr = y * y + z * z
+    return (m.sum(axis=1), yy.sum(axis=1), zz.sum(axis=1), (yy * y).sum(axis=1), (zz * z).sum(axis=1),
+            (yy * z).sum(axis=1), (rr * yy).sum(axis=1), (rr * zz).sum(axis=1), (rr * m).sum(axis=1))
+
+
 def fit_circles(y, z, mask):
     """Algebraic (Kåsa) least-squares circle per row through the masked (y, z) points:
     centre, radius and the mean distance of the points to the circle."""
-    m = mask.astype(float)
-    ones = m.sum(axis=1)
-    yy, zz = y * m, z * m
-    sy, sz = yy.sum(axis=1), zz.sum(axis=1)
-    syy, szz, syz = (yy * y).sum(axis=1), (zz * z).sum(axis=1), (yy * z).sum(axis=1)
-    rr = y * y + z * z
-    b = np.stack([(rr * yy).sum(axis=1), (rr * zz).sum(axis=1), (rr * m).sum(axis=1)], axis=1)
+    ones, sy, sz, syy, szz, syz, b0, b1, b2 = circle_sums(y, z, mask)
+    b = np.stack([b0, b1, b2], axis=1)
     A = np.stack([np.stack([syy, syz, sy], 1), np.stack([syz, szz, sz], 1), np.stack([sy, sz, ones], 1)], 1)
     ok = ones >= 3
     A[~ok] = np.eye(3)
@@ -195,8 +244,12 @@ def fit_circles(y, z, mask):
             sol = np.array([np.linalg.lstsq(Ai, bi, rcond=None)[0] for Ai, bi in zip(A, b)])
         cy, cz = sol[:, 0] / 2, sol[:, 1] / 2
         radius = np.sqrt(np.maximum(sol[:, 2] + cy * cy + cz * cz, 0.0))
-        d = np.abs(np.sqrt((y - cy[:, None]) ** 2 + (z - cz[:, None]) ** 2) - radius[:, None])
-        resid = (d * m).sum(axis=1) / np.maximum(ones, 1)
+        if _compiled is not None:
+            resid = np.empty(len(ones))
+            _compiled.circle_resid(_f64(y), _f64(z), _bools(mask), _f64(cy), _f64(cz), _f64(radius), resid)
+        else:
+            d = np.abs(np.sqrt((y - cy[:, None]) ** 2 + (z - cz[:, None]) ** 2) - radius[:, None])
+            resid = (d * mask.astype(float)).sum(axis=1) / np.maximum(ones, 1)
     resid = np.where(ok & np.isfinite(resid), resid, np.inf)
     return cy, cz, radius, resid
 

@@ -71,8 +71,8 @@ def frames(normals: np.ndarray, axes: np.ndarray, angles: np.ndarray) -> Frames:
 
 
 def compiled_screen() -> bool:
-    """Whether the compiled loops (`_kernels.c`) are built: `screen_normals` and
-    `contacts.enclosed_points` then run them."""
+    """Whether the compiled loops (`_kernels.c`) are built: `screen_normals` and, in
+    `contacts`, the enclosed points, side lines, contact depth and circle sums then run them."""
     return _compiled is not None
 
 
