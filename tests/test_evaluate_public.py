@@ -63,3 +63,20 @@ def test_runs_of_another_set_up_are_not_merged(runs, tmp_path):
     assert other["first_pose"] == 1
     with pytest.raises(InputError, match="first_pose"):
         eval_public.merge([tmp / "a", tmp_path / "c"])
+
+
+def test_a_protocol_key_added_since_a_run_does_not_keep_it_apart(runs, tmp_path):
+    """A run written before a protocol key existed (the key missing) merges with a run that
+    records it at its default; a run with the key at another value is refused."""
+    tmp, _, _, _ = runs
+    older = json.loads((tmp / "b" / "results.json").read_text())
+    assert older["protocol"]["hold_check_every"] is None  # today's default, recorded
+    del older["protocol"]["hold_check_every"]
+    (tmp_path / "older").mkdir()
+    (tmp_path / "older" / "results.json").write_text(json.dumps(older))
+    doc = eval_public.merge([tmp / "a", tmp_path / "older"])
+    assert doc["algorithms"] == ["auto", "boundary-top", "random"]
+    older["protocol"]["hold_check_every"] = 0.5
+    (tmp_path / "older" / "results.json").write_text(json.dumps(older))
+    with pytest.raises(InputError, match="protocol"):
+        eval_public.merge([tmp / "a", tmp_path / "older"])

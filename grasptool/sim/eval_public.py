@@ -19,8 +19,19 @@ from pathlib import Path
 from grasptool.errors import GraspToolError, InputError
 from grasptool.io.atomic import write_json, write_text
 from grasptool.sim.evaluate import FITS, aggregate, bar_plot, csv_table, markdown_table, rate_cell
+from grasptool.sim.protocol import ObjectPhysics, Protocol
 
 SAME_RUN_KEYS = ("corpus", "gripper", "poses", "first_pose", "top_k", "seed", "protocol", "physics")
+
+
+def _run_setup(doc: dict) -> dict:
+    """The keys two runs must share, the protocol and physics with today's defaults under them: a
+    key added to the protocol since a run, at its default, does not make the runs differ."""
+    setup = {k: doc.get(k) for k in SAME_RUN_KEYS}
+    for key, model in (("protocol", Protocol), ("physics", ObjectPhysics)):
+        if isinstance(setup[key], dict):
+            setup[key] = {**model().model_dump(mode="json"), **setup[key]}
+    return setup
 
 
 def merge(folders: list[Path]) -> dict:
@@ -34,8 +45,10 @@ def merge(folders: list[Path]) -> dict:
             raise InputError(f"{p}: not found (run grasptool evaluate first)")
         docs.append(json.loads(p.read_text(encoding="utf-8")))
     first = docs[0]
+    first_setup = _run_setup(first)
     for f, d in zip(folders[1:], docs[1:]):
-        bad = [k for k in SAME_RUN_KEYS if d.get(k) != first.get(k)]
+        setup = _run_setup(d)
+        bad = [k for k in SAME_RUN_KEYS if setup[k] != first_setup[k]]
         if bad:
             raise InputError(f"{f}: not the same run set-up as {folders[0]} ({', '.join(bad)} differ)")
     algorithms, seen, records = [], set(), []
