@@ -11,21 +11,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasptool.geometry.planes import fit_plane_ransac
+from grasptool.geometry.planes import Plane, fit_plane_ransac
 from grasptool.grasping.cshape.config import TableConfig
 
 
 @dataclass(frozen=True)
-class SupportPlane:
-    """The plane the object stands on, as the C-shape search uses it."""
+class SupportPlane(Plane):
+    """The plane the object stands on, as the C-shape search uses it: a `geometry.Plane` (its
+    normal towards the object's side) and where it came from."""
 
-    normal: np.ndarray  # unit, pointing to the object's side
-    offset: float  # normal·p + offset = signed height above the table
-    source: str  # "config" | "ransac" | "support"
+    source: str = "config"  # "config" | "ransac" | "support"
     removed: int = 0  # table points taken out of the object cloud
 
     def height(self, points: np.ndarray) -> np.ndarray:
-        return np.asarray(points) @ self.normal + self.offset
+        """Signed height of each point above the table (m)."""
+        return self.signed_distance(np.asarray(points))
 
     def as_list(self) -> list[float]:
         return [float(v) for v in self.normal] + [float(self.offset)]
