@@ -256,25 +256,36 @@ def planning_rows(out: Path) -> list[list[str]]:
 
 def trial_time_rows(results: Path) -> list[list[str]]:
     """Trial times of the committed evaluations (the trials that ran the whole protocol: those
-    that reached the hold's shakes or the end)."""
+    that reached the hold's shakes or the end), one row per run an evaluation was merged from."""
     rows = []
     for folder, poses in EVALUATIONS.items():
         p = results / folder / "results.json"
         if not p.exists():
             continue
         d = json.loads(p.read_text())
-        w = np.array([t["wall_time"] for r in d["records"] for t in r["trials"] if t["phase"] in ("end", "shake")])
-        if not len(w):
-            continue
-        rows.append([f"evaluate, trial ({folder}, committed)", f"{len(w)} full-protocol trials, {poses}, CoACD parts",
-                     f"median {secs(float(np.median(w)), 's')}, 95th percentile "
-                     f"{secs(float(np.percentile(w, 95)), 's')}, max {secs(float(w.max()), 's')}",
-                     "target: ≤ 2 s per trial; speed issue: median ≤ 300 ms",
-                     f"{int((w > 2).sum())} of {len(w)} above 2 s", "2 busy cores (as the run recorded)"])
-        if d.get("wall_time_s"):
-            rows.append([f"evaluate, whole run ({folder}, committed)", f"{d['trials']} trials on 2 processes",
-                         f"{d['wall_time_s']:.0f} s ({d['trials_per_s']:.1f} trials/s)", "–", "–",
-                         "2 busy cores (as the run recorded)"])
+        runs = d.get("merged_runs") or [{"name": folder, "algorithms": d["algorithms"], "trials": d.get("trials"),
+                                         "wall_time_s": d.get("wall_time_s")}]
+        for run in runs:
+            name = folder if len(runs) == 1 else f"{folder}, run {run['name']}: {', '.join(run['algorithms'])}"
+            rows += _run_rows(d, run, name, poses)
+    return rows
+
+
+def _run_rows(d: dict, run: dict, name: str, poses: str) -> list[list[str]]:
+    algs = set(run["algorithms"])
+    w = np.array([t["wall_time"] for r in d["records"] if r["algorithm"] in algs for t in r["trials"]
+                  if t["phase"] in ("end", "shake")])
+    if not len(w):
+        return []
+    rows = [[f"evaluate, trial ({name}, committed)", f"{len(w)} full-protocol trials, {poses}, CoACD parts",
+             f"median {secs(float(np.median(w)), 's')}, 95th percentile "
+             f"{secs(float(np.percentile(w, 95)), 's')}, max {secs(float(w.max()), 's')}",
+             "target: ≤ 2 s per trial; speed issue: median ≤ 300 ms",
+             f"{int((w > 2).sum())} of {len(w)} above 2 s", "2 busy cores (as the run recorded)"]]
+    if run.get("wall_time_s") and run.get("trials"):
+        rows.append([f"evaluate, whole run ({name}, committed)", f"{run['trials']} trials",
+                     f"{run['wall_time_s']:.0f} s ({run['trials'] / run['wall_time_s']:.1f} trials/s)", "–", "–",
+                     "2 busy cores (as the run recorded)"])
     return rows
 
 

@@ -51,14 +51,16 @@ def merge(folders: list[Path]) -> dict:
         bad = [k for k in SAME_RUN_KEYS if setup[k] != first_setup[k]]
         if bad:
             raise InputError(f"{f}: not the same run set-up as {folders[0]} ({', '.join(bad)} differ)")
-    algorithms, seen, records = [], set(), []
+    algorithms, seen, records, kept = [], set(), [], []
     for d in docs:
         algorithms += [a for a in d["algorithms"] if a not in algorithms]
+        kept.append(set())
         for r in d["records"]:
             key = (r["object"], r["pose"], r["algorithm"])
             if key not in seen:
                 seen.add(key)
                 records.append(r)
+                kept[-1].add(r["algorithm"])
     # the baseline last, as evaluate lists it
     algorithms = [a for a in algorithms if a != "random"] + (["random"] if "random" in algorithms else [])
     objects = first["objects"]
@@ -69,11 +71,25 @@ def merge(folders: list[Path]) -> dict:
                 # run folders by name only: where they lay is the machine's, not the result's
                 # an input that is itself a merge contributes the runs it was merged from
                 "merged_from": [n for f, d in zip(folders, docs) for n in (d.get("merged_from") or [Path(f).name])],
+                "merged_runs": _runs(folders, docs, kept),
                 "log_failures": Path(first["log_failures"]).name if first.get("log_failures") else None,
                 "wall_time_s": round(sum(d.get("wall_time_s", 0.0) for d in docs), 3),
                 "trials": sum(len(r.get("trials", [])) for r in records)})
     doc["trials_per_s"] = round(doc["trials"] / doc["wall_time_s"], 4) if doc["wall_time_s"] else None
     return doc
+
+
+def _runs(folders: list[Path], docs: list[dict], kept: list[set]) -> list[dict]:
+    """Which run each algorithm's records come from, with that run's own trial count and wall time
+    (runs made at different times, on a machine more or less busy, are timed apart)."""
+    runs = []
+    for f, d, algs in zip(folders, docs, kept):
+        for run in d.get("merged_runs") or [{"name": Path(f).name, "algorithms": d["algorithms"],
+                                              "trials": d.get("trials"), "wall_time_s": d.get("wall_time_s")}]:
+            mine = [a for a in run["algorithms"] if a in algs]
+            if mine:
+                runs.append({**run, "algorithms": mine})
+    return runs
 
 
 def write_part(out: Path, doc: dict) -> None:
