@@ -80,3 +80,15 @@ def test_a_protocol_key_added_since_a_run_does_not_keep_it_apart(runs, tmp_path)
     (tmp_path / "older" / "results.json").write_text(json.dumps(older))
     with pytest.raises(InputError, match="protocol"):
         eval_public.merge([tmp / "a", tmp_path / "older"])
+
+
+def test_a_merge_says_which_run_each_algorithm_came_from(runs, tmp_path):
+    tmp, a, b, _ = runs
+    doc = eval_public.merge([tmp / "a", tmp / "b"])
+    assert [(r["name"], r["algorithms"]) for r in doc["merged_runs"]] == [("a", ["auto"]), ("b", ["boundary-top", "random"])]
+    assert [r["trials"] for r in doc["merged_runs"]] == [a["trials"], b["trials"]]
+    # a merge of a merge keeps the runs, and a run whose records were all superseded drops out
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "results.json").write_text(json.dumps(doc))
+    again = eval_public.merge([tmp / "b", tmp_path / "m"])
+    assert [(r["name"], r["algorithms"]) for r in again["merged_runs"]] == [("b", ["boundary-top", "random"]), ("a", ["auto"])]
