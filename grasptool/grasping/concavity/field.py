@@ -361,11 +361,14 @@ def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 class _LocalSolver:
     """Precomputed geometry of every (tetrahedron, target vertex) pair for the simplex update."""
 
-    def __init__(self, nodes: np.ndarray, tets: np.ndarray):
-        # entry k = (tet, local vertex j): target t, opposite face (a, b, c)
+    def __init__(self, nodes: np.ndarray, tets: np.ndarray, entries: np.ndarray | None = None):
+        # entry k = (tet, local vertex j): target t, opposite face (a, b, c); with `entries`,
+        # only those of the 4M entries (each computed as it would be among all of them)
         opp = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
         self.t = tets.T.reshape(-1)  # entries grouped by local vertex
         face = np.concatenate([tets[:, opp[j]] for j in range(4)])
+        if entries is not None:
+            self.t, face = self.t[entries], face[entries]
         self.a, self.b, self.c = face[:, 0], face[:, 1], face[:, 2]
         xt, xa, xb, xc = nodes[self.t], nodes[self.a], nodes[self.b], nodes[self.c]
         e1, e2, v = xb - xa, xc - xa, xt - xa
@@ -393,6 +396,12 @@ class _LocalSolver:
             s = _dot(w, e) / np.maximum(L, 1e-300)
             hh = np.sqrt(np.maximum(_dot(w, w) - s * s, 0.0))
             self.edges.append((L, s, hh, np.hypot(hh, s), np.hypot(hh, L - s)))
+        # every candidate of an entry is at least min(ta, tb, tc) + h (a point of the face, whose
+        # interpolated time is >= the smallest of its corners', plus a path at least the height
+        # long); `bound_ok` marks the entries whose rounding stays far below half that height
+        # (faces not slivers, tetrahedra not flat), so a sweep may skip them on that bound
+        longest = np.sqrt(np.maximum(np.maximum(g11, g22), _dot(xc - xb, xc - xb)))
+        self.bound_ok = ok & (det > 1e-8 * g11 * g22) & (self.h > 1e-6 * longest)
 
     def update(self, T: np.ndarray, k: np.ndarray) -> np.ndarray:
         """Candidate arrival time at the target of the entries `k` (inf when none)."""
@@ -438,15 +447,16 @@ def eikonal_distance(nodes: np.ndarray, tets: np.ndarray, fixed: np.ndarray, fix
     the ridge under-estimates, and the bound stops that error from spreading."""
     T = np.where(fixed, fixed_values, initial).astype(float)
     lower = np.full(len(nodes), -np.inf) if lower is None else np.where(fixed, -np.inf, lower)
-    solver = _LocalSolver(nodes, tets)
-    free_entry = ~fixed[solver.t]
+    # only entries whose target is free are ever updated: the solver holds those alone
+    solver = _LocalSolver(nodes, tets, np.flatnonzero(~fixed[tets.T.reshape(-1)]))
     changed = np.ones(len(nodes), bool)
     sweeps = 0
     for sweeps in range(1, max_sweeps + 1):
-        active = np.flatnonzero(free_entry & (changed[solver.a] | changed[solver.b] | changed[solver.c]))
+        active = np.flatnonzero(changed[solver.a] | changed[solver.b] | changed[solver.c])
         if active.size == 0:
             sweeps -= 1
             break
+        active = _may_improve(solver, T, active)
         cand = solver.update(T, active)
         new = T.copy()
         np.minimum.at(new, solver.t[active], cand)
@@ -456,6 +466,17 @@ def eikonal_distance(nodes: np.ndarray, tets: np.ndarray, fixed: np.ndarray, fix
         if not changed.any():
             break
     return T, sweeps
+
+
+def _may_improve(solver: _LocalSolver, T: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The entries of `k` that can lower their target's time: not those whose bound
+    min(ta, tb, tc) + h/2 (see `_LocalSolver.bound_ok`) is above it already. Skipping those
+    leaves every sweep's minimum, so T, exactly."""
+    tmin = np.minimum(np.minimum(T[solver.a[k]], T[solver.b[k]]), T[solver.c[k]])
+    tt = T[solver.t[k]]
+    with np.errstate(invalid="ignore"):
+        skip = solver.bound_ok[k] & (tmin + 0.5 * solver.h[k] > tt + 1e-12 * np.abs(tt))
+    return k[~skip]
 
 
 def _check_memory(vertices: np.ndarray, max_edge: float, spacing: float) -> None:
