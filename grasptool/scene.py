@@ -25,9 +25,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from grasptool.cloud import Cloud
+from grasptool.errors import InputError
 from grasptool.geometry import rotations
 from grasptool.geometry.planes import fit_plane_ransac
-from grasptool.errors import InputError
 
 SCHEMA_ID = "grasptool.scene/1"
 SOURCES = ("given", "extrinsics", "tf", "file", "segment", "estimated", "default", "none")

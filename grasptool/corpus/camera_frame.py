@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.cloud import Cloud
-from grasptool.scene import matrix_to_quat, quat_to_matrix, rigid, transform_cloud
 from grasptool.io.clouds import read_cloud, write_cloud
+from grasptool.scene import matrix_to_quat, quat_to_matrix, rigid, transform_cloud
 
 
 def camera_pose(world: Cloud) -> np.ndarray:

@@ -40,9 +40,9 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.errors import GraspToolError, InputError
 from grasptool.config import load_model
-from grasptool.corpus.build import CorpusConfig, DEFAULT_CONFIG, _at_resolution, _seed
+from grasptool.corpus.build import DEFAULT_CONFIG, CorpusConfig, _at_resolution, _seed
+from grasptool.errors import GraspToolError, InputError
 from grasptool.io.atomic import write_text
 from grasptool.io.meshes import load_mesh, read_obj_groups
 from grasptool.perception.scan import SceneObject, load_camera, place_on_table, render, write_scan

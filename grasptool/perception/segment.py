@@ -25,10 +25,10 @@ from grasptool.config import StrictModel
 from grasptool.errors import NoResultError
 from grasptool.geometry import clusters as geometry_clusters
 from grasptool.geometry.planes import Plane, PlaneFit, fit_plane_ransac
-from grasptool.perception.lccp import LCCPConfig, lccp_labels
-from grasptool.perception.region_growing import RegionGrowingConfig, region_growing_labels
 from grasptool.geometry.voxels import voxel_downsample, voxel_keys  # noqa: F401 - also named here
 from grasptool.perception.features import estimate_normals
+from grasptool.perception.lccp import LCCPConfig, lccp_labels
+from grasptool.perception.region_growing import RegionGrowingConfig, region_growing_labels
 
 METHODS = ("euclidean", "region_growing", "lccp")
 # The thesis's clustering (section 3.2.2): its reproductions pin it. The default is LCCP, chosen

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from grasptool.errors import InputError
 from grasptool.cloud import Cloud
+from grasptool.errors import InputError
 from grasptool.io.meshes import load_sidecar, sidecar_path
 from grasptool.perception.scan import look_at, render, scene_center, scene_from_sidecar
 

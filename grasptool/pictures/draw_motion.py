@@ -9,9 +9,6 @@ every panel so each pose reads in context.
 from __future__ import annotations
 
 import matplotlib
-from grasptool.planning.planners import time_parametrize
-from grasptool.planning.pybullet_check import densify
-from grasptool.robots.robot import pose_to_matrix
 
 matplotlib.use("Agg")
 
@@ -20,6 +17,9 @@ import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from grasptool.pictures.draw import FACES, VIEWS, _equal_aspect  # noqa: E402
+from grasptool.planning.planners import time_parametrize  # noqa: E402
+from grasptool.planning.pybullet_check import densify  # noqa: E402
+from grasptool.robots.robot import pose_to_matrix  # noqa: E402
 
 ROBOT_COLOUR = (0.95, 0.55, 0.1, 0.9)
 SIDES = 16  # polygon sides of a drawn cylinder

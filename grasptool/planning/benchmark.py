@@ -18,9 +18,9 @@ from pydantic import Field
 
 from grasptool.config import CONFIG_ROOT, StrictModel, load_model, read_yaml
 from grasptool.errors import ConfigError, InputError
-from grasptool.executor import ExecutorSpec, LOCAL, ray_stream
-from grasptool.planning.planners import PLANNERS, plan_motion, resolve_states
+from grasptool.executor import LOCAL, ExecutorSpec, ray_stream
 from grasptool.planning.checker import make_checker
+from grasptool.planning.planners import PLANNERS, plan_motion, resolve_states
 from grasptool.planning.scene import load_scene
 from grasptool.robots.robot import load_robot, pose_to_matrix
 

@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 
 from grasptool.errors import InputError
+from grasptool.isolation import ChildCrashed, run_in_child
 from grasptool.planning.checker import extension, make_checker
 from grasptool.planning.scene import Constraint, Scene, StateSpec
 from grasptool.robots.robot import Robot, pose_to_matrix
-from grasptool.isolation import ChildCrashed, run_in_child
 
 # The study's planners, in the order of the thesis's tables (Table 6.3).
 PLANNERS = (

@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.grasping.boundary import load_config, plan
-from grasptool.grasp_types import load_gripper
 from grasptool.config import load_model
-from grasptool.corpus.build import CorpusConfig, DEFAULT_CONFIG, _at_resolution
+from grasptool.corpus.build import DEFAULT_CONFIG, CorpusConfig, _at_resolution
+from grasptool.grasp_types import load_gripper
+from grasptool.grasping.boundary import load_config, plan
 from grasptool.grasping.quality import MeshChecker, antipodal
 from grasptool.io.atomic import write_json, write_text
 from grasptool.io.clouds import read_cloud

@@ -28,7 +28,6 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from grasptool.reports.segment_real import CATEGORIES, OBJECT_LABEL, THRESHOLD, chosen_scenes, read_labels
 from grasptool import grasping
 from grasptool.config import default_config_path, load_model
 from grasptool.grasp_types import load_gripper
@@ -38,6 +37,7 @@ from grasptool.io.atomic import write_json, write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.segment import SegmentConfig
 from grasptool.reports.real_experiments import grasp_checks
+from grasptool.reports.segment_real import CATEGORIES, OBJECT_LABEL, THRESHOLD, chosen_scenes, read_labels
 from grasptool.scene import resolve_scene
 
 ALGORITHMS = ("cshape", "auto", "boundary", "pca", "random")

@@ -27,13 +27,13 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.io.atomic import write_json, write_text
 from grasptool import grasping
 from grasptool.config import default_config_path, load_model
 from grasptool.grasp_types import Box, load_gripper
+from grasptool.io.atomic import write_json, write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.in_scene import segment_in_scene
-from grasptool.perception.segment import SegmentConfig, THESIS_METHOD
+from grasptool.perception.segment import THESIS_METHOD, SegmentConfig
 from grasptool.pictures.draw import draw_grasps
 from grasptool.scene import SceneContext, resolve_scene
 

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import argparse
 import base64
-import json
-import re
 import datetime as dt
 import html
 import importlib.metadata
+import json
 import os
 import platform
+import re
 import subprocess
 from pathlib import Path
 

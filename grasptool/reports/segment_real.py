@@ -23,12 +23,13 @@ from scipy.spatial import cKDTree
 from grasptool.config import default_config_path, load_model
 from grasptool.errors import InputError, NoResultError
 from grasptool.io import pcd as pcd_io
+from grasptool.io.atomic import write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.in_scene import segment_in_scene
 from grasptool.perception.segment import METHODS, SegmentConfig
+from grasptool.reports.segment_scores import score_scene as score_single
+from grasptool.reports.segment_scores import table_scenes
 from grasptool.scene import resolve_scene
-from grasptool.io.atomic import write_text
-from grasptool.reports.segment_scores import score_scene as score_single, table_scenes
 
 # mOSD README: learn 0-16 boxes, 17-24 stacked boxes, 25-32 occluded objects, 33-44 cylindric
 CATEGORIES = (("boxes", range(0, 17)), ("stacked boxes", range(17, 25)),

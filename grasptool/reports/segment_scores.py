@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.errors import NoResultError
+from grasptool.io.atomic import write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
 from grasptool.perception.segment import THESIS_METHOD, SegmentConfig, label_scores, segment
-from grasptool.io.atomic import write_text
 
 
 @dataclass

@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.io.atomic import write_json, write_text
 from grasptool.grasp_types import load_gripper
 from grasptool.grasping.pca import load_config, plan
+from grasptool.io.atomic import write_json, write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
 from grasptool.perception.sidecar import sidecar_rescan

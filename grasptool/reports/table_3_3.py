@@ -22,15 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.io.atomic import write_json, write_text
-from grasptool.reports.table_3_1 import THESIS_FILE, fmt
 from grasptool.grasp_types import load_gripper
 from grasptool.grasping.pca import drawable_features, load_config, plan
 from grasptool.grasping.quality import MeshChecker, check_grasps
+from grasptool.io.atomic import write_json, write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
 from grasptool.perception.sidecar import sidecar_viewpoints
 from grasptool.pictures.draw import draw_grasps
+from grasptool.reports.table_3_1 import THESIS_FILE, fmt
 
 # Thesis Table 3.3 (thesis text lines 813-817). Its columns are "Force balance 1..5" without
 # object names; Figure 3.28, which they belong to, shows the five objects of Table 3.4, so they

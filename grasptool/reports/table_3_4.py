@@ -17,12 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.io.atomic import write_json, write_text
-from grasptool.reports.table_3_1 import THESIS_FILE, fmt, median_time, object_cloud
 from grasptool.grasp_types import load_gripper
 from grasptool.grasping.pca import load_config, plan
+from grasptool.io.atomic import write_json, write_text
 from grasptool.perception.scan import Rig, View, render_two_camera, scene_from_sidecar
 from grasptool.perception.sidecar import sidecar_viewpoints
+from grasptool.reports.table_3_1 import THESIS_FILE, fmt, median_time, object_cloud
 
 # Thesis Table 3.4 (thesis text lines 825-826): points of the big cloud and computing time (s).
 THESIS = {

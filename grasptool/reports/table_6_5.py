@@ -21,14 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.io.atomic import write_json, write_text
 from grasptool.config import load_model
-from grasptool.corpus.build import CorpusConfig, DEFAULT_CONFIG, _seed
+from grasptool.corpus.build import DEFAULT_CONFIG, CorpusConfig, _seed
 from grasptool.corpus.objects import make
 from grasptool.grasp_types import load_gripper
 from grasptool.grasping.cshape import plan
 from grasptool.grasping.cshape.config import CShapeConfig
 from grasptool.grasping.quality import MeshChecker, check_grasps
+from grasptool.io.atomic import write_json, write_text
 from grasptool.perception.scan import SceneObject, load_camera, place_on_table, render
 
 THESIS_FILE = "shared/thesis/000_bad835ac779d772c.txt"

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
 from grasptool.errors import InputError, NoResultError
 from grasptool.grasp_types import load_gripper
 from grasptool.grasping.clearance import grasp_count_key

@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
+from grasptool.cache import cache_dir
 from grasptool.errors import InputError
 from grasptool.io.meshes import load_mesh, read_obj_groups
 from grasptool.sim.protocol import Decomposition, ObjectPhysics
-from grasptool.cache import cache_dir
 
 
 @dataclass(frozen=True)

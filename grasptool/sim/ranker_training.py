@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from grasptool.grasping.cshape.ranker import FEATURES, RankerModel, feature_matrix
 from grasptool.grasping.cshape import balanced_head_order
+from grasptool.grasping.cshape.ranker import FEATURES, RankerModel, feature_matrix
 from grasptool.io.atomic import write_json, write_text
 from grasptool.sim.evaluate import rate_cell, wilson_interval
 

@@ -9,10 +9,10 @@ import contextlib
 import numpy as np
 
 from grasptool.errors import InputError
-from grasptool.io.atomic import atomic_path
-from grasptool.sim.objects import mesh_pose
 from grasptool.grasp_types import Box
 from grasptool.io import mcaplog as ml
+from grasptool.io.atomic import atomic_path
+from grasptool.sim.objects import mesh_pose
 
 
 class Recorder:

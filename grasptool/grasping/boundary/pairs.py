@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasptool.perception.features import points_in_polygon
 from grasptool.memory import check_allocation
+from grasptool.perception.features import points_in_polygon
 
 CRITERIA = ("facing", "force", "torque", "range", "variance", "operability")
 
