@@ -13,9 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from grasptool.io.meshes import load_mesh
-from grasptool.perception.scan import (
-    SceneObject, Table, _raycasting_scene, load_camera, orbit_pose, place_on_table, render, scene_center,
-)
+from grasptool.perception.scan import SceneObject, Table, load_camera, orbit_pose, place_on_table, render, scene_center
+from grasptool.perception.scan.renderer import _raycasting_scene
 
 from timing import median_time  # bench/timing.py (scripts run from bench/)
 
