@@ -114,8 +114,13 @@ def main() -> None:
     ap.add_argument("--clouds", default="clouds")
     ap.add_argument("--objects", nargs="*", help="mesh names (default: every corpus mesh)")
     ap.add_argument("--method", action="append", help=f"method[:field=value,...] (default: {DEFAULT_METHODS})")
-    ap.add_argument("--out", default="results/tables/decomposition.md")
+    ap.add_argument("--out", default="results/tables/decomposition.md",
+                    help="the table's .md (a .json beside it); a folder (as `make bench` gives): decomposition.md in it")
     args = ap.parse_args()
+    out = Path(args.out)
+    if out.is_dir():
+        out = out / "decomposition.md"
+    out.parent.mkdir(parents=True, exist_ok=True)  # before the long run, not after it
     methods = args.method or DEFAULT_METHODS
     base = load_object_physics().decomposition
     meshes = corpus_meshes(Path(args.clouds))
@@ -129,8 +134,6 @@ def main() -> None:
                 print({k: v for k, v in row.items() if k != "convex"}, flush=True)
     load = " ".join(Path("/proc/loadavg").read_text().split()[:3]) if Path("/proc/loadavg").exists() else "n/a"
     text = markdown(rows, methods, load)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
     write_json(out.with_suffix(".json"), {"benchmark": "decomposition", "methods": methods, "rows": rows})
     print(text)
