@@ -92,3 +92,22 @@ def test_a_merge_says_which_run_each_algorithm_came_from(runs, tmp_path):
     (tmp_path / "m" / "results.json").write_text(json.dumps(doc))
     again = eval_public.merge([tmp / "b", tmp_path / "m"])
     assert [(r["name"], r["algorithms"]) for r in again["merged_runs"]] == [("b", ["boundary-top", "random"]), ("a", ["auto"])]
+
+
+def test_rows_run_again_go_in_place_keeping_the_folders_order(runs, tmp_path):
+    """`--into DIR RUN`: the re-run rows replace theirs, the other rows and the committed order of
+    algorithms stay, and the folder is rewritten."""
+    import shutil
+
+    tmp, _, b, both = runs
+    committed = tmp_path / "committed"
+    shutil.copytree(tmp / "both", committed)
+    order = json.loads((committed / "results.json").read_text())["algorithms"]
+    assert eval_public.main(["--into", str(committed), str(tmp / "b")]) == 0
+    doc = json.loads((committed / "results.json").read_text())
+    assert doc["algorithms"] == order == ["auto", "boundary-top", "random"]
+    assert [(r["name"], r["algorithms"]) for r in doc["merged_runs"]] == [("b", ["boundary-top", "random"]),
+                                                                         ("committed", ["auto"])]
+    assert _verdicts(doc) == _verdicts(both)  # the same trials: deterministic runs
+    assert (committed / "success.md").exists()
+    assert eval_public.main(["--into", str(tmp_path / "nowhere"), str(tmp / "b")]) == 2

@@ -1,6 +1,7 @@
 """The public-objects evaluation's report: train and test rows of every algorithm side by side.
 
     python -m grasptool.sim.eval_public --train DIR [DIR ...] --test DIR [DIR ...] -o results/eval-public
+    python -m grasptool.sim.eval_public --into results/eval RERUN [RERUN ...]   # rows run again, put in place
 
 Each DIR is a `grasptool evaluate` output folder (results.json) on the same corpus part, poses and
 seed; several folders of one part (runs of different algorithms) are merged into one
@@ -34,10 +35,11 @@ def _run_setup(doc: dict) -> dict:
     return setup
 
 
-def merge(folders: list[Path]) -> dict:
+def merge(folders: list[Path], order: list[str] | None = None) -> dict:
     """One evaluation document from runs of different algorithms on the same poses. A record of an
     (object, pose, algorithm) found twice keeps the first; runs that differ in corpus, poses,
-    seed, top-k, protocol or physics are refused."""
+    seed, top-k, protocol or physics are refused. `order`: the algorithms' order in the document
+    (by default as the runs list them, the baseline last)."""
     docs = []
     for f in folders:
         p = Path(f) / "results.json"
@@ -63,6 +65,8 @@ def merge(folders: list[Path]) -> dict:
                 kept[-1].add(r["algorithm"])
     # the baseline last, as evaluate lists it
     algorithms = [a for a in algorithms if a != "random"] + (["random"] if "random" in algorithms else [])
+    if order:
+        algorithms = [a for a in order if a in algorithms] + [a for a in algorithms if a not in order]
     objects = first["objects"]
     records.sort(key=lambda r: (objects.index(r["object"]), r["pose"], algorithms.index(r["algorithm"])))
     doc = dict(first)
@@ -90,6 +94,19 @@ def _runs(folders: list[Path], docs: list[dict], kept: list[set]) -> list[dict]:
             if mine:
                 runs.append({**run, "algorithms": mine})
     return runs
+
+
+def rerun_into(runs: list[Path], folder: Path) -> dict:
+    """Rows run again (`runs`, e.g. `evaluate --algorithm pca,boundary --no-baseline` on the same
+    poses) put in place of theirs in the evaluation `folder`, the other rows and the folder's order
+    of algorithms kept; the folder's results.json, tables and plot are rewritten."""
+    committed = Path(folder) / "results.json"
+    if not committed.exists():
+        raise InputError(f"{committed}: not found")
+    order = json.loads(committed.read_text(encoding="utf-8"))["algorithms"]
+    doc = merge([*map(Path, runs), Path(folder)], order=order)
+    write_part(Path(folder), doc)
+    return doc
 
 
 def write_part(out: Path, doc: dict) -> None:
@@ -135,10 +152,25 @@ def summary(parts: dict[str, dict]) -> tuple[str, dict]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m grasptool.sim.eval_public", description=__doc__.splitlines()[0])
-    ap.add_argument("--train", nargs="+", required=True, metavar="DIR", help="evaluate folders of the train part")
+    ap.add_argument("--train", nargs="+", metavar="DIR", help="evaluate folders of the train part")
     ap.add_argument("--test", nargs="*", default=[], metavar="DIR", help="evaluate folders of the test part")
-    ap.add_argument("-o", "--out", required=True, help="report folder")
+    ap.add_argument("-o", "--out", help="report folder")
+    ap.add_argument("--into", metavar="DIR", help="instead: put the rows of the RUN folders in place of theirs in "
+                                                  "the evaluation DIR (rows run again)")
+    ap.add_argument("runs", nargs="*", metavar="RUN", help="with --into: evaluate folders of the rows run again")
     args = ap.parse_args(argv)
+    if args.into:
+        if not args.runs or args.train:
+            ap.error("--into DIR takes the re-run folders as arguments, and no --train")
+        try:
+            doc = rerun_into([Path(r) for r in args.runs], Path(args.into))
+        except GraspToolError as exc:
+            print(f"grasptool.sim.eval_public: error: {exc}", file=sys.stderr)
+            return exc.exit_code
+        print(f"{args.into}: {len(doc['records'])} records, runs {', '.join(r['name'] for r in doc['merged_runs'])}")
+        return 0
+    if not args.train or not args.out:
+        ap.error("--train DIR ... and -o OUT are required (or --into DIR RUN ...)")
     out = Path(args.out)
     try:
         parts = {"train": merge([Path(f) for f in args.train])}
