@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from machine import MachineUse, describe  # bench/machine.py (scripts run from bench/)
+
 from grasptool.cloud import Cloud
 from grasptool.corpus.objects import make
 from grasptool.grasping.concavity import field as cf
@@ -114,23 +116,8 @@ def measure_options(gripper, points: int) -> list[dict]:
     return rows
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--out", default="results/bench")
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--points", type=int, default=20000)
-    ap.add_argument("--gripper", default="lacquey_fetch")
-    ap.add_argument("--no-options", dest="options", action="store_false",
-                    help="skip timing the speed options (config overrides) against the default (concavity_options.json)")
-    args = ap.parse_args()
-    cfg = load_config()
-    gripper = load_gripper(args.gripper)
-    if args.options:
-        opts = measure_options(gripper, args.points)
-        Path(args.out).mkdir(parents=True, exist_ok=True)
-        (Path(args.out) / "concavity_options.json").write_text(json.dumps(
-            {"benchmark": "concavity_options", "points": args.points, "gripper": args.gripper,
-             "cpus": os.cpu_count(), "rows": opts}, indent=2))
+def measure_objects(args, cfg, gripper) -> list[dict]:
+    """Median stage times and CPU of `args.repeat` runs on each object's full cloud."""
     rows = []
     for name in OBJECTS:
         cloud = full_cloud(name, args.points)
@@ -152,6 +139,28 @@ def main():
             "thesis_analysis_over_ours": THESIS_ANALYSIS_S / max(med["analysis"], 1e-9),
             "within_target": med["total"] <= TARGET_S, "within_stretch": med["total"] <= STRETCH_S,
         })
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", default="results/bench")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--points", type=int, default=20000)
+    ap.add_argument("--gripper", default="lacquey_fetch")
+    ap.add_argument("--no-options", dest="options", action="store_false",
+                    help="skip timing the speed options (config overrides) against the default (concavity_options.json)")
+    args = ap.parse_args()
+    cfg = load_config()
+    gripper = load_gripper(args.gripper)
+    if args.options:
+        opts = measure_options(gripper, args.points)
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        (Path(args.out) / "concavity_options.json").write_text(json.dumps(
+            {"benchmark": "concavity_options", "points": args.points, "gripper": args.gripper,
+             "cpus": os.cpu_count(), "rows": opts}, indent=2))
+    with MachineUse() as use:
+        rows = measure_objects(args, cfg, gripper)
     acc = torus_accuracy()
     med_total = statistics.median(r["stages_s"]["total"] for r in rows)
     summary = {
@@ -162,7 +171,7 @@ def main():
         "max_total_s": max(r["stages_s"]["total"] for r in rows), "max_cpu_s": max(r["cpu_s"] for r in rows),
         "target_median_s": TARGET_MEDIAN_S, "target_max_s": TARGET_MAX_S,
         "thesis_s": THESIS_S, "median_thesis_over_ours": THESIS_S / med_total,
-        "load_average_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
+        "load_average_1min": os.getloadavg()[0], "cpus": os.cpu_count(), "machine_use": use.record(),
         "torus_accuracy": acc,
         "naive_baseline": "Dijkstra on the tetrahedra's edges (no eikonal relaxation)",
         # ours is exact to rounding at the equator; the ratio is capped so it stays a number
@@ -181,6 +190,7 @@ def main():
     print(f"median end to end {med_total:.2f} s wall, {summary['median_cpu_s']:.2f} s CPU (load average "
           f"{summary['load_average_1min']:.1f} on {summary['cpus']} CPUs); target {TARGET_S:.0f} s: "
           f"{'met' if summary['within_target'] else 'NOT met'}; thesis 12 s / ours = {summary['median_thesis_over_ours']:.1f}x")
+    print(f"machine during the run: {describe(summary['machine_use'])}")
     print(f"torus inner equator vs analytic: ours {100 * acc['ours_mean_rel_error']:.3f} % "
           f"({acc['sweeps']} sweeps), Dijkstra edge paths {100 * acc['dijkstra_mean_rel_error']:.2f} % "
           f"(Dijkstra alone {1e3 * acc['dijkstra_s']:.1f} ms, our whole field {1e3 * acc['field_s']:.0f} ms)")

@@ -26,6 +26,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from machine import MachineUse  # noqa: E402  bench/machine.py (scripts run from bench/)
+
 from grasptool.io.atomic import write_json  # noqa: E402
 from grasptool.reports.table_6_5 import THESIS, measure, render_objects  # noqa: E402
 
@@ -62,6 +64,7 @@ def main(argv=None) -> int:
     seeds = 3 if args.quick else args.seeds
     objects = render_objects(names)
     rows = []
+    use = MachineUse().start()
     for name, (cloud, plane, _) in objects.items():
         knn = knn_floor(cloud.points, seeds)
         fast = measure(cloud, plane, gripper, seeds)
@@ -89,6 +92,8 @@ def main(argv=None) -> int:
               f"naive/ours first x{row['first']['naive_over_ours']:.1f} best x{row['best']['naive_over_ours']:.1f}",
               flush=True)
 
+    use.stop()
+
     def agg(mode, key, fn=np.median):
         return float(fn([r[mode][key] for r in rows]))
 
@@ -113,11 +118,11 @@ def main(argv=None) -> int:
     doc = {"benchmark": "cshape", "rows": rows, "summary": summary, "targets_s": TARGETS,
            "targets_met_wall": met, "targets_met_cpu": met_cpu,
            "machine": {"cpus": os.cpu_count(), "load_1min": load, "python": platform.python_version(),
-                       "processor": platform.processor() or platform.machine()}}
+                       "processor": platform.processor() or platform.machine(), "use": use.record()}}
     out = Path(args.out)
     write_json(out / "cshape.json", doc)
     print(json.dumps({"summary": summary, "targets_met_wall": met, "targets_met_cpu": met_cpu,
-                      "load_1min": load}, indent=1))
+                      "load_1min": load, "machine_use": doc["machine"]["use"]}, indent=1))
     return 0
 
 

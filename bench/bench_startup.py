@@ -31,6 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import MachineUse, describe  # bench/machine.py (scripts run from bench/)
+
 ROOT = Path(__file__).resolve().parent.parent
 CLOUD = ROOT / "clouds" / "mug_notable.pcd"
 FLOOR_IMPORTS = "numpy (+ numpy.random, numpy.ma), pykdtree.kdtree, pydantic (+ one model), yaml, click, jsonschema_rs"
@@ -99,11 +101,12 @@ def main() -> None:
         cpu: dict[str, list[float]] = {k: [] for k in calls}
         for cmd in calls.values():  # warm the file cache
             _timed(cmd, env)
-        for _ in range(args.repeat):  # interleaved: a busy moment slows every call alike
-            for name, cmd in calls.items():
-                w, c = _timed(cmd, env)
-                wall[name].append(w)
-                cpu[name].append(c)
+        with MachineUse() as use:
+            for _ in range(args.repeat):  # interleaved: a busy moment slows every call alike
+                for name, cmd in calls.items():
+                    w, c = _timed(cmd, env)
+                    wall[name].append(w)
+                    cpu[name].append(c)
         work = json.loads(out.read_text())["timing_s"]["total"]
         imports = top_imports(calls[one], env)
     med = {k: statistics.median(v) for k, v in wall.items()}
@@ -123,6 +126,7 @@ def main() -> None:
         "top_imports_of_cshape_ms": imports,
         "bytecode": "compiled before timing (bench_startup.compile_bytecode)",
         "load_1min_start": load_start, "load_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
+        "machine_use": use.record(),
     }
     Path(args.out).mkdir(parents=True, exist_ok=True)
     path = Path(args.out) / "startup.json"
@@ -132,6 +136,7 @@ def main() -> None:
     print(f"cshape work {work:.3f} s; start-up and writing {med[one] - work:.3f} s, of which {floor:.3f} s "
           f"are the imports the call needs")
     print("heaviest imports of the cshape call (ms):", ", ".join(f"{r['module']} {r['ms']}" for r in imports[:6]))
+    print(f"machine during the timed calls: {describe(result['machine_use'])}")
     print(f"-> {path}")
 
 

@@ -32,6 +32,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import MachineUse  # bench/machine.py (scripts run from bench/)
+
 ROOT = Path(__file__).resolve().parent.parent
 TRIALS = Path(__file__).resolve().parent / "sim_subset_trials.json"
 VERDICT = ("success", "reason", "phase")
@@ -174,6 +176,7 @@ def run_subset(args) -> dict:
     base = {"evaluation": listed["evaluation"], "clouds": str(Path(args.clouds).resolve()), "set": [], "pset": []}
     cand = {**base, "set": args.set, "pset": args.pset}
     load0 = os.getloadavg()
+    use = MachineUse().start()
     with tempfile.TemporaryDirectory(prefix="sim-subset-") as d:
         sides = [Side("baseline", args.baseline_rev, base, Path(d)), Side("candidate", ".", cand, Path(d))]
         setup_cpu = {"baseline": 0.0, "candidate": 0.0}
@@ -195,14 +198,15 @@ def run_subset(args) -> dict:
         finally:
             for s in sides:
                 s.close()
+            use.stop()  # after the workers are waited for, so their CPU counts as ours
     for s in sides:  # the baseline really ran the revision's package, not the working tree's
         assert (Path(s.package).resolve().is_relative_to(ROOT)) == (s.rev == "."), (s.name, s.package)
-    return summarise(args, listed, trials, setup_cpu, load0, loads,
+    return summarise(args, listed, trials, setup_cpu, load0, loads, use.record(),
                      {s.name: "working tree" if s.rev == "." else f"git archive {s.rev}" for s in sides})
 
 
 def summarise(args, listed: dict, trials: list[dict], setup_cpu: dict, load0, loads: list[float],
-              packages: dict) -> dict:
+              machine_use: dict, packages: dict) -> dict:
     changed = [{k: t[k] for k in ("object", "pose", "algorithm", "k")} |
                {"baseline": [t["baseline"][f] for f in VERDICT], "candidate": [t["candidate"][f] for f in VERDICT]}
                for t in trials if any(t["baseline"][f] != t["candidate"][f] for f in VERDICT)]
@@ -227,7 +231,7 @@ def summarise(args, listed: dict, trials: list[dict], setup_cpu: dict, load0, lo
                                         (t["eval_reason"], t["eval_phase"]) for t in trials),
             "load_1min": load0[0], "load_1min_during": [round(min(loads), 2), round(statistics.median(loads), 2),
                                                         round(max(loads), 2)],
-            "cpus": os.cpu_count(), "trials": trials}
+            "cpus": os.cpu_count(), "machine_use": machine_use, "trials": trials}
 
 
 def report(d: dict) -> None:

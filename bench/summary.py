@@ -23,6 +23,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
+from machine import describe  # bench/machine.py (scripts run from bench/)
 
 # What the golden tests said of an option (tests/test_concavity_golden.py: 9k-point clouds, the
 # Franka hand), beside what the benchmark measures.
@@ -58,12 +59,17 @@ def ratio(x: float | None) -> str:
 
 
 def load(doc: dict) -> str:
+    """The 1-minute load and, where the run recorded it (bench/machine.py), the cores other
+    processes used and the hypervisor's steal while it ran."""
     v = doc.get("load_1min", doc.get("load_average_1min"))
-    if v is None and isinstance(doc.get("machine"), dict):
-        v = doc["machine"].get("load_1min")
+    machine = doc.get("machine") if isinstance(doc.get("machine"), dict) else {}
+    if v is None:
+        v = machine.get("load_1min")
     if v is None and doc.get("load_average_before"):
         v = doc["load_average_before"][0]
-    return "not recorded" if v is None else f"{v:.1f}"
+    use = describe(doc.get("machine_use") or machine.get("use"))
+    shown = "not recorded" if v is None else f"{v:.1f}"
+    return f"{shown} ({use})" if use else shown
 
 
 def _read(out: Path, name: str) -> dict | None:
