@@ -9,6 +9,7 @@ from . import (
     isolation,
     memory,
     scene,
+    strict_model,
     commands,
     corpus,
     grasping,

@@ -1,22 +1,26 @@
 """YAML configs -> validated, typed objects.
 
-Every config model derives from `StrictModel` (unknown keys are errors). `load_model` reads a
+Every config model derives from `grasptool.strict_model.StrictModel` (unknown keys are errors). `load_model` reads a
 YAML file and turns any problem into one `ConfigError` line naming the file, the key and, where
 the value is one of a fixed set, the allowed values.
 """
 
 from __future__ import annotations
 
-
 from pathlib import Path
-from typing import Any, Literal, TypeVar, get_args, get_origin
+from typing import TYPE_CHECKING, Any, Literal, TypeVar, get_args, get_origin
 
 import yaml
-from pydantic import BaseModel, ConfigDict, ValidationError
 
 from grasptool.errors import ConfigError
 
-M = TypeVar("M", bound=BaseModel)
+if TYPE_CHECKING:
+    from pydantic import BaseModel, ValidationError
+
+# pydantic is imported where a model is validated, not here: it is ~0.1 s of every call, and what
+# needs only paths and YAML (`--help` with its config defaults, resolve_named) needs none of it.
+# The models' base class is grasptool.strict_model.StrictModel.
+M = TypeVar("M", bound="BaseModel")
 
 CONFIG_ROOT = Path(__file__).resolve().parent.parent / "configs"
 
@@ -29,10 +33,6 @@ YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 def parse_yaml(text: str) -> Any:
     """`yaml.safe_load` with the C parser when available (same documents, same error types)."""
     return yaml.load(text, Loader=YAML_LOADER)  # noqa: S506 - a safe loader
-
-
-class StrictModel(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 def read_yaml(path: str | Path) -> Any:
@@ -72,6 +72,8 @@ def _allowed_keys(model: type[BaseModel], loc: tuple) -> list[str]:
 
 
 def _unwrap_model(annotation):
+    from pydantic import BaseModel
+
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return annotation
     for arg in get_args(annotation) or ():
@@ -105,6 +107,8 @@ def validate(model: type[M], data: Any, source: str = "config") -> M:
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: expected a mapping of keys to values, got {type(data).__name__}")
+    from pydantic import ValidationError  # loaded already: `model` is a pydantic model
+
     try:
         return model.model_validate(data)
     except ValidationError as exc:
@@ -181,7 +185,6 @@ def literal_values(tp) -> list:
 
 __all__ = [
     "read_model_json",
-    "StrictModel",
     "load_model",
     "validate",
     "read_yaml",

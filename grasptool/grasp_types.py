@@ -15,8 +15,9 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from grasptool.config import StrictModel, load_model, resolve_named
+from grasptool.config import load_model, resolve_named
 from grasptool.geometry.rotations import matrix_to_quat, quat_to_matrix
+from grasptool.strict_model import StrictModel
 
 
 class Gripper(StrictModel):

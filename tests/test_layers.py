@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "grasptool"
 # lowest first; a unit may import only units of lower layers
 LAYERS = [
     ("errors", "__version__", "geometry"),
-    ("config", "cloud", "memory", "isolation", "cache"),
+    ("config", "strict_model", "cloud", "memory", "isolation", "cache"),
     ("scene", "robots", "grasp_types"),
     ("io",),
     ("executor", "perception"),

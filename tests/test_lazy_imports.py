@@ -14,7 +14,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT
 
 PACKAGES = ["grasptool", "grasptool.io", "grasptool.perception", "grasptool.perception.scan", "grasptool.planning", "grasptool.reports",
@@ -74,3 +73,11 @@ def test_compare_and_evaluate_help_load_no_scipy_subpackage():
         loaded = _loaded_by(command, "--help", depth=2)
         assert not {n for n in loaded if n.startswith("scipy.") and not n.startswith("scipy._")} - {"scipy.version"}, \
             (command, loaded)
+
+
+@pytest.mark.parametrize("command", ["cshape", "boundary", "concavity", "execute", "evaluate"])
+def test_command_help_loads_no_pydantic(command):
+    # --help shows config defaults read from the YAML (commands/common.ConfigDefault) and needs
+    # no model: grasptool.config imports pydantic only to validate, the gripper's module loads
+    # when a job runs (about 0.07 s of every --help)
+    assert "pydantic" not in _loaded_by(command, "--help")

@@ -7,10 +7,10 @@ from dataclasses import replace
 from pathlib import Path
 
 import click
+import lazy_loader as lazy
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from grasptool import grasp_types
 from grasptool import grasping, io, perception  # lazy packages: their modules load when first used
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch, warn
 from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job, input_options,
@@ -18,6 +18,10 @@ from grasptool.commands.common import (all_candidates_option, batch_options, fin
 from grasptool.config import default_config_path, load_model
 from grasptool.errors import InputError
 from grasptool.perception.sidecar import sidecar_rescan, sidecar_table, sidecar_viewpoints
+
+# the gripper's model (pydantic) loads when a job runs, not at --help
+grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
+
 
 def parse_two_camera(value: str | None):
     """--two-camera: 'sidecar' (each input's own <stem>.gt.json), a sidecar path, or

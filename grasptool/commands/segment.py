@@ -7,9 +7,9 @@ import json
 from pathlib import Path
 
 import click
+import lazy_loader as lazy
 import numpy as np
 
-from grasptool import grasp_types
 from grasptool import io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import ConfigDefault, batch_options, input_options, parse_vector
@@ -19,6 +19,10 @@ from grasptool.io.atomic import AtomicGroup, write_json
 from grasptool.io.clouds import write_cloud
 from grasptool.perception.in_scene import segment_in_scene
 from grasptool.perception.segment import METHODS, SegmentConfig
+
+# the gripper's model (pydantic) loads when a job runs, not at --help
+grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
+
 
 CLOUD_OUT = (".pcd", ".ply", ".npy")
 SEGMENT_CONFIG = ("algorithms", "segment")  # where the options' defaults live (shown in --help)

@@ -22,7 +22,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from grasptool.config import CONFIG_ROOT, StrictModel, load_model
+from grasptool.config import CONFIG_ROOT, load_model
 from grasptool.corpus.objects import OBJECTS, make
 from grasptool.errors import GraspToolError, InputError
 from grasptool.io.atomic import write_text
@@ -30,6 +30,7 @@ from grasptool.io.meshes import load_mesh
 from grasptool.perception.scan import (
     Rig, SceneObject, Table, View, load_camera, place_on_table, render, render_two_camera, write_scan,
 )
+from grasptool.strict_model import StrictModel
 
 DEFAULT_CONFIG = CONFIG_ROOT / "corpus.yaml"
 VARIANTS = ("table", "notable", "twocam")

@@ -29,9 +29,10 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from grasptool.cloud import Cloud
-from grasptool.config import CONFIG_ROOT, StrictModel, default_config_path, load_model, read_model_json
+from grasptool.config import CONFIG_ROOT, default_config_path, load_model, read_model_json
 from grasptool.errors import ConfigError
 from grasptool.grasp_types import GraspResult, Gripper
+from grasptool.strict_model import StrictModel
 
 ALGORITHM = "auto"
 

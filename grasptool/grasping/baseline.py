@@ -16,8 +16,9 @@ import numpy as np
 from pydantic import Field
 
 from grasptool.cloud import Cloud
-from grasptool.config import StrictModel, default_config_path, load_model
+from grasptool.config import default_config_path, load_model
 from grasptool.grasp_types import Grasp, GraspResult, Gripper
+from grasptool.strict_model import StrictModel
 
 NAME = "random"
 

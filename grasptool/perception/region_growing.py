@@ -17,7 +17,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from grasptool.config import StrictModel
+from grasptool.strict_model import StrictModel
 
 
 class RegionGrowingConfig(StrictModel):

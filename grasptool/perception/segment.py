@@ -21,7 +21,7 @@ from pydantic import Field
 from scipy.spatial import cKDTree
 
 from grasptool.cloud import Cloud
-from grasptool.config import StrictModel
+from grasptool.strict_model import StrictModel
 from grasptool.errors import NoResultError
 from grasptool.geometry import clusters as geometry_clusters
 from grasptool.geometry.planes import Plane, PlaneFit, fit_plane_ransac

@@ -16,13 +16,14 @@ from typing import Any, Callable, Literal
 import numpy as np
 from pydantic import Field
 
-from grasptool.config import CONFIG_ROOT, StrictModel, load_model, read_yaml
+from grasptool.config import CONFIG_ROOT, load_model, read_yaml
 from grasptool.errors import ConfigError, InputError
 from grasptool.executor import LOCAL, ExecutorSpec, ray_stream
 from grasptool.planning.checker import make_checker
 from grasptool.planning.planners import PLANNERS, plan_motion, resolve_states
 from grasptool.planning.scene import load_scene
 from grasptool.robots.robot import load_robot, pose_to_matrix
+from grasptool.strict_model import StrictModel
 
 STATUS_ENUM = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal type", "Timeout",
                "Approximate solution", "Exact solution", "Crash", "Abort"]

@@ -9,9 +9,10 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from grasptool.config import StrictModel, load_model, resolve_named
+from grasptool.config import load_model, resolve_named
 from grasptool.errors import InputError
 from grasptool.robots.robot import pose_to_matrix
+from grasptool.strict_model import StrictModel
 
 IDENTITY_POSE = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
 

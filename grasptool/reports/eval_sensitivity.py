@@ -29,12 +29,13 @@ from pathlib import Path
 
 from pydantic import Field
 
-from grasptool.config import StrictModel, load_model
+from grasptool.config import load_model
 from grasptool.errors import ConfigError, GraspToolError, InputError
 from grasptool.io.atomic import write_json, write_text
 from grasptool.sim.evaluate import FITS, rate_cell
 from grasptool.sim.overrides import parse_sets
 from grasptool.sim.protocol import load_object_physics, load_protocol
+from grasptool.strict_model import StrictModel
 
 DEFAULT_CONFIG = "configs/eval/sensitivity.yaml"
 

@@ -11,10 +11,11 @@ import numpy as np
 from pydantic import Field
 from scipy.spatial.transform import Rotation
 
-from grasptool.config import StrictModel, load_model, resolve_named
+from grasptool.config import load_model, resolve_named
 from grasptool.errors import InputError
 from grasptool.robots.spheres import primitive_spheres
 from grasptool.robots.urdf_model import URDFModel, load_urdf, rotation_logs
+from grasptool.strict_model import StrictModel
 
 URDF_DIR = Path(__file__).resolve().parent / "urdf"
 

@@ -8,7 +8,8 @@ from typing import Literal
 
 from pydantic import Field, field_validator
 
-from grasptool.config import StrictModel, default_config_path, load_model
+from grasptool.config import default_config_path, load_model
+from grasptool.strict_model import StrictModel
 
 
 # setPhysicsEngineParameter keys `engine_parameters` may set, with their types (pybullet takes

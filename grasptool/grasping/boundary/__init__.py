@@ -21,7 +21,7 @@ from pydantic import Field
 from scipy.spatial.transform import Rotation
 
 from grasptool.cloud import Cloud
-from grasptool.config import StrictModel, default_config_path, load_model
+from grasptool.config import default_config_path, load_model
 from grasptool.geometry.timing import StageTimer
 from grasptool.grasping.boundary.contour import (
     Contour,
@@ -42,6 +42,7 @@ from grasptool.grasping.boundary.pairs import (
     evaluate_pairs,
 )
 from grasptool.grasp_types import Grasp, GraspResult, Gripper
+from grasptool.strict_model import StrictModel
 
 ALGORITHM = "boundary"
 

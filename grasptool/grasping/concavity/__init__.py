@@ -31,7 +31,7 @@ from pydantic import Field
 from scipy.spatial import cKDTree
 
 from grasptool.cloud import Cloud
-from grasptool.config import CONFIG_ROOT, StrictModel, load_model
+from grasptool.config import CONFIG_ROOT, load_model
 from grasptool.grasping.concavity import field as cfield
 from grasptool.grasping.concavity import grasps as cg
 from grasptool.grasping.concavity import regions as cr
@@ -41,6 +41,7 @@ from grasptool.geometry.boxes import OrientedBox, pca_box
 from grasptool.geometry.clusters import euclidean_clusters
 from grasptool.geometry.voxels import voxel_first
 from grasptool.perception.features import concave_hull_2d, project
+from grasptool.strict_model import StrictModel
 
 ALGORITHM = "concavity"
 

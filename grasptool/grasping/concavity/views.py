@@ -12,7 +12,7 @@ import numpy as np
 from pydantic import Field
 
 from grasptool.cloud import Cloud
-from grasptool.config import StrictModel
+from grasptool.strict_model import StrictModel
 from grasptool.errors import InputError
 from grasptool.geometry.voxels import voxel_first
 from grasptool.perception.features import estimate_normals

@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from grasptool.config import StrictModel
+from grasptool.strict_model import StrictModel
 
 
 class UnseenConfig(StrictModel):

@@ -26,13 +26,14 @@ import numpy as np
 from pydantic import Field
 
 from grasptool.cloud import Cloud
-from grasptool.config import StrictModel, default_config_path, load_model
+from grasptool.config import default_config_path, load_model
 from grasptool.errors import GraspToolError, InputError
 from grasptool.geometry.timing import StageTimer
 from grasptool.grasping.pca import scan as pca_scan
 from grasptool.grasping.pca.move import camera_move
 from grasptool.grasp_types import Grasp, GraspResult, Gripper
 from grasptool.perception.features import pca_frame
+from grasptool.strict_model import StrictModel
 
 ALGORITHM = "pca"
 

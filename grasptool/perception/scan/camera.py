@@ -15,9 +15,10 @@ import numpy as np
 from pydantic import Field, model_validator
 from scipy.spatial.transform import Rotation
 
-from grasptool.config import StrictModel, load_model, resolve_named
+from grasptool.config import load_model, resolve_named
 from grasptool.errors import InputError
 from grasptool.perception.scan.tabletop import SceneObject, scene_center
+from grasptool.strict_model import StrictModel
 
 
 class DepthNoise(StrictModel):

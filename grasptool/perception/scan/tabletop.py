@@ -12,7 +12,7 @@ import numpy as np
 from pydantic import Field
 from scipy.spatial.transform import Rotation
 
-from grasptool.config import StrictModel
+from grasptool.strict_model import StrictModel
 
 trimesh = lazy.load("trimesh")  # loaded when a table mesh is first built
 
