@@ -224,7 +224,7 @@ def startup_rows(out: Path) -> list[list[str]]:
     base = d["median_s"]["python -c pass"]
     cpu = d.get("median_cpu_s", {})
     rows = []
-    for call in ("grasptool --help", "grasptool cshape one.pcd -o g.json"):
+    for call in ("grasptool --help", "grasptool cshape --help", "grasptool cshape one.pcd -o g.json"):
         if call not in d["median_s"]:
             continue
         ours = secs(d["median_s"][call]) + (f" wall, {secs(cpu[call])} CPU" if call in cpu else "")
