@@ -9,8 +9,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parent.parent
+
+# Under CI every property test draws the same examples on every run, so a red run is the code's,
+# not the draw's, and it can be repeated; runs on a developer's machine keep drawing new ones,
+# which is where counterexamples are found (the LCCP step in test_segment_methods was). A test's
+# own @settings still set its example count.
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
+if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+    settings.load_profile("ci")
 
 
 @dataclass
