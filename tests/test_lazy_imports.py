@@ -75,6 +75,14 @@ def test_compare_and_evaluate_help_load_no_scipy_subpackage():
             (command, loaded)
 
 
+@pytest.mark.parametrize("command", ["segment", "pca", "grasp", "scan", "show", "plan-motion", "benchmark-planners"])
+def test_command_help_loads_no_scipy_or_open3d(command):
+    # pca --help loaded open3d (the sidecar's renderer) and scipy.spatial, about 1.5 s; segment's
+    # and grasp's loaded scipy.spatial through the segmentation methods
+    loaded = _loaded_by(command, "--help")
+    assert not loaded & {"scipy", "open3d", "trimesh", "pybullet"}, loaded
+
+
 @pytest.mark.parametrize("command", ["cshape", "boundary", "concavity", "execute", "evaluate"])
 def test_command_help_loads_no_pydantic(command):
     # --help shows config defaults read from the YAML (commands/common.ConfigDefault) and needs

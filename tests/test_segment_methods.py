@@ -199,3 +199,12 @@ def test_cli_segment_bad_method_is_exit_2(cli, tmp_path):
     assert r.code == 2
     assert "watershed" in r.stderr and "lccp" in r.stderr
     assert not (tmp_path / "o.pcd").exists()
+
+
+def test_the_method_names_are_the_config_models():
+    # segment --help lists perception.segment_methods.METHODS without importing the methods
+    from typing import get_args
+
+    from grasptool.perception.segment_methods import METHODS
+
+    assert get_args(SegmentConfig.model_fields["method"].annotation) == METHODS

@@ -23,7 +23,7 @@ from grasptool.commands.segment import plane_entity
 from grasptool.config import default_config_path, load_model, resolve_named
 from grasptool.errors import EXIT_NO_RESULT, EXIT_OK
 from grasptool.io.atomic import AtomicGroup
-from grasptool.perception.segment import METHODS
+from grasptool.perception.segment_methods import METHODS
 
 # the gripper's model (pydantic) loads when a job runs, not at --help
 grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)

@@ -9,7 +9,6 @@ from pathlib import Path
 import click
 import lazy_loader as lazy
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from grasptool import grasping, io, perception  # lazy packages: their modules load when first used
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch, warn
@@ -17,6 +16,7 @@ from grasptool.commands.common import (all_candidates_option, batch_options, fin
                                        parse_vector, top_k_option, warn_if_whole_scene)
 from grasptool.config import default_config_path, load_model
 from grasptool.errors import InputError
+from grasptool.geometry.rotations import matrix_to_quat
 from grasptool.perception.sidecar import sidecar_rescan, sidecar_table, sidecar_viewpoints
 
 # the gripper's model (pydantic) loads when a job runs, not at --help
@@ -129,7 +129,7 @@ def _write_log(path: Path, cloud, result, gripper) -> None:
 
 
 def _quat(axes):
-    return Rotation.from_matrix(np.asarray(axes)).as_quat()
+    return matrix_to_quat(np.asarray(axes))
 
 
 def _say_renamed(jobs) -> None:

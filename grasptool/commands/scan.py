@@ -6,7 +6,6 @@ from pathlib import Path
 
 import click
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from grasptool import io, perception  # lazy packages: their modules load when first used, not at --help
 from grasptool.commands.common import parse_vector
@@ -28,6 +27,10 @@ def _numbers(text: str, name: str, counts: tuple[int, ...]) -> np.ndarray:
 
 def _object_pose(text: str) -> np.ndarray:
     """x,y,z | x,y,z,yaw_deg | x,y,z,qx,qy,qz,qw -> 4x4 mesh -> world."""
+    # here, not at the top: scipy.spatial takes half a second to import, which --help need not pay
+    # (a lazy_loader proxy of a subpackage would import its parent package at once)
+    from scipy.spatial.transform import Rotation
+
     v = _numbers(text, "--object-pose", (3, 4, 7))
     T = np.eye(4)
     T[:3, 3] = v[:3]

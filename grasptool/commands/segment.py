@@ -10,15 +10,14 @@ import click
 import lazy_loader as lazy
 import numpy as np
 
-from grasptool import io  # lazy packages: their modules load when first used, not at --help
+from grasptool import io, perception  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import ConfigDefault, batch_options, input_options, parse_vector
 from grasptool.config import default_config_path, load_model
 from grasptool.errors import EXIT_OK, InputError, NoResultError
 from grasptool.io.atomic import AtomicGroup, write_json
 from grasptool.io.clouds import write_cloud
-from grasptool.perception.in_scene import segment_in_scene
-from grasptool.perception.segment import METHODS, SegmentConfig
+from grasptool.perception.segment_methods import METHODS
 
 # the gripper's model (pydantic) loads when a job runs, not at --help
 grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
@@ -44,7 +43,7 @@ def _earlier_outputs(job: Job) -> set[Path]:
     return {p for p in found if p.is_file()}
 
 
-def _segment_job(job: Job, cfg: SegmentConfig, read_opts, write_clusters: bool) -> int:
+def _segment_job(job: Job, cfg: perception.segment.SegmentConfig, read_opts, write_clusters: bool) -> int:
     if job.output.suffix.lower() not in CLOUD_OUT:
         raise InputError(f"{job.output}: output format must be one of {', '.join(CLOUD_OUT)}")
     cloud, scene = read_opts.load(job.input, seed=cfg.seed)
@@ -52,7 +51,7 @@ def _segment_job(job: Job, cfg: SegmentConfig, read_opts, write_clusters: bool) 
     sidecar = sidecar_of(job)[0]
     earlier = _earlier_outputs(job)
     try:
-        result = segment_in_scene(cloud, scene, cfg)
+        result = perception.in_scene.segment_in_scene(cloud, scene, cfg)
     except NoResultError as exc:  # the summary still says what happened (exit 3)
         write_json(sidecar, {"schema": "grasptool.segment/1", "status": "no_result",
                              "reason": str(exc), "input": _input_info(job, cloud),
@@ -193,7 +192,7 @@ def segment(inputs, output, jobs, log, read_opts, config_path, min_distance, max
     hint = parse_vector(normal_hint, 3, "--normal-hint")
     if hint is not None and not np.linalg.norm(hint) > 1e-12:
         raise click.BadParameter(f"{normal_hint!r}: the table normal must not be zero", param_hint="--normal-hint")
-    cfg = load_model(SegmentConfig, config_path or default_config_path("algorithms", "segment"), {
+    cfg = load_model(perception.segment.SegmentConfig, config_path or default_config_path("algorithms", "segment"), {
         "distance_filter.min_distance": min_distance,
         "distance_filter.max_distance": max_distance,
         "voxel_size": voxel_size,

@@ -5,6 +5,7 @@ from . import (
     region_growing,
     scan,
     segment,
+    segment_methods,
     sidecar,
     supervoxels,
 )

@@ -29,11 +29,8 @@ from grasptool.geometry.voxels import voxel_downsample, voxel_keys  # noqa: F401
 from grasptool.perception.features import estimate_normals
 from grasptool.perception.lccp import LCCPConfig, lccp_labels
 from grasptool.perception.region_growing import RegionGrowingConfig, region_growing_labels
+from grasptool.perception.segment_methods import METHODS, THESIS_METHOD  # noqa: F401 - also named here
 
-METHODS = ("euclidean", "region_growing", "lccp")
-# The thesis's clustering (section 3.2.2): its reproductions pin it. The default is LCCP, chosen
-# by measurement on real cluttered tables (results/tables/segment_real.md, docs/segment.md).
-THESIS_METHOD = "euclidean"
 
 
 class DistanceFilter(StrictModel):

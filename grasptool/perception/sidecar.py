@@ -9,7 +9,7 @@ import numpy as np
 from grasptool.cloud import Cloud
 from grasptool.errors import InputError
 from grasptool.io.meshes import load_sidecar, sidecar_path
-from grasptool.perception.scan import look_at, render, scene_center, scene_from_sidecar
+from grasptool.perception import scan as scanning  # lazy: the renderer (open3d) loads at a re-scan, not at import
 
 
 def sidecar_viewpoints(path) -> np.ndarray:
@@ -33,15 +33,15 @@ def sidecar_rescan(cloud_path):
     if not sidecar_path(cloud_path).exists():
         return None
 
-    scene = scene_from_sidecar(cloud_path)
+    scene = scanning.scene_from_sidecar(cloud_path)
     if not scene.objects or not scene.cameras:
         return None
     _, camera, _ = scene.cameras[0]
-    target = scene_center(scene.objects)
+    target = scanning.scene_center(scene.objects)
 
     def rescan(viewpoint):
-        scan = render(scene.objects, camera, look_at(viewpoint, target), table=scene.table, noise=scene.noise,
-                      seed=scene.seed + 1, name="moved")
+        scan = scanning.render(scene.objects, camera, scanning.look_at(viewpoint, target), table=scene.table,
+                               noise=scene.noise, seed=scene.seed + 1, name="moved")
         keep = scan.labels == 1
         if not keep.any():
             raise InputError(f"{cloud_path}: the moved camera does not see the object")
