@@ -89,3 +89,12 @@ def test_command_help_loads_no_pydantic(command):
     # no model: grasptool.config imports pydantic only to validate, the gripper's module loads
     # when a job runs (about 0.07 s of every --help)
     assert "pydantic" not in _loaded_by(command, "--help")
+
+
+def test_one_cloud_pca_without_a_camera_move_loads_no_renderer(tmp_path):
+    # the sidecar beside the cloud makes a re-scan possible; its scene (trimesh) and the
+    # renderer (open3d) load only when the camera move happens, which the mug's view does not need
+    loaded = _loaded_by("pca", ROOT / "clouds" / "mug_notable.pcd", "-o", tmp_path / "p.json")
+    doc = json.loads((tmp_path / "p.json").read_text())
+    assert doc["status"] == "ok" and "camera_move" not in doc["extra"]
+    assert not loaded & {"open3d", "trimesh"}, loaded

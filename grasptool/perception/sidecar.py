@@ -32,14 +32,18 @@ def sidecar_rescan(cloud_path):
     and the object's points (rendered labels) are returned. None without a sidecar."""
     if not sidecar_path(cloud_path).exists():
         return None
-
-    scene = scanning.scene_from_sidecar(cloud_path)
-    if not scene.objects or not scene.cameras:
+    gt = load_sidecar(cloud_path)
+    if not gt.objects or not gt.cameras:
         return None
-    _, camera, _ = scene.cameras[0]
-    target = scanning.scene_center(scene.objects)
+    # the scene (its meshes, through trimesh) is built at the first re-scan: most calls need none
+    built = {}
 
     def rescan(viewpoint):
+        if not built:
+            built["scene"] = scene = scanning.scene_from_sidecar(gt)
+            built["target"] = scanning.scene_center(scene.objects)
+        scene, target = built["scene"], built["target"]
+        _, camera, _ = scene.cameras[0]
         scan = scanning.render(scene.objects, camera, scanning.look_at(viewpoint, target), table=scene.table,
                                noise=scene.noise, seed=scene.seed + 1, name="moved")
         keep = scan.labels == 1
