@@ -83,7 +83,8 @@ def test_command_help_loads_no_scipy_or_open3d(command):
     assert not loaded & {"scipy", "open3d", "trimesh", "pybullet"}, loaded
 
 
-@pytest.mark.parametrize("command", ["cshape", "boundary", "concavity", "execute", "evaluate"])
+@pytest.mark.parametrize("command", ["cshape", "boundary", "concavity", "execute", "evaluate", "segment", "pca", "grasp",
+                                     "show", "scan", "plan-motion", "compare"])
 def test_command_help_loads_no_pydantic(command):
     # --help shows config defaults read from the YAML (commands/common.ConfigDefault) and needs
     # no model: grasptool.config imports pydantic only to validate, the gripper's module loads

@@ -9,11 +9,11 @@ import pytest
 from conftest import ROOT, run_grasptool
 from matplotlib.image import imread
 
-from grasptool.commands.show import load_doc
 from grasptool.errors import InputError
 from grasptool.grasp_types import Grasp, Gripper
 from grasptool.io.clouds import read_cloud
 from grasptool.pictures.draw import CLOSING_COLOUR, draw_grasps
+from grasptool.pictures.files import load_doc
 from grasptool.pictures.mcap_features import DEFAULT_TOPICS, read_layers
 
 CLOUDS = ROOT / "clouds"

@@ -13,8 +13,6 @@ import re
 import click
 import lazy_loader as lazy
 import numpy as np
-from rich.console import Console
-from rich.table import Table
 
 from grasptool import io  # lazy package: io.grasps (and its schema check) loads when a file is read
 from grasptool.commands.common import top_k_option
@@ -93,6 +91,9 @@ def compare_docs(old: dict, new: dict, old_grasps, new_grasps, *, pos_tol: float
 
 
 def _report(diff: dict, old_path, new_path, pos_tol, angle_tol, width_tol, show_all: bool) -> int:
+    from rich.console import Console  # here: rich is only for the comparison's table, not --help
+    from rich.table import Table
+
     console = Console(highlight=False)
     bad = [r for r in diff["rows"] if not r["ok"]]
     drift = bool(diff["problems"] or bad)

@@ -7,11 +7,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
+import lazy_loader as lazy
 
 from grasptool.commands.common import top_k_option
-from grasptool.pictures import files as picture_files
 
-load_doc = load_grasp_doc = picture_files.load_doc  # earlier names
+# the drawing (matplotlib, the grasp models) loads when a picture is made, not at --help
+picture_files = lazy.load("grasptool.pictures.files", suppress_warning=True)
 
 
 def _split_topics(values: tuple[str, ...]) -> list[str]:
@@ -44,7 +45,7 @@ def show(json_path, cloud_path, output, top_k, view, size_px, log_path, feature_
     obstacles."""
     topics = _split_topics(feature_topics)
     if topics == ["list"]:
-        for line in picture_files.log_topic_lines(load_doc(Path(json_path)), log_path):
+        for line in picture_files.log_topic_lines(picture_files.load_doc(Path(json_path)), log_path):
             click.echo(line)
         return
     picture_files.draw_file(json_path, output, cloud_path=cloud_path, top_k=top_k, view=view, size_px=size_px,
