@@ -1,8 +1,8 @@
 """YAML configs -> validated, typed objects.
 
-Every config model derives from `grasptool.strict_model.StrictModel` (unknown keys are errors). `load_model` reads a
-YAML file and turns any problem into one `ConfigError` line naming the file, the key and, where
-the value is one of a fixed set, the allowed values.
+Every config model derives from `grasptool.strict_model.StrictModel` (unknown keys are errors).
+`load_model` reads a YAML file and turns any problem into one `ConfigError` line naming the
+file, the key and, where the value is one of a fixed set, the allowed values.
 """
 
 from __future__ import annotations
