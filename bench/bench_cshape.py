@@ -118,11 +118,12 @@ def main(argv=None) -> int:
     doc = {"benchmark": "cshape", "rows": rows, "summary": summary, "targets_s": TARGETS,
            "targets_met_wall": met, "targets_met_cpu": met_cpu,
            "machine": {"cpus": os.cpu_count(), "load_1min": load, "python": platform.python_version(),
-                       "processor": platform.processor() or platform.machine(), "use": use.record()}}
+                       "processor": platform.processor() or platform.machine()},
+           "machine_use": use.record()}
     out = Path(args.out)
     write_json(out / "cshape.json", doc)
     print(json.dumps({"summary": summary, "targets_met_wall": met, "targets_met_cpu": met_cpu,
-                      "load_1min": load, "machine_use": doc["machine"]["use"]}, indent=1))
+                      "load_1min": load, "machine_use": doc["machine_use"]}, indent=1))
     return 0
 
 

@@ -67,7 +67,7 @@ def load(doc: dict) -> str:
         v = machine.get("load_1min")
     if v is None and doc.get("load_average_before"):
         v = doc["load_average_before"][0]
-    use = describe(doc.get("machine_use") or machine.get("use"))
+    use = describe(doc.get("machine_use"))
     shown = "not recorded" if v is None else f"{v:.1f}"
     return f"{shown} ({use})" if use else shown
 

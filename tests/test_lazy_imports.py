@@ -75,21 +75,24 @@ def test_compare_and_evaluate_help_load_no_scipy_subpackage():
             (command, loaded)
 
 
-@pytest.mark.parametrize("command", ["segment", "pca", "grasp", "scan", "show", "plan-motion", "benchmark-planners"])
-def test_command_help_loads_no_scipy_or_open3d(command):
-    # pca --help loaded open3d (the sidecar's renderer) and scipy.spatial, about 1.5 s; segment's
-    # and grasp's loaded scipy.spatial through the segmentation methods
-    loaded = _loaded_by(command, "--help")
-    assert not loaded & {"scipy", "open3d", "trimesh", "pybullet"}, loaded
+HELP_COMMANDS = ["cshape", "boundary", "concavity", "execute", "evaluate", "segment", "pca", "grasp", "show", "scan",
+                 "plan-motion", "compare", "benchmark-planners"]
 
 
-@pytest.mark.parametrize("command", ["cshape", "boundary", "concavity", "execute", "evaluate", "segment", "pca", "grasp",
-                                     "show", "scan", "plan-motion", "compare"])
-def test_command_help_loads_no_pydantic(command):
+@pytest.mark.parametrize("command", HELP_COMMANDS)
+def test_command_help_loads_no_pydantic_scipy_spatial_or_open3d(command):
     # --help shows config defaults read from the YAML (commands/common.ConfigDefault) and needs
     # no model: grasptool.config imports pydantic only to validate, the gripper's module loads
-    # when a job runs (about 0.07 s of every --help)
-    assert "pydantic" not in _loaded_by(command, "--help")
+    # when a job runs (about 0.07 s of every --help). pca --help loaded open3d (the sidecar's
+    # renderer) and scipy.spatial, about 1.5 s; segment's and grasp's loaded scipy.spatial
+    # through the segmentation methods
+    loaded = _loaded_by(command, "--help", depth=2)
+    top = {n.split(".")[0] for n in loaded}
+    assert "pydantic" not in top, loaded
+    assert not top & {"open3d", "trimesh", "pybullet"}, loaded
+    assert "scipy.spatial" not in loaded, loaded
+    if command != "compare":  # its lazy scipy.optimize imports the scipy package (see above)
+        assert "scipy" not in top, loaded
 
 
 def test_one_cloud_pca_without_a_camera_move_loads_no_renderer(tmp_path):

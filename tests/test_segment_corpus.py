@@ -8,7 +8,8 @@ import pytest
 from grasptool.config import default_config_path, load_model
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
-from grasptool.perception.segment import THESIS_METHOD, Clustering, SegmentConfig, euclidean_clusters
+from grasptool.perception.segment import Clustering, SegmentConfig, euclidean_clusters
+from grasptool.perception.segment_methods import THESIS_METHOD
 from grasptool.reports.segment_scores import score_scene, table_scenes
 
 from conftest import ROOT

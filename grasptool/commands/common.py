@@ -19,6 +19,8 @@ from grasptool.io.inputs import InputSpec
 # read only when --help shows a default that lives in a YAML config (ConfigDefault)
 yaml = lazy.load("yaml")
 config = lazy.load("grasptool.config", suppress_warning=True)
+# the gripper's model (pydantic) loads when a job runs, not at --help; commands take it from here
+grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
 
 
 def parse_vector(text: str | None, n: int = 3, name: str = "value") -> np.ndarray | None:

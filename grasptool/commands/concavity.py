@@ -12,13 +12,11 @@ import numpy as np
 from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import CLOUD_SUFFIXES, Job, expand_inputs, plan_outputs, run_batch
 from grasptool.cloud import Cloud
-from grasptool.commands.common import (batch_options, finish_grasp_job, gripper_config_options, input_options,
-                                       log_grasps, require_json_output, top_k_option, warn_if_whole_scene)
+from grasptool.commands.common import (batch_options, finish_grasp_job, grasp_types, gripper_config_options,
+                                       input_options, log_grasps, require_json_output, top_k_option,
+                                       warn_if_whole_scene)
 from grasptool.config import resolve_named
 from grasptool.errors import InputError
-
-# the gripper's model (pydantic) loads when a job runs, not at --help
-grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
 
 
 trimesh = lazy.load("trimesh")  # a mesh given as INPUT is sampled

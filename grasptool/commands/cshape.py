@@ -6,18 +6,14 @@ import functools
 from pathlib import Path
 
 import click
-import lazy_loader as lazy
 import numpy as np
 
 from grasptool import grasping, io  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
 from grasptool.commands.common import (ConfigDefault, all_candidates_option, batch_options, finish_grasp_job,
-                                       gripper_config_options, input_options, log_grasps, require_json_output,
-                                       top_k_option, warn_if_whole_scene)
+                                       grasp_types, gripper_config_options, input_options, log_grasps,
+                                       require_json_output, top_k_option, warn_if_whole_scene)
 from grasptool.config import resolve_named
-
-# the gripper's model (pydantic) loads when a job runs, not at --help
-grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
 
 
 # colour of each rejection reason in the log: one for each name in grasptool.grasping.cshape.REASONS

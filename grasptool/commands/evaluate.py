@@ -12,20 +12,16 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import click
-import lazy_loader as lazy
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from grasptool import grasping, sim  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import _die_with_parent
-from grasptool.commands.common import top_k_option
+from grasptool.commands.common import grasp_types, top_k_option
 from grasptool.errors import InputError
 from grasptool.executor import LOCAL, RecordLog, executor_options, fingerprint, ray_stream
 from grasptool.io.atomic import write_json, write_text
 from grasptool.sim.overrides import parse_sections
-
-# the gripper's model (pydantic) loads when a job runs, not at --help
-grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
 
 
 def _run(job):  # top level: picklable for the process pool

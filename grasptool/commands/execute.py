@@ -6,16 +6,12 @@ import importlib.util
 from pathlib import Path
 
 import click
-import lazy_loader as lazy
 
 from grasptool import io, robots, sim  # lazy packages: pybullet and the planner load when first used
-from grasptool.commands.common import top_k_option
+from grasptool.commands.common import grasp_types, top_k_option
 from grasptool.config import validate
 from grasptool.errors import InputError, NoResultError
 from grasptool.io.atomic import write_json
-
-# the gripper's model (pydantic) loads when a job runs, not at --help
-grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
 
 
 ARM_UNAVAILABLE = "arm mode needs grasptool.planning (not available)"

@@ -13,20 +13,17 @@ import time
 from pathlib import Path
 
 import click
-import lazy_loader as lazy
 import numpy as np
 
 from grasptool import grasping, io, perception  # lazy packages: their modules load when first used
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import batch_options, gripper_config_options, input_options, require_json_output
+from grasptool.commands.common import (batch_options, grasp_types, gripper_config_options, input_options,
+                                       require_json_output)
 from grasptool.commands.segment import plane_entity
 from grasptool.config import default_config_path, load_model, resolve_named
 from grasptool.errors import EXIT_NO_RESULT, EXIT_OK
 from grasptool.io.atomic import AtomicGroup
 from grasptool.perception.segment_methods import METHODS
-
-# the gripper's model (pydantic) loads when a job runs, not at --help
-grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
 
 
 def _grasp_job(job: Job, algorithm: str, gripper_ref: str, config_path: str | None, segment_path: str | None,

@@ -7,20 +7,16 @@ from dataclasses import replace
 from pathlib import Path
 
 import click
-import lazy_loader as lazy
 import numpy as np
 
 from grasptool import grasping, io, perception  # lazy packages: their modules load when first used
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch, warn
-from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job, input_options,
-                                       parse_vector, top_k_option, warn_if_whole_scene)
+from grasptool.commands.common import (all_candidates_option, batch_options, finish_grasp_job, grasp_types,
+                                       input_options, parse_vector, top_k_option, warn_if_whole_scene)
 from grasptool.config import default_config_path, load_model
 from grasptool.errors import InputError
 from grasptool.geometry.rotations import matrix_to_quat
 from grasptool.perception.sidecar import sidecar_rescan, sidecar_table, sidecar_viewpoints
-
-# the gripper's model (pydantic) loads when a job runs, not at --help
-grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
 
 
 def parse_two_camera(value: str | None):

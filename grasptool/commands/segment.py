@@ -7,20 +7,16 @@ import json
 from pathlib import Path
 
 import click
-import lazy_loader as lazy
 import numpy as np
 
 from grasptool import io, perception  # lazy packages: their modules load when first used, not at --help
 from grasptool.batch import Job, expand_inputs, plan_outputs, run_batch
-from grasptool.commands.common import ConfigDefault, batch_options, input_options, parse_vector
+from grasptool.commands.common import ConfigDefault, batch_options, grasp_types, input_options, parse_vector
 from grasptool.config import default_config_path, load_model
 from grasptool.errors import EXIT_OK, InputError, NoResultError
 from grasptool.io.atomic import AtomicGroup, write_json
 from grasptool.io.clouds import write_cloud
 from grasptool.perception.segment_methods import METHODS
-
-# the gripper's model (pydantic) loads when a job runs, not at --help
-grasp_types = lazy.load("grasptool.grasp_types", suppress_warning=True)
 
 
 CLOUD_OUT = (".pcd", ".ply", ".npy")

@@ -29,7 +29,6 @@ from grasptool.geometry.voxels import voxel_downsample, voxel_keys  # noqa: F401
 from grasptool.perception.features import estimate_normals
 from grasptool.perception.lccp import LCCPConfig, lccp_labels
 from grasptool.perception.region_growing import RegionGrowingConfig, region_growing_labels
-from grasptool.perception.segment_methods import METHODS, THESIS_METHOD  # noqa: F401 - also named here
 
 
 

@@ -4,6 +4,8 @@ thesis 3.2.3), and the table. Used by `pca` and by the reproductions of Tables 3
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from grasptool.cloud import Cloud
@@ -35,14 +37,14 @@ def sidecar_rescan(cloud_path):
     gt = load_sidecar(cloud_path)
     if not gt.objects or not gt.cameras:
         return None
-    # the scene (its meshes, through trimesh) is built at the first re-scan: most calls need none
-    built = {}
+
+    @functools.cache
+    def scene_and_target():  # built at the first re-scan (its meshes load trimesh): most calls need none
+        scene = scanning.scene_from_sidecar(gt)
+        return scene, scanning.scene_center(scene.objects)
 
     def rescan(viewpoint):
-        if not built:
-            built["scene"] = scene = scanning.scene_from_sidecar(gt)
-            built["target"] = scanning.scene_center(scene.objects)
-        scene, target = built["scene"], built["target"]
+        scene, target = scene_and_target()
         _, camera, _ = scene.cameras[0]
         scan = scanning.render(scene.objects, camera, scanning.look_at(viewpoint, target), table=scene.table,
                                noise=scene.noise, seed=scene.seed + 1, name="moved")

@@ -33,7 +33,8 @@ from grasptool.grasp_types import Box, load_gripper
 from grasptool.io.atomic import write_json, write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.in_scene import segment_in_scene
-from grasptool.perception.segment import THESIS_METHOD, SegmentConfig
+from grasptool.perception.segment import SegmentConfig
+from grasptool.perception.segment_methods import THESIS_METHOD
 from grasptool.pictures.draw import draw_grasps
 from grasptool.scene import SceneContext, resolve_scene
 

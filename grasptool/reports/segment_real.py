@@ -26,7 +26,8 @@ from grasptool.io import pcd as pcd_io
 from grasptool.io.atomic import write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.perception.in_scene import segment_in_scene
-from grasptool.perception.segment import METHODS, SegmentConfig
+from grasptool.perception.segment import SegmentConfig
+from grasptool.perception.segment_methods import METHODS
 from grasptool.reports.segment_scores import score_scene as score_single
 from grasptool.reports.segment_scores import table_scenes
 from grasptool.scene import resolve_scene

@@ -13,7 +13,8 @@ from grasptool.errors import NoResultError
 from grasptool.io.atomic import write_text
 from grasptool.io.clouds import read_cloud
 from grasptool.io.meshes import load_sidecar
-from grasptool.perception.segment import THESIS_METHOD, SegmentConfig, label_scores, segment
+from grasptool.perception.segment import SegmentConfig, label_scores, segment
+from grasptool.perception.segment_methods import THESIS_METHOD
 
 
 @dataclass

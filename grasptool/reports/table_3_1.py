@@ -45,7 +45,8 @@ def object_cloud(path: Path, use_segment: bool = False):
     gt = load_sidecar(path)
     if use_segment:
         from grasptool.config import default_config_path, load_model
-        from grasptool.perception.segment import THESIS_METHOD, SegmentConfig, segment
+        from grasptool.perception.segment import SegmentConfig, segment
+        from grasptool.perception.segment_methods import THESIS_METHOD
 
         # the thesis's pipeline, with its Euclidean clustering
         seg = segment(cloud, load_model(SegmentConfig, default_config_path("algorithms", "segment"),
