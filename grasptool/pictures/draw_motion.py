@@ -74,17 +74,14 @@ def obstacle_faces(scene) -> list[tuple[list[np.ndarray], tuple]]:
 
 def robot_faces(robot, q, base: np.ndarray) -> list[np.ndarray]:
     """The robot's URDF collision primitives at joint values q, via its forward kinematics."""
-    frames = robot.forward(q, base)
     faces = []
-    for i, prims in enumerate(robot.model.collision):
-        for p in prims:
-            m = frames[i] @ p.origin
-            if p.kind == "cylinder":
-                faces += _cylinder_faces(m, p.size[0], p.size[1])
-            elif p.kind == "box":
-                faces += _box_faces(m, p.size)
-            else:
-                faces += _sphere_faces(m[:3, 3], p.size[0])
+    for m, p in robot.posed_primitives(q, base):
+        if p.kind == "cylinder":
+            faces += _cylinder_faces(m, p.size[0], p.size[1])
+        elif p.kind == "box":
+            faces += _box_faces(m, p.size)
+        else:
+            faces += _sphere_faces(m[:3, 3], p.size[0])
     return faces
 
 

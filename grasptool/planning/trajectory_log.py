@@ -64,17 +64,14 @@ def obstacle_entities(scene: Scene, t: float = 0.0) -> list:
 
 def robot_entity(robot: Robot, q, base: np.ndarray, t: float, rgba=(0.95, 0.55, 0.1, 1.0), eid: str = "robot"):
     """The robot's collision primitives (the URDF's cylinders and boxes) at joint values q."""
-    frames = robot.forward(q, base)
     prims = []
-    for i, link_prims in enumerate(robot.model.collision):
-        for p in link_prims:
-            m = frames[i] @ p.origin
-            if p.kind == "cylinder":
-                prims.append(_cylinder(m, p.size[0], p.size[1], rgba))
-            elif p.kind == "box":
-                prims.append(_cube(m, p.size, rgba))
-            else:
-                prims.append(_ball(m[:3, 3], p.size[0], rgba))
+    for m, p in robot.posed_primitives(q, base):
+        if p.kind == "cylinder":
+            prims.append(_cylinder(m, p.size[0], p.size[1], rgba))
+        elif p.kind == "box":
+            prims.append(_cube(m, p.size, rgba))
+        else:
+            prims.append(_ball(m[:3, 3], p.size[0], rgba))
     return _scene_entity(eid, prims, t)
 
 

@@ -139,6 +139,14 @@ class Robot:
     def tool_pose(self, q, base: np.ndarray | None = None) -> np.ndarray:
         return self.forward(q, base)[self.tool_index]
 
+    def posed_primitives(self, q, base: np.ndarray | None = None):
+        """(pose (4, 4) in the world, primitive) of every URDF collision primitive at joint values
+        q: what a picture or a log of the robot draws."""
+        frames = self.forward(q, base)
+        for i, prims in enumerate(self.model.collision):
+            for p in prims:
+                yield frames[i] @ p.origin, p
+
     @cached_property
     def _chain(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Links whose joints move the tool: link indices, their q indices, prismatic flags."""
