@@ -141,3 +141,17 @@ def test_torus_with_ball_pivoting_or_without_normals(variant):
     assert len(r.extra["regions"]) == 1
     assert r.extra["concavity"]["max"] == pytest.approx(0.015, rel=0.1)
     _assert_valid(mesh, gripper, r)
+
+
+def test_regions_analysed_on_threads_give_the_same_result(results):
+    """analysis_threads only changes how the concavities are scheduled: one thread gives the
+    same regions, grasps, metrics and order as the default (two)."""
+    mesh, gripper, r2 = results("teddy_bear", "lacquey_fetch")
+    assert load_config().analysis_threads > 1 and len(_regions(r2)) > 1
+    r1 = plan(_full_cloud(mesh), gripper, load_config(None, {"analysis_threads": 1}))
+    assert repr(r1.extra["regions"]) == repr(r2.extra["regions"])
+    assert len(r1.grasps) == len(r2.grasps) > 0
+    for a, b in zip(r1.grasps, r2.grasps):
+        assert np.array_equal(a.position, b.position) and np.array_equal(a.quaternion, b.quaternion)
+        assert (a.width, a.score, a.metrics) == (b.width, b.score, b.metrics)
+    assert np.array_equal(r1.features["labels"], r2.features["labels"])

@@ -2,6 +2,7 @@
 # Lengths in metres, angles in degrees. Every key is optional; these are the defaults.
 seed: 0                      # seeds the free-space sample jitter (same input + config + seed = same output)
 max_grasps: 10               # grasps written: the best of each concavity first, then the rest by force balance
+analysis_threads: 2          # concavities analysed at once on threads (1 = one after the other; the grasps are the same)
 
 mesh:                        # 5.2.1: meshed model from the full cloud (skipped with --mesh)
   method: poisson            # poisson (watertight; needs normals, estimated when the cloud has none) | ball_pivoting
@@ -17,7 +18,7 @@ mesh:                        # 5.2.1: meshed model from the full cloud (skipped 
 
 free_space:                  # 5.2.1: the space between the mesh and its convex hull
   method: tetgen             # tetgen (constrained Delaunay, the thesis's) | delaunay (unconstrained, tets classified by inside test)
-  tetgen_switches: pYQ       # p: PLC, Y: keep the surface triangles, Q: quiet (the inside is found by ray parity)
+  tetgen_switches: pYQO0     # p: PLC, Y: keep the surface triangles, Q: quiet (the inside is found by ray parity), O0: no mesh improvement (the same concavity to 4e-9 m, half of TetGen's time)
   hull_margin: 0.003         # the "proper outer" hull is pushed out this far (keeps its faces off the mesh's)
   hull_max_edge: 0.03        # hull triangles subdivided to this edge length (distances start on the whole hull)
   sample_spacing: 0.008      # extra free-space nodes on a jittered grid (smaller = more accurate, slower); 0 = none

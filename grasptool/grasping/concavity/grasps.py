@@ -222,6 +222,9 @@ class ContactCaster:
         self.scene = o3d.t.geometry.RaycastingScene()
         self.scene.add_triangles(o3d.core.Tensor(np.asarray(vertices, np.float32)),
                                  o3d.core.Tensor(np.asarray(faces, np.uint32)))
+        # open3d builds the scene's BVH at the first query, unguarded: build it here, so the
+        # regions' threads (analyse) only ever read it
+        self.scene.cast_rays(o3d.core.Tensor(np.array([[0, 0, 0, 0, 0, 1]], np.float32)))
 
     def angles(self, tip: np.ndarray, closing: np.ndarray, width) -> np.ndarray:
         """Angle between each finger's push and the inward normal at its contact; nan when a
