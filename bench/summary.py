@@ -116,10 +116,12 @@ def concavity_option_rows(out: Path) -> list[list[str]]:
     for r in d["rows"]:
         by.setdefault(r["option"], []).append(r)
     base = statistics.median(r["cpu_s"] for r in by["default"])
+    base_wall = statistics.median(r["total_s"] for r in by["default"])
     base_peaks = {r["object"]: r["peak_mm"] for r in by["default"]}
     rows = []
     for label, rs in by.items():
         med = statistics.median(r["cpu_s"] for r in rs)
+        wall = statistics.median(r["total_s"] for r in rs)
         invalid = [r["object"] for r in rs if not r["grasps_valid_on_true_mesh"]]
         fallback = [r["object"] for r in rs if r["free_space"] != "tetgen"]
         peaks = ", ".join(f"{r['object']} {r['peak_mm']:.1f} (default {base_peaks[r['object']]:.1f})" for r in rs
@@ -127,7 +129,8 @@ def concavity_option_rows(out: Path) -> list[list[str]]:
         outcome = "; ".join(x for x in (
             f"grasps failing the true-mesh checks: {', '.join(invalid)}" if invalid else "every grasp passes the true-mesh checks",
             f"TetGen failed, Delaunay fallback: {', '.join(fallback)}" if fallback else "",
-            f"peak concavity (mm) moved > 5 %: {peaks}" if peaks else "") if x)
+            f"peak concavity (mm) moved > 5 %: {peaks}" if peaks else "",
+            f"median wall {secs(wall)}, default {secs(base_wall)}") if x)
         note = OPTION_NOTES.get(label)
         rows.append([f"concavity option: {label}", f"the same {len(rs)} clouds, median CPU", secs(med),
                      f"default in the same run: {secs(base)}",
