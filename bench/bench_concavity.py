@@ -80,7 +80,7 @@ OPTIONS = {
     "ball pivoting": {"mesh": {"method": "ball_pivoting"}},
     "TetGen on a coarser surface (cluster voxel 6.5 mm)": {"mesh": {"cluster_voxel": 0.0065}},
     "fewer free-space nodes (sample spacing 12 mm)": {"free_space": {"sample_spacing": 0.012}},
-    "TetGen without its mesh improvement (switches pYQO0)": {"free_space": {"tetgen_switches": "pYQO0"}},
+    "TetGen with its mesh improvement (switches pYQ, the earlier default)": {"free_space": {"tetgen_switches": "pYQ"}},
     "the concavities analysed one after the other (analysis_threads 1)": {"analysis_threads": 1},
 }
 

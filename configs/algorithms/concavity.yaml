@@ -18,7 +18,7 @@ mesh:                        # 5.2.1: meshed model from the full cloud (skipped 
 
 free_space:                  # 5.2.1: the space between the mesh and its convex hull
   method: tetgen             # tetgen (constrained Delaunay, the thesis's) | delaunay (unconstrained, tets classified by inside test)
-  tetgen_switches: pYQ       # p: PLC, Y: keep the surface triangles, Q: quiet (the inside is found by ray parity); pYQO0 skips the mesh improvement (faster, other grasps on 9 % of camera clouds)
+  tetgen_switches: pYQO0     # p: PLC, Y: keep the surface triangles, Q: quiet (the inside is found by ray parity), O0: no mesh improvement (as accurate on the torus and jar, about half of TetGen's time)
   hull_margin: 0.003         # the "proper outer" hull is pushed out this far (keeps its faces off the mesh's)
   hull_max_edge: 0.03        # hull triangles subdivided to this edge length (distances start on the whole hull)
   sample_spacing: 0.008      # extra free-space nodes on a jittered grid (smaller = more accurate, slower); 0 = none

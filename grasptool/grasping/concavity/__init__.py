@@ -62,7 +62,7 @@ class MeshConfig(StrictModel):
 
 class FreeSpaceConfig(StrictModel):
     method: Literal["tetgen", "delaunay"] = "tetgen"
-    tetgen_switches: str = "pYQ"
+    tetgen_switches: str = "pYQO0"
     hull_margin: float = Field(0.003, gt=0, description="outer hull offset (m)")
     hull_max_edge: float = Field(0.03, gt=0, description="hull triangles subdivided to this edge (m)")
     sample_spacing: float = Field(0.008, ge=0, description="extra free-space nodes on a grid (m); 0 = none")

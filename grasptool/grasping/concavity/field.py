@@ -494,7 +494,7 @@ def _check_memory(vertices: np.ndarray, max_edge: float, spacing: float) -> None
 
 
 def concavity_field(mesh_vertices: np.ndarray, mesh_faces: np.ndarray, *, hull_margin: float,
-                    hull_max_edge: float, free_space: str = "tetgen", tetgen_switches: str = "pYQ",
+                    hull_max_edge: float, free_space: str = "tetgen", tetgen_switches: str = "pYQO0",
                     max_sweeps: int = 200, sample_spacing: float = 0.0, seed: int = 0,
                     timing: dict | None = None) -> ConcavityField:
     """Concavity of every mesh vertex: shortest distance from the convex hull through the free
