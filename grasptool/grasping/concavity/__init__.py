@@ -294,10 +294,10 @@ def analyse(cloud: Cloud, values: np.ndarray, gripper: Gripper, cfg: ConcavityCo
 
 def _map_in_threads(fn, items, threads: int) -> list:
     """[fn(i) for i in items], on up to `threads` threads, in the order of `items`. The regions'
-    analyses share only read-only arrays and the mesh's ray-casting scene (committed before), and
-    spend much of their time in numpy, shapely and open3d calls that release the GIL: on 2 cores
-    two threads take the teddy bear's six regions from 0.41 to 0.30 s. Threads, not processes:
-    a process forked after open3d's thread pools have run can hang."""
+    analyses share only read-only arrays and the mesh's ray-casting scene (built before), and
+    spend much of their time in numpy, shapely and open3d calls that release the GIL (measured in
+    docs/concavity.md). Threads, not processes: a process forked after open3d's thread pools have
+    run can hang."""
     items = list(items)
     if threads <= 1 or len(items) <= 1:
         return [fn(i) for i in items]
